@@ -1,0 +1,42 @@
+//! The math of an autonomous underwater vehicle steered by an internal moving mass and a rear
+//! thruster, after "Tracking Control of Autonomous Underwater Vehicles with Internal Moving Mass"
+//! (the paper), read as fixed by `READING-NOTES.md`.
+//!
+//! This crate is what could run on a vehicle computer: `#![no_std]`, no allocation, no I/O.
+//!
+//! - [`State`]: the nine plant states `x, y, theta, u, v, r, s, s_dot, w1`.
+//! - [`ModelParams`] -> [`Model`]: the vehicle's parameters and the quantities derived from them
+//!   once (inverses), with the coupled heave/pitch accelerations of eqs. (2)-(4).
+//! - [`Plant`]: the plant right-hand side (kinematics (1), dynamics (2) with interaction forces
+//!   (4), point mass (19), servo lag (21)), thrust saturation and the slot's end stops, advanced
+//!   by one RK4 step ([`rk4`]).
+//! - [`Reference`]: desired trajectories `q_d(t)` with two derivatives ([`reference`]).
+//! - [`Controller`]: sampled controllers; [`Backstepping`] implements Sections 2 and 3 of the paper,
+//!   [`OpenLoop`] plays prescribed inputs.
+//! - [`Environment`]: what the plant meets and the controller never sees: the disturbance
+//!   `tau_d` and the water current ([`disturbance`]).
+//!
+//! A closed loop is: sample the state, ask the controller for a [`Command`], saturate it, hold it
+//! over the control period and advance the plant with [`Plant::step`] (READING-NOTES 8). The
+//! `mmauv` crate builds simulations, scenarios and outputs on top of this.
+//!
+//! All quantities are SI: m, s, kg, N, N m, rad.
+#![cfg_attr(not(feature = "std"), no_std)]
+
+pub mod control;
+pub mod disturbance;
+mod math;
+pub mod params;
+pub mod plant;
+pub mod reference;
+pub mod rk4;
+pub mod state;
+
+pub use control::{
+    Backstepping, BacksteppingGains, Command, Controller, OpenLoop, TrackingSignals, saturate,
+};
+pub use disturbance::{Disturbance, DisturbanceTerm, EnvSample, Environment};
+pub use params::{Model, ModelError, ModelParams, MovingMassParams, ThrusterLimits, VehicleParams};
+pub use plant::{EndStops, Plant, PlantInput, SlotContact, StepReport};
+pub use reference::{RefSample, Reference};
+pub use state::State;

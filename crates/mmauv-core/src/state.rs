@@ -1,0 +1,87 @@
+//! The plant state (READING-NOTES 3).
+
+/// The nine states of the vehicle and its moving mass, in the paper's notation.
+///
+/// SNAME users know `x, y, theta, u, v, r` as `x`, `-z`, `theta`, `u`, `w`, `q`: `y` here is
+/// height (gravity along `-y`), so diving means `y` decreasing.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct State {
+    /// Inertial horizontal position of the centre of buoyancy, m.
+    pub x: f64,
+    /// Inertial height of the centre of buoyancy, m (up is positive).
+    pub y: f64,
+    /// Pitch angle, rad, counter-clockwise positive (nose up).
+    pub theta: f64,
+    /// Surge velocity in the body frame, m/s.
+    pub u: f64,
+    /// Heave velocity in the body frame, m/s.
+    pub v: f64,
+    /// Pitch rate, rad/s.
+    pub r: f64,
+    /// Offset of the point mass from the centre of buoyancy along the body x axis, m.
+    pub s: f64,
+    /// Velocity of the point mass along the slot, m/s.
+    pub s_dot: f64,
+    /// Servo force on the point mass, the interaction force of eq. (4), N (a state through the
+    /// lag of eq. (21)).
+    pub w1: f64,
+}
+
+impl State {
+    /// Number of states.
+    pub const LEN: usize = 9;
+    /// State names as used in files and outputs, in the order of [`State::to_array`].
+    pub const NAMES: [&'static str; 9] = ["x", "y", "theta", "u", "v", "r", "s", "s_dot", "w1"];
+
+    /// The states as an array in the order of [`State::NAMES`].
+    #[inline(always)]
+    pub fn to_array(&self) -> [f64; 9] {
+        [
+            self.x, self.y, self.theta, self.u, self.v, self.r, self.s, self.s_dot, self.w1,
+        ]
+    }
+
+    /// The inverse of [`State::to_array`].
+    #[inline(always)]
+    pub fn from_array(a: [f64; 9]) -> Self {
+        let [x, y, theta, u, v, r, s, s_dot, w1] = a;
+        State {
+            x,
+            y,
+            theta,
+            u,
+            v,
+            r,
+            s,
+            s_dot,
+            w1,
+        }
+    }
+
+    /// True when every state is finite.
+    pub fn is_finite(&self) -> bool {
+        self.to_array().iter().all(|v| v.is_finite())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn array_round_trip_keeps_every_state_in_its_named_place() {
+        let a = [1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0];
+        let st = State::from_array(a);
+        assert_eq!(st.to_array(), a);
+        assert_eq!((st.theta, st.r, st.w1), (3.0, 6.0, 9.0));
+        assert_eq!(State::NAMES[7], "s_dot");
+    }
+
+    #[test]
+    fn non_finite_states_are_detected() {
+        let mut st = State::default();
+        assert!(st.is_finite());
+        st.v = f64::NAN;
+        assert!(!st.is_finite());
+    }
+}

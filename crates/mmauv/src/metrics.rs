@@ -1,0 +1,287 @@
+//! Performance metrics of a run, accumulated sample by sample (no time series kept), and the
+//! `summary.json` they make.
+
+use serde::Serialize;
+
+use crate::scenario::Scenario;
+use crate::sim::{Outcome, Recorder, Sample};
+
+/// Error statistics over a set of samples.
+#[derive(Clone, Copy, Debug, Default)]
+struct ErrorStats {
+    n: u64,
+    max_ex: f64,
+    max_ey: f64,
+    sum_ex2: f64,
+    sum_ey2: f64,
+    /// Body-frame errors, over samples with tracking signals only.
+    max_e1: Option<f64>,
+    max_e2: Option<f64>,
+}
+
+impl ErrorStats {
+    fn add(&mut self, ex: f64, ey: f64, e_q: Option<[f64; 2]>) {
+        self.n += 1;
+        self.max_ex = self.max_ex.max(ex.abs());
+        self.max_ey = self.max_ey.max(ey.abs());
+        self.sum_ex2 += ex * ex;
+        self.sum_ey2 += ey * ey;
+        if let Some([e1, e2]) = e_q {
+            self.max_e1 = Some(self.max_e1.unwrap_or(0.0).max(e1.abs()));
+            self.max_e2 = Some(self.max_e2.unwrap_or(0.0).max(e2.abs()));
+        }
+    }
+
+    fn some(&self, x: f64) -> Option<f64> {
+        (self.n > 0).then_some(x)
+    }
+
+    fn rms(&self, sum: f64) -> Option<f64> {
+        (self.n > 0).then(|| (sum / self.n as f64).sqrt())
+    }
+}
+
+/// Accumulates the metrics of [`Summary`] from the samples of a run.
+#[derive(Clone, Debug)]
+pub struct Metrics {
+    settle_time: f64,
+    all: ErrorStats,
+    settled: ErrorStats,
+    last_error: [f64; 2],
+    max_s: f64,
+    f_lo: f64,
+    f_hi: f64,
+    samples: u64,
+    f_saturated: u64,
+    tracking_samples: u64,
+    s_saturated: u64,
+    a_guarded: u64,
+}
+
+impl Metrics {
+    /// Metrics for a run of `scenario`.
+    pub fn new(scenario: &Scenario) -> Self {
+        Metrics {
+            settle_time: scenario.simulation.settle_time,
+            all: ErrorStats::default(),
+            settled: ErrorStats::default(),
+            last_error: [f64::NAN; 2],
+            max_s: 0.0,
+            f_lo: f64::INFINITY,
+            f_hi: f64::NEG_INFINITY,
+            samples: 0,
+            f_saturated: 0,
+            tracking_samples: 0,
+            s_saturated: 0,
+            a_guarded: 0,
+        }
+    }
+
+    /// The summary of a run that ended with `outcome`.
+    pub fn summary(&self, outcome: &Outcome) -> Summary {
+        let (a, s) = (&self.all, &self.settled);
+        let n = self.samples.max(1) as f64;
+        let tracking = (self.tracking_samples > 0).then_some(self.tracking_samples as f64);
+        Summary {
+            status: if outcome.divergence.is_some() {
+                Status::Diverged
+            } else {
+                Status::Ok
+            },
+            t_end: outcome.t_end,
+            samples: self.samples,
+            diverged_at: outcome.divergence.as_ref().map(|d| d.t),
+            divergence: outcome.divergence.as_ref().map(|d| d.to_string()),
+            max_abs_ex: a.some(a.max_ex),
+            max_abs_ey: a.some(a.max_ey),
+            rms_ex: a.rms(a.sum_ex2),
+            rms_ey: a.rms(a.sum_ey2),
+            max_abs_e1: a.max_e1,
+            max_abs_e2: a.max_e2,
+            max_abs_ex_settled: s.some(s.max_ex),
+            max_abs_ey_settled: s.some(s.max_ey),
+            rms_ex_settled: s.rms(s.sum_ex2),
+            rms_ey_settled: s.rms(s.sum_ey2),
+            max_abs_e1_settled: s.max_e1,
+            max_abs_e2_settled: s.max_e2,
+            final_ex: finite(self.last_error[0]),
+            final_ey: finite(self.last_error[1]),
+            max_abs_s: (self.samples > 0).then_some(self.max_s),
+            f_min: finite(self.f_lo),
+            f_max: finite(self.f_hi),
+            frac_f_saturated: (self.samples > 0).then(|| self.f_saturated as f64 / n),
+            frac_s_saturated: tracking.map(|t| self.s_saturated as f64 / t),
+            end_stop_contacts: outcome.stops.contacts,
+            time_at_stop: outcome.stops.time_at_stop,
+            a_guard_samples: tracking.map(|_| self.a_guarded),
+        }
+    }
+}
+
+fn finite(x: f64) -> Option<f64> {
+    x.is_finite().then_some(x)
+}
+
+impl Recorder for Metrics {
+    #[inline]
+    fn record(&mut self, sample: &Sample) {
+        let [ex, ey] = sample.inertial_error();
+        let tracking = sample.command.tracking;
+        let e_q = tracking.map(|tr| tr.e_q);
+        self.all.add(ex, ey, e_q);
+        if sample.t > self.settle_time {
+            self.settled.add(ex, ey, e_q);
+        }
+        self.last_error = [ex, ey];
+        self.samples += 1;
+        self.max_s = self.max_s.max(sample.state.s.abs());
+        let f = sample.applied.thrust;
+        self.f_lo = self.f_lo.min(f);
+        self.f_hi = self.f_hi.max(f);
+        if f != sample.command.thrust {
+            self.f_saturated += 1;
+        }
+        if let Some(tr) = tracking {
+            self.tracking_samples += 1;
+            if tr.s_c != tr.s_raw {
+                self.s_saturated += 1;
+            }
+            if tr.a_guarded {
+                self.a_guarded += 1;
+            }
+        }
+    }
+}
+
+/// How a run ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Status {
+    /// Reached the end.
+    Ok,
+    /// Stopped by divergence.
+    Diverged,
+}
+
+/// `summary.json`: one run's figures. Units: m, s, N; `null` where a metric does not apply (no
+/// samples after `settle_time`, or an open-loop run without tracking signals).
+#[derive(Clone, Debug, PartialEq, Serialize, serde::Deserialize)]
+pub struct Summary {
+    /// `ok` or `diverged`.
+    pub status: Status,
+    /// Time of the last sample written, s.
+    pub t_end: f64,
+    /// Samples written.
+    pub samples: u64,
+    /// Time of divergence, s.
+    pub diverged_at: Option<f64>,
+    /// What diverged, with the state.
+    pub divergence: Option<String>,
+    /// `max |x - x_d|`, m.
+    pub max_abs_ex: Option<f64>,
+    /// `max |y - y_d|`, m.
+    pub max_abs_ey: Option<f64>,
+    /// RMS of `x - x_d` over samples, m.
+    pub rms_ex: Option<f64>,
+    /// RMS of `y - y_d` over samples, m.
+    pub rms_ey: Option<f64>,
+    /// `max |e1|` (body-frame surge error), m.
+    pub max_abs_e1: Option<f64>,
+    /// `max |e2|` (body-frame heave error), m.
+    pub max_abs_e2: Option<f64>,
+    /// `max_abs_ex` over `t > settle_time`.
+    pub max_abs_ex_settled: Option<f64>,
+    /// `max_abs_ey` over `t > settle_time`.
+    pub max_abs_ey_settled: Option<f64>,
+    /// `rms_ex` over `t > settle_time`.
+    pub rms_ex_settled: Option<f64>,
+    /// `rms_ey` over `t > settle_time`.
+    pub rms_ey_settled: Option<f64>,
+    /// `max_abs_e1` over `t > settle_time`.
+    pub max_abs_e1_settled: Option<f64>,
+    /// `max_abs_e2` over `t > settle_time`.
+    pub max_abs_e2_settled: Option<f64>,
+    /// `x - x_d` at the last sample, m.
+    pub final_ex: Option<f64>,
+    /// `y - y_d` at the last sample, m.
+    pub final_ey: Option<f64>,
+    /// `max |s|`, m.
+    pub max_abs_s: Option<f64>,
+    /// Least applied thrust, N.
+    pub f_min: Option<f64>,
+    /// Greatest applied thrust, N.
+    pub f_max: Option<f64>,
+    /// Fraction of samples whose thrust demand was outside the thruster's limits.
+    pub frac_f_saturated: Option<f64>,
+    /// Fraction of samples whose offset demand of eq. (14) was outside the slot.
+    pub frac_s_saturated: Option<f64>,
+    /// Impacts of the mass on an end of the slot.
+    pub end_stop_contacts: u64,
+    /// Time the mass rested at an end of the slot, s.
+    pub time_at_stop: f64,
+    /// Samples at which the guard on `A` acted.
+    pub a_guard_samples: Option<u64>,
+}
+
+impl Summary {
+    /// Names of the numeric metrics, as in `summary.json`.
+    pub const METRICS: [&'static str; 25] = [
+        "t_end",
+        "max_abs_ex",
+        "max_abs_ey",
+        "rms_ex",
+        "rms_ey",
+        "max_abs_e1",
+        "max_abs_e2",
+        "max_abs_ex_settled",
+        "max_abs_ey_settled",
+        "rms_ex_settled",
+        "rms_ey_settled",
+        "max_abs_e1_settled",
+        "max_abs_e2_settled",
+        "final_ex",
+        "final_ey",
+        "max_abs_s",
+        "f_min",
+        "f_max",
+        "frac_f_saturated",
+        "frac_s_saturated",
+        "end_stop_contacts",
+        "time_at_stop",
+        "a_guard_samples",
+        "samples",
+        "diverged_at",
+    ];
+
+    /// The metric called `name` (one of [`Summary::METRICS`]), `None` when it does not apply.
+    pub fn metric(&self, name: &str) -> Option<f64> {
+        Some(match name {
+            "t_end" => self.t_end,
+            "samples" => self.samples as f64,
+            "diverged_at" => return self.diverged_at,
+            "max_abs_ex" => return self.max_abs_ex,
+            "max_abs_ey" => return self.max_abs_ey,
+            "rms_ex" => return self.rms_ex,
+            "rms_ey" => return self.rms_ey,
+            "max_abs_e1" => return self.max_abs_e1,
+            "max_abs_e2" => return self.max_abs_e2,
+            "max_abs_ex_settled" => return self.max_abs_ex_settled,
+            "max_abs_ey_settled" => return self.max_abs_ey_settled,
+            "rms_ex_settled" => return self.rms_ex_settled,
+            "rms_ey_settled" => return self.rms_ey_settled,
+            "max_abs_e1_settled" => return self.max_abs_e1_settled,
+            "max_abs_e2_settled" => return self.max_abs_e2_settled,
+            "final_ex" => return self.final_ex,
+            "final_ey" => return self.final_ey,
+            "max_abs_s" => return self.max_abs_s,
+            "f_min" => return self.f_min,
+            "f_max" => return self.f_max,
+            "frac_f_saturated" => return self.frac_f_saturated,
+            "frac_s_saturated" => return self.frac_s_saturated,
+            "end_stop_contacts" => self.end_stop_contacts as f64,
+            "time_at_stop" => self.time_at_stop,
+            "a_guard_samples" => return self.a_guard_samples.map(|n| n as f64),
+            _ => return None,
+        })
+    }
+}

@@ -1,0 +1,551 @@
+//! A checked walk over a parsed TOML tree that collects every problem of a file at once.
+//!
+//! serde's derive stops at the first error and cannot say "did you mean"; this walker reads each
+//! key by name, checks its type and range, remembers which keys it asked for, and at the end of a
+//! table reports every key nobody asked for (what `deny_unknown_fields` does, with a
+//! suggestion). Problems carry the key path (`controller.k_e`, `disturbance.surge[1].omega`);
+//! [`locate`] turns a path into a line and column of the source.
+
+use std::fmt;
+
+use toml::{Table, Value};
+
+/// One problem found in a scenario or campaign file.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Problem {
+    /// Key path, e.g. `controller.k_e` or `disturbance.surge[0].omega`.
+    pub path: String,
+    /// What is wrong and what is allowed.
+    pub message: String,
+    /// Where the key is: `file:line:column`, `--set`, or nothing when unknown.
+    pub location: Option<String>,
+}
+
+impl fmt::Display for Problem {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match &self.location {
+            Some(loc) => write!(f, "{loc}: {}: {}", self.path, self.message),
+            None => write!(f, "{}: {}", self.path, self.message),
+        }
+    }
+}
+
+/// Errors and warnings collected while reading.
+#[derive(Clone, Debug, Default)]
+pub struct Diagnostics {
+    /// Problems that make the file unusable.
+    pub errors: Vec<Problem>,
+    /// Problems worth knowing about that do not stop a run.
+    pub warnings: Vec<Problem>,
+}
+
+impl Diagnostics {
+    /// Records an error at `path`.
+    pub fn error(&mut self, path: impl Into<String>, message: impl Into<String>) {
+        self.errors.push(Problem {
+            path: path.into(),
+            message: message.into(),
+            location: None,
+        });
+    }
+
+    /// Records a warning at `path`.
+    pub fn warn(&mut self, path: impl Into<String>, message: impl Into<String>) {
+        self.warnings.push(Problem {
+            path: path.into(),
+            message: message.into(),
+            location: None,
+        });
+    }
+}
+
+/// What a number must satisfy besides being finite.
+#[derive(Clone, Copy, Debug)]
+pub enum Rule {
+    /// Any finite number.
+    Finite,
+    /// `> 0`.
+    Positive,
+    /// `>= 0`.
+    NonNegative,
+    /// `lo <= x <= hi`.
+    Between(f64, f64),
+    /// `lo < x < hi`.
+    Inside(f64, f64),
+}
+
+impl Rule {
+    fn check(self, x: f64) -> Result<(), String> {
+        let ok = match self {
+            Rule::Finite => true,
+            Rule::Positive => x > 0.0,
+            Rule::NonNegative => x >= 0.0,
+            Rule::Between(lo, hi) => (lo..=hi).contains(&x),
+            Rule::Inside(lo, hi) => x > lo && x < hi,
+        };
+        if ok { Ok(()) } else { Err(self.describe()) }
+    }
+
+    fn describe(self) -> String {
+        match self {
+            Rule::Finite => "a finite number".into(),
+            Rule::Positive => "a number > 0".into(),
+            Rule::NonNegative => "a number >= 0".into(),
+            Rule::Between(lo, hi) => format!("a number in [{lo}, {hi}]"),
+            Rule::Inside(lo, hi) => format!("a number in ({lo}, {hi})"),
+        }
+    }
+}
+
+/// The TOML type name of a value, for messages.
+pub fn type_name(v: &Value) -> &'static str {
+    match v {
+        Value::String(_) => "a string",
+        Value::Integer(_) => "an integer",
+        Value::Float(_) => "a float",
+        Value::Boolean(_) => "a boolean",
+        Value::Datetime(_) => "a date-time",
+        Value::Array(_) => "an array",
+        Value::Table(_) => "a table",
+    }
+}
+
+/// A short rendering of a value for messages.
+pub fn show(v: &Value) -> String {
+    let s = match v {
+        Value::String(s) => format!("{s:?}"),
+        Value::Table(_) => "{...}".into(),
+        other => other.to_string(),
+    };
+    if s.len() > 60 {
+        format!("{}...", &s[..s.floor_char_boundary(57)])
+    } else {
+        s
+    }
+}
+
+/// A number from a TOML value: floats and integers both count.
+fn as_number(v: &Value) -> Option<f64> {
+    match v {
+        Value::Float(x) => Some(*x),
+        Value::Integer(i) => Some(*i as f64),
+        _ => None,
+    }
+}
+
+/// Checks a number against [`Rule`], recording an error at `path`. Returns it when valid.
+pub fn check_number(d: &mut Diagnostics, path: &str, v: &Value, rule: Rule, what: &str) -> Option<f64> {
+    let Some(x) = as_number(v) else {
+        d.error(path, format!("expected {what}, found {} {}", type_name(v), show(v)));
+        return None;
+    };
+    if !x.is_finite() {
+        d.error(path, format!("= {x}: expected {what}, and it must be finite"));
+        return None;
+    }
+    match rule.check(x) {
+        Ok(()) => Some(x),
+        Err(allowed) => {
+            d.error(path, format!("= {x}: expected {what}: {allowed}"));
+            None
+        }
+    }
+}
+
+/// One table of the file being read.
+pub struct Section<'a> {
+    path: String,
+    table: Option<&'a Table>,
+    known: Vec<&'static str>,
+}
+
+impl<'a> Section<'a> {
+    /// The top-level table.
+    pub fn root(table: &'a Table) -> Self {
+        Section {
+            path: String::new(),
+            table: Some(table),
+            known: Vec::new(),
+        }
+    }
+
+    /// A section at `path` that may be missing.
+    pub fn new(path: String, table: Option<&'a Table>) -> Self {
+        Section {
+            path,
+            table,
+            known: Vec::new(),
+        }
+    }
+
+    /// The path of `key` in this section.
+    pub fn key_path(&self, key: &str) -> String {
+        if self.path.is_empty() {
+            key.to_string()
+        } else {
+            format!("{}.{key}", self.path)
+        }
+    }
+
+    /// This section's own path.
+    pub fn path(&self) -> &str {
+        &self.path
+    }
+
+    /// True when the section is present in the file.
+    pub fn is_present(&self) -> bool {
+        self.table.is_some()
+    }
+
+    /// True when `key` is present.
+    pub fn has(&self, key: &str) -> bool {
+        self.table.is_some_and(|t| t.contains_key(key))
+    }
+
+    /// The raw value of `key`, marking the key as known.
+    pub fn get(&mut self, key: &'static str) -> Option<&'a Value> {
+        self.known.push(key);
+        self.table.and_then(|t| t.get(key))
+    }
+
+    /// A required-or-defaulted number. On error, records it and returns NaN (the scenario is
+    /// rejected anyway).
+    pub fn num(
+        &mut self,
+        d: &mut Diagnostics,
+        key: &'static str,
+        default: Option<f64>,
+        rule: Rule,
+        what: &str,
+    ) -> f64 {
+        let path = self.key_path(key);
+        match self.get(key) {
+            Some(v) => check_number(d, &path, v, rule, what).unwrap_or(f64::NAN),
+            None => default.unwrap_or_else(|| {
+                d.error(path, format!("missing; expected {what}"));
+                f64::NAN
+            }),
+        }
+    }
+
+    /// A boolean with a default.
+    pub fn boolean(&mut self, d: &mut Diagnostics, key: &'static str, default: bool) -> bool {
+        let path = self.key_path(key);
+        match self.get(key) {
+            None => default,
+            Some(Value::Boolean(b)) => *b,
+            Some(v) => {
+                d.error(path, format!("expected true or false, found {} {}", type_name(v), show(v)));
+                default
+            }
+        }
+    }
+
+    /// A string, required when `default` is `None`.
+    pub fn string(
+        &mut self,
+        d: &mut Diagnostics,
+        key: &'static str,
+        default: Option<&str>,
+    ) -> Option<String> {
+        let path = self.key_path(key);
+        match self.get(key) {
+            None => {
+                if default.is_none() {
+                    d.error(path, "missing; expected a string");
+                }
+                default.map(str::to_string)
+            }
+            Some(Value::String(s)) => Some(s.clone()),
+            Some(v) => {
+                d.error(path, format!("expected a string, found {} {}", type_name(v), show(v)));
+                None
+            }
+        }
+    }
+
+    /// One of the names in `choices`, with a suggestion when it is none of them.
+    pub fn choice(
+        &mut self,
+        d: &mut Diagnostics,
+        key: &'static str,
+        default: Option<&'static str>,
+        choices: &[&'static str],
+    ) -> Option<&'static str> {
+        let path = self.key_path(key);
+        let given = self.string(d, key, default)?;
+        match choices.iter().find(|c| **c == given) {
+            Some(c) => Some(c),
+            None => {
+                let list = choices.iter().map(|c| format!("`{c}`")).collect::<Vec<_>>().join(", ");
+                let hint = suggestion(&given, choices)
+                    .map(|s| format!("; did you mean `{s}`?"))
+                    .unwrap_or_default();
+                d.error(path, format!("= {given:?}: expected one of {list}{hint}"));
+                None
+            }
+        }
+    }
+
+    /// A sub-table, which may be missing (then it reads as empty).
+    pub fn section(&mut self, d: &mut Diagnostics, key: &'static str) -> Section<'a> {
+        let path = self.key_path(key);
+        match self.get(key) {
+            None => Section::new(path, None),
+            Some(Value::Table(t)) => Section::new(path, Some(t)),
+            Some(v) => {
+                d.error(&path, format!("expected a table, found {} {}", type_name(v), show(v)));
+                Section::new(path, None)
+            }
+        }
+    }
+
+    /// An array of tables (e.g. disturbance terms); missing reads as empty.
+    pub fn tables(&mut self, d: &mut Diagnostics, key: &'static str) -> Vec<Section<'a>> {
+        let path = self.key_path(key);
+        match self.get(key) {
+            None => Vec::new(),
+            Some(Value::Array(items)) => items
+                .iter()
+                .enumerate()
+                .filter_map(|(i, item)| {
+                    let item_path = format!("{path}[{i}]");
+                    match item {
+                        Value::Table(t) => Some(Section::new(item_path, Some(t))),
+                        v => {
+                            d.error(
+                                item_path,
+                                format!("expected a table, found {} {}", type_name(v), show(v)),
+                            );
+                            None
+                        }
+                    }
+                })
+                .collect(),
+            Some(v) => {
+                d.error(path, format!("expected an array of tables, found {} {}", type_name(v), show(v)));
+                Vec::new()
+            }
+        }
+    }
+
+    /// An array of exactly `N` numbers, each checked against `rule`.
+    pub fn numbers<const N: usize>(
+        &mut self,
+        d: &mut Diagnostics,
+        key: &'static str,
+        default: Option<[f64; N]>,
+        rule: Rule,
+        what: &str,
+    ) -> [f64; N] {
+        let path = self.key_path(key);
+        match self.get(key) {
+            None => default.unwrap_or_else(|| {
+                d.error(path, format!("missing; expected {N} numbers ({what})"));
+                [f64::NAN; N]
+            }),
+            Some(v) => read_row(d, &path, v, rule, what).unwrap_or([f64::NAN; N]),
+        }
+    }
+
+    /// Reports every key of the table that nobody asked for.
+    pub fn finish(self, d: &mut Diagnostics) {
+        let Some(table) = self.table else { return };
+        for key in table.keys() {
+            if self.known.contains(&key.as_str()) {
+                continue;
+            }
+            let hint = match suggestion(key, &self.known) {
+                Some(s) => format!("did you mean `{s}`?"),
+                None if self.known.is_empty() => "this table takes no keys".to_string(),
+                None => format!("known keys here: {}", self.known.join(", ")),
+            };
+            d.error(self.key_path(key), format!("unknown key; {hint}"));
+        }
+    }
+}
+
+/// An array of exactly `N` numbers at `path`.
+pub fn read_row<const N: usize>(
+    d: &mut Diagnostics,
+    path: &str,
+    v: &Value,
+    rule: Rule,
+    what: &str,
+) -> Option<[f64; N]> {
+    let Value::Array(items) = v else {
+        d.error(path, format!("expected an array of {N} numbers ({what}), found {} {}", type_name(v), show(v)));
+        return None;
+    };
+    if items.len() != N {
+        d.error(path, format!("expected {N} numbers ({what}), found {}", items.len()));
+        return None;
+    }
+    let mut out = [0.0; N];
+    let mut ok = true;
+    for (i, item) in items.iter().enumerate() {
+        match check_number(d, &format!("{path}[{i}]"), item, rule, "a number") {
+            Some(x) => out[i] = x,
+            None => ok = false,
+        }
+    }
+    ok.then_some(out)
+}
+
+/// The closest of `candidates` to `given`, if close enough to be a likely typo.
+pub fn suggestion<'c>(given: &str, candidates: &[&'c str]) -> Option<&'c str> {
+    candidates
+        .iter()
+        .map(|c| (strsim::jaro_winkler(given, c), *c))
+        .filter(|(score, _)| *score > 0.8)
+        .max_by(|a, b| a.0.total_cmp(&b.0))
+        .map(|(_, c)| c)
+}
+
+/// The 1-based line and column of the key at `path` (`a.b[2].c`) in TOML `source`, if found.
+pub fn locate(source: &str, path: &str) -> Option<(usize, usize)> {
+    use toml::de::{DeTable, DeValue};
+    let root = DeTable::parse(source).ok()?;
+    let mut table = root.get_ref();
+    let mut span = None;
+    let mut value: Option<&DeValue> = None;
+    for part in split_path(path) {
+        match part {
+            PathPart::Key(k) => {
+                let t = match value {
+                    None => table,
+                    Some(DeValue::Table(t)) => t,
+                    Some(_) => return None,
+                };
+                let (key, v) = t.iter().find(|(key, _)| key.get_ref().as_ref() == k)?;
+                span = Some(key.span());
+                value = Some(v.get_ref());
+                if let DeValue::Table(t) = v.get_ref() {
+                    table = t;
+                }
+            }
+            PathPart::Index(i) => {
+                let Some(DeValue::Array(items)) = value else { return None };
+                let item = items.get(i)?;
+                span = Some(item.span());
+                value = Some(item.get_ref());
+            }
+        }
+    }
+    let offset = span?.start;
+    let before = &source[..offset.min(source.len())];
+    let line = before.matches('\n').count() + 1;
+    let col = before.rfind('\n').map_or(before.len(), |nl| before.len() - nl - 1) + 1;
+    Some((line, col))
+}
+
+/// One component of a key path.
+#[derive(Clone, Debug, PartialEq)]
+pub enum PathPart<'p> {
+    /// A table key.
+    Key(&'p str),
+    /// An array index.
+    Index(usize),
+}
+
+/// Splits `a.b[2].c` into its parts; a malformed index reads as a key.
+pub fn split_path(path: &str) -> Vec<PathPart<'_>> {
+    let mut parts = Vec::new();
+    for segment in path.split('.') {
+        let (name, mut rest) = match segment.find('[') {
+            Some(i) => (&segment[..i], &segment[i..]),
+            None => (segment, ""),
+        };
+        if !name.is_empty() {
+            parts.push(PathPart::Key(name));
+        }
+        while let Some(inner) = rest.strip_prefix('[') {
+            let Some(end) = inner.find(']') else {
+                parts.push(PathPart::Key(rest));
+                break;
+            };
+            match inner[..end].parse() {
+                Ok(i) => parts.push(PathPart::Index(i)),
+                Err(_) => parts.push(PathPart::Key(&rest[..end + 2])),
+            }
+            rest = &inner[end + 1..];
+        }
+    }
+    parts
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn parse(s: &str) -> Table {
+        toml::from_str(s).unwrap()
+    }
+
+    #[test]
+    fn numbers_are_checked_for_type_finiteness_and_range() {
+        let t = parse("a = 1\nb = -2.0\nc = 'x'\nd = inf\ne = nan\n");
+        let mut d = Diagnostics::default();
+        let mut s = Section::root(&t);
+        assert_eq!(s.num(&mut d, "a", None, Rule::Positive, "a mass, kg"), 1.0);
+        assert!(s.num(&mut d, "b", None, Rule::Positive, "a mass, kg").is_nan());
+        assert!(s.num(&mut d, "c", None, Rule::Finite, "a gain").is_nan());
+        assert!(s.num(&mut d, "d", None, Rule::Finite, "a gain").is_nan());
+        assert!(s.num(&mut d, "e", None, Rule::Finite, "a gain").is_nan());
+        assert_eq!(s.num(&mut d, "f", Some(7.0), Rule::Finite, "a gain"), 7.0);
+        assert!(s.num(&mut d, "g", None, Rule::Finite, "a gain").is_nan());
+        s.finish(&mut d);
+        let msgs: Vec<String> = d.errors.iter().map(|p| p.to_string()).collect();
+        assert_eq!(msgs.len(), 5, "{msgs:#?}");
+        assert_eq!(msgs[0], "b: = -2: expected a mass, kg: a number > 0");
+        assert!(msgs[1].starts_with("c: expected a gain, found a string \"x\""));
+        assert!(msgs[2].contains("= inf") && msgs[2].contains("finite"));
+        assert!(msgs[3].contains("= NaN") && msgs[3].contains("finite"));
+        assert_eq!(msgs[4], "g: missing; expected a gain");
+    }
+
+    #[test]
+    fn unknown_keys_get_a_suggestion() {
+        let t = parse("[controller]\nk_ee = 3\nzzz = 1\n");
+        let mut d = Diagnostics::default();
+        let mut root = Section::root(&t);
+        let mut c = root.section(&mut d, "controller");
+        c.num(&mut d, "k_e", Some(1.0), Rule::Positive, "a gain");
+        c.num(&mut d, "k_z", Some(1.0), Rule::Positive, "a gain");
+        c.finish(&mut d);
+        root.finish(&mut d);
+        assert_eq!(d.errors.len(), 2);
+        assert_eq!(d.errors[0].path, "controller.k_ee");
+        assert!(d.errors[0].message.contains("did you mean `k_e`?"));
+        assert_eq!(d.errors[1].path, "controller.zzz");
+        assert!(d.errors[1].message.contains("known keys here: k_e, k_z"));
+    }
+
+    #[test]
+    fn choices_name_the_allowed_values() {
+        let t = parse("kind = 'paper-dve'\n");
+        let mut d = Diagnostics::default();
+        let mut s = Section::root(&t);
+        assert_eq!(s.choice(&mut d, "kind", None, &["paper-dive", "line"]), None);
+        assert!(d.errors[0].message.contains("expected one of `paper-dive`, `line`"));
+        assert!(d.errors[0].message.contains("did you mean `paper-dive`?"));
+    }
+
+    #[test]
+    fn paths_are_located_in_the_source() {
+        let src = "name = 'x'\n\n[controller]\nk_e = 30.0\n\n[disturbance]\nsurge = [\n  { kind = 'sine', omega = 1.0 },\n  { kind = 'constant', value = 2 },\n]\n";
+        assert_eq!(locate(src, "name"), Some((1, 1)));
+        assert_eq!(locate(src, "controller.k_e"), Some((4, 1)));
+        assert_eq!(locate(src, "disturbance.surge[1]"), Some((9, 3)));
+        assert_eq!(locate(src, "disturbance.surge[1].value"), Some((9, 24)));
+        assert_eq!(locate(src, "controller.nothing"), None);
+    }
+
+    #[test]
+    fn key_paths_split_into_keys_and_indices() {
+        use PathPart::*;
+        assert_eq!(split_path("a.b[2].c"), vec![Key("a"), Key("b"), Index(2), Key("c")]);
+        assert_eq!(split_path("x[0][1]"), vec![Key("x"), Index(0), Index(1)]);
+        assert_eq!(split_path("k_e"), vec![Key("k_e")]);
+    }
+}
