@@ -296,9 +296,8 @@ mod tests {
         let w2 = -m * (2.0 * st.s_dot * st.r + st.s * r_dot);
         let w3 = st.s * (-m * p.g * cos(st.theta) - m * v_dot - m * st.u * st.r + w2);
         let heave = -p.m11 * st.u * st.r - p.y_v * st.v - p.y_vv * st.v.abs() * st.v + w2 + tau_v;
-        let pitch = (p.m11 - p.m22) * st.u * st.v - p.n_r * st.r - p.n_rr * st.r.abs() * st.r
-            + w3
-            + tau_r;
+        let pitch =
+            (p.m11 - p.m22) * st.u * st.v - p.n_r * st.r - p.n_rr * st.r.abs() * st.r + w3 + tau_r;
         assert!((p.m22 * v_dot - heave).abs() < 1e-12);
         assert!((p.m33 * r_dot - pitch).abs() < 1e-12);
     }

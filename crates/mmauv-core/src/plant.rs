@@ -14,7 +14,8 @@
 //!   1e-13 m), the state is advanced to it, `s` is set to the end exactly and the slot velocity
 //!   becomes `-e s_dot` with the restitution coefficient `e` (0: inelastic, the default). A
 //!   rebound slower than [`EndStops::REST_SPEED`], or more than [`EndStops::MAX_BOUNCES`] impacts
-//!   in one step, ends in contact. The rest of the step is integrated in the new mode.
+//!   in one step, ends in contact. The rest of the step is integrated in the new mode. A mass
+//!   released from one end and thrown against the other within a step is handled the same way.
 //! - *Contact*: the mass rests at the end while the free slot acceleration `s r^2 - w1/m` pushes
 //!   it outward: `s_ddot = 0`, and the stop's reaction closes the force path, so that the hull
 //!   feels `-m(s_ddot - s r^2) = m s r^2` in surge instead of `w1`. The mass leaves the stop as
@@ -68,7 +69,9 @@ impl EndStops {
 pub struct StepReport {
     /// Impacts of the mass on an end of the slot.
     pub contacts: u32,
-    /// Time the mass spent resting at an end, s (counted over (sub)steps it rested for whole).
+    /// Time the mass spent at an end, s: the length of every (sub)step that began with the mass
+    /// resting there, whether it stayed for all of it or was released during it (resolution: one
+    /// step).
     pub time_at_stop: f64,
 }
 
@@ -85,6 +88,8 @@ pub struct Plant {
 
 /// Tolerance on `s` when locating an impact, m.
 const IMPACT_TOL: f64 = 1e-13;
+/// Impacts handled within one step before the mass is simply kept at the end it reached.
+const MAX_EVENTS_PER_STEP: usize = 4 * EndStops::MAX_BOUNCES as usize;
 /// Iteration limit of the impact search.
 const IMPACT_MAX_ITER: usize = 100;
 
@@ -182,28 +187,32 @@ impl Plant {
         };
         let half = self.model.half_slot;
         let (mut t0, mut remaining) = (t, h);
-        loop {
+        for _ in 0..MAX_EVENTS_PER_STEP {
             let next = self.rk4_step(st, *contact, input, env, t0, remaining);
-            if *contact != SlotContact::Free {
-                // Held at the end for the whole (sub)step, or released during it.
-                if next.s == st.s && next.s_dot == 0.0 {
+            // An end the mass would pass (not the one it rests at: its acceleration is clamped
+            // there, so it cannot pass it).
+            let side = match *contact {
+                SlotContact::Upper if next.s < -half => Some(-1.0),
+                SlotContact::Lower if next.s > half => Some(1.0),
+                SlotContact::Free if next.s > half => Some(1.0),
+                SlotContact::Free if next.s < -half => Some(-1.0),
+                _ => None,
+            };
+            let Some(side) = side else {
+                if *contact != SlotContact::Free {
+                    // The (sub)step began at the end; the mass was held for all of it, or
+                    // released during it.
                     report.time_at_stop += remaining;
-                } else {
-                    *contact = SlotContact::Free;
+                    if next.s != st.s || next.s_dot != 0.0 {
+                        *contact = SlotContact::Free;
+                    }
                 }
                 *st = next;
                 return report;
-            }
-            let side = if next.s > half {
-                1.0
-            } else if next.s < -half {
-                -1.0
-            } else {
-                *st = next;
-                return report;
             };
-            let tau = self.locate_impact(st, side, next.s, input, env, t0, remaining);
-            let mut hit = self.rk4_step(st, SlotContact::Free, input, env, t0, tau);
+            let tau = self.locate_impact(st, *contact, side, next.s, input, env, t0, remaining);
+            // (A mass that crosses to the other end left its own end at once: no time at a stop.)
+            let mut hit = self.rk4_step(st, *contact, input, env, t0, tau);
             report.contacts += 1;
             let e = if report.contacts > EndStops::MAX_BOUNCES {
                 0.0
@@ -212,6 +221,7 @@ impl Plant {
             };
             hit.s = side * half;
             hit.s_dot *= -e;
+            *contact = SlotContact::Free;
             if hit.s_dot.abs() <= EndStops::REST_SPEED {
                 hit.s_dot = 0.0;
                 *contact = if side > 0.0 {
@@ -227,14 +237,19 @@ impl Plant {
                 return report;
             }
         }
+        // Forces so large that the mass crosses the slot over and over within one step: keep it
+        // at the end it reached, at rest, for the rest of the step.
+        report.time_at_stop += remaining;
+        report
     }
 
-    /// The time `tau` in `[0, h]` after which the free RK4 solution from `st` reaches the end
-    /// `side * l/2` (`s_end` is `s` after the whole step, beyond that end).
+    /// The time `tau` in `[0, h]` after which the RK4 solution from `st` in slot mode `contact`
+    /// reaches the end `side * l/2` (`s_end` is `s` after the whole step, beyond that end).
     #[allow(clippy::too_many_arguments)] // the step's full context; a struct would only rename it
     fn locate_impact<E: Environment>(
         &self,
         st: &State,
+        contact: SlotContact,
         side: f64,
         s_end: f64,
         input: &PlantInput,
@@ -243,9 +258,7 @@ impl Plant {
         h: f64,
     ) -> f64 {
         let half = self.model.half_slot;
-        let g = |tau: f64| {
-            side * self.rk4_step(st, SlotContact::Free, input, env, t, tau).s - half
-        };
+        let g = |tau: f64| side * self.rk4_step(st, contact, input, env, t, tau).s - half;
         let (mut a, mut fa) = (0.0, side * st.s - half);
         if fa >= 0.0 {
             return 0.0;
@@ -300,7 +313,12 @@ mod tests {
             r: 0.2,
             ..State::default()
         };
-        let d = p.derivative(&st, &PlantInput::default(), &EnvSample::default(), SlotContact::Free);
+        let d = p.derivative(
+            &st,
+            &PlantInput::default(),
+            &EnvSample::default(),
+            SlotContact::Free,
+        );
         // Pointing straight up: surge is +y, heave is -x.
         assert!((d.x + 0.5).abs() < 1e-15);
         assert!((d.y - 1.0).abs() < 1e-15);
@@ -394,7 +412,11 @@ mod tests {
         assert_eq!(st.s, 0.1);
         assert_eq!(st.s_dot, 0.0);
         assert_eq!(contact, SlotContact::Upper);
-        assert!(at_stop > 1.5 && at_stop < 2.0, "time at stop {at_stop}");
+        // It arrives after about 0.107 s (0.05 m at 0.2 m/s accelerating at 5 m/s^2).
+        assert!(
+            (at_stop - (2.0 - 0.107)).abs() < 0.002,
+            "time at stop {at_stop}"
+        );
         let env = EnvSample::default();
         let held = State { r: 0.3, ..st };
         let d = p.derivative(&held, &input, &env, contact);
@@ -427,6 +449,29 @@ mod tests {
         // w1 decays from +3 (pushing outward) through 0 near t = T ln 2 ~ 0.07 s.
         assert_eq!(released_at, Some(0));
         assert!(st.s > -0.1 && st.s_dot > 0.0);
+    }
+
+    /// A force so large that the mass, released from one end, crosses the whole slot within a
+    /// step: it must stop at the other end, not pass it.
+    #[test]
+    fn a_mass_thrown_from_one_end_to_the_other_stops_at_the_far_end() {
+        let p = plant(Some(EndStops { restitution: 0.0 }));
+        let mut st = State {
+            s: 0.1,
+            w1: 500.0,
+            ..State::default()
+        };
+        let mut contact = SlotContact::Upper;
+        let input = PlantInput {
+            thrust: 0.0,
+            w1c: 500.0,
+        };
+        let rep = p.step(&mut st, &mut contact, &input, &(), 0.0, 0.1);
+        assert_eq!(rep.contacts, 1);
+        assert_eq!((st.s, st.s_dot), (-0.1, 0.0));
+        assert_eq!(contact, SlotContact::Lower);
+        // 0.2 m at 500 m/s^2 takes sqrt(0.2 / 250) = 0.028 s; the rest of the step is at the stop.
+        assert!((rep.time_at_stop - (0.1 - 0.2f64.sqrt() / 250f64.sqrt())).abs() < 1e-3);
     }
 
     #[test]
@@ -467,5 +512,133 @@ mod tests {
         with.step(&mut a, &mut ca, &input, &(), 0.0, 0.1);
         without.step(&mut b, &mut cb, &input, &(), 0.0, 0.1);
         assert_eq!(a, b);
+    }
+
+    /// Kinetic energy of the hull `1/2 (m11 u^2 + m22 v^2 + m33 r^2)`: the total energy when the
+    /// mass sits at the centre at rest.
+    fn hull_energy(p: &VehicleParams, st: &State) -> f64 {
+        0.5 * (p.m11 * st.u * st.u + p.m22 * st.v * st.v + p.m33 * st.r * st.r)
+    }
+
+    proptest::proptest! {
+        /// The heave/pitch mass matrix is symmetric positive definite for any offset, whenever
+        /// the heave mass exceeds the point mass it contains.
+        #[test]
+        fn the_heave_pitch_mass_matrix_is_positive_definite(
+            s in -10.0..10.0f64, m in 0.001..200.0f64, m33 in 1.0..500.0f64
+        ) {
+            let mut params = ModelParams::default();
+            params.moving_mass.mass = m;
+            params.vehicle.m33 = m33;
+            let a = Model::new(params).heave_pitch_mass_matrix(s);
+            proptest::prop_assert_eq!(a[0][1], a[1][0]);
+            proptest::prop_assert!(a[0][0] > 0.0);
+            proptest::prop_assert!(a[0][0] * a[1][1] - a[0][1] * a[1][0] > 0.0);
+        }
+
+        /// With thrust, servo, disturbance and current off and the mass at rest at the centre,
+        /// the Coriolis and Munk terms of eq. (2) exchange energy without creating any, and the
+        /// hull energy falls at exactly the damping power.
+        #[test]
+        fn energy_falls_at_the_damping_power_with_all_inputs_off(
+            theta in -3.0..3.0f64, u in -2.0..2.0f64, v in -2.0..2.0f64, r in -1.0..1.0f64
+        ) {
+            let p = plant(None);
+            let v_p = *p.model.vehicle();
+            let st = State { theta, u, v, r, ..State::default() };
+            let d = p.derivative(&st, &PlantInput::default(), &EnvSample::default(), SlotContact::Free);
+            let power = v_p.m11 * u * d.u + v_p.m22 * v * d.v + v_p.m33 * r * d.r;
+            let damping = (v_p.x_u + v_p.x_uu * u.abs()) * u * u
+                + (v_p.y_v + v_p.y_vv * v.abs()) * v * v
+                + (v_p.n_r + v_p.n_rr * r.abs()) * r * r;
+            proptest::prop_assert!((power + damping).abs() <= 1e-12 * (1.0 + damping));
+            proptest::prop_assert!(power <= 0.0);
+            proptest::prop_assert_eq!((d.s, d.s_dot, d.w1), (0.0, 0.0, 0.0));
+        }
+
+        /// The same along RK4 trajectories: the energy never rises from one step to the next.
+        #[test]
+        fn energy_never_rises_along_an_unforced_run(
+            u in -1.0..1.0f64, v in -1.0..1.0f64, r in -0.5..0.5f64
+        ) {
+            let p = plant(None);
+            let mut st = State { u, v, r, ..State::default() };
+            let mut contact = SlotContact::Free;
+            let mut e = hull_energy(p.model.vehicle(), &st);
+            for i in 0..2000 {
+                p.step(&mut st, &mut contact, &PlantInput::default(), &(), i as f64 * 0.1, 0.1);
+                let next = hull_energy(p.model.vehicle(), &st);
+                proptest::prop_assert!(next <= e * (1.0 + 1e-14), "step {i}: {e} -> {next}");
+                e = next;
+            }
+            proptest::prop_assert!(e < 1e-3 * (0.5 * 215.0 * u * u + 0.5 * 265.0 * v * v + 40.0 * r * r) + 1e-12);
+        }
+    }
+
+    /// What the paper leaves out: with the mass off the centre the model of eqs. (2), (4) and
+    /// (19) is not passive. Take the energy of hull and mass,
+    /// `E = 1/2 m11 u^2 + 1/2 [v r] A(s) [v r]^T + 1/2 m s_dot^2 + m g s sin(theta)`
+    /// with `A(s)` the heave/pitch mass matrix; along the unforced model (`F = w1 = tau = 0`,
+    /// no damping) its rate is `-m s_dot v r - m s u r^2 + m g s_dot sin(theta)`, because eq.
+    /// (19) leaves the hull's acceleration `u_dot - v r` and gravity along the slot out of the
+    /// mass's own equation. For `s u < 0` the energy grows with no input at all.
+    #[test]
+    fn paper_model_is_not_passive_with_the_mass_off_centre() {
+        let mut params = ModelParams::default();
+        let v = &mut params.vehicle;
+        (v.x_u, v.x_uu, v.y_v, v.y_vv, v.n_r, v.n_rr) = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+        let p = Plant {
+            model: Model::new(params),
+            thruster: ThrusterLimits::default(),
+            end_stops: None,
+        };
+        let (m, g) = (1.0, 9.81);
+        let energy_rate = |st: &State| {
+            let d = p.derivative(
+                st,
+                &PlantInput::default(),
+                &EnvSample::default(),
+                SlotContact::Free,
+            );
+            let a = p.model.heave_pitch_mass_matrix(st.s);
+            let da = [
+                [0.0, m * st.s_dot],
+                [m * st.s_dot, 2.0 * m * st.s * st.s_dot],
+            ];
+            let (vr, vr_dot) = ([st.v, st.r], [d.v, d.r]);
+            let quad = |mat: [[f64; 2]; 2], x: [f64; 2], y: [f64; 2]| {
+                x[0] * (mat[0][0] * y[0] + mat[0][1] * y[1])
+                    + x[1] * (mat[1][0] * y[0] + mat[1][1] * y[1])
+            };
+            215.0 * st.u * d.u
+                + quad(a, vr, vr_dot)
+                + 0.5 * quad(da, vr, vr)
+                + m * st.s_dot * d.s_dot
+                + m * g
+                    * (st.s_dot * crate::math::sin(st.theta)
+                        + st.s * crate::math::cos(st.theta) * st.r)
+        };
+        let st = State {
+            theta: 0.3,
+            u: 0.5,
+            v: 0.2,
+            r: 0.4,
+            s: -0.05,
+            s_dot: 0.02,
+            ..State::default()
+        };
+        let predicted = -m * st.s_dot * st.v * st.r - m * st.s * st.u * st.r * st.r
+            + m * g * st.s_dot * crate::math::sin(st.theta);
+        let rate = energy_rate(&st);
+        assert!(
+            (rate - predicted).abs() < 1e-12,
+            "dE/dt {rate} vs {predicted}"
+        );
+        let resting = State { s_dot: 0.0, ..st };
+        assert!(
+            energy_rate(&resting) > 0.0,
+            "energy grows with no input: {}",
+            energy_rate(&resting)
+        );
     }
 }

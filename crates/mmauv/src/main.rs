@@ -139,7 +139,9 @@ fn check(spec: &str, set: &[Override]) -> Result<u8, Failure> {
 fn run(args: RunArgs) -> Result<u8, Failure> {
     let loaded = load(&args.scenario, &args.set)?;
     let s = &loaded.scenario;
-    let dir = args.out.unwrap_or_else(|| PathBuf::from("out").join(&s.name));
+    let dir = args
+        .out
+        .unwrap_or_else(|| PathBuf::from("out").join(&s.name));
     let result = mmauv::run_to_dir(s, &dir, !args.no_plots).map_err(Failure::input)?;
     print_summary(&s.name, s.simulation.settle_time, &result.summary);
     let names: Vec<String> = result
@@ -150,7 +152,10 @@ fn run(args: RunArgs) -> Result<u8, Failure> {
     println!("wrote {}/: {}", dir.display(), names.join(" "));
     match &result.outcome.divergence {
         Some(d) => {
-            eprintln!("error: the simulation {d}; the outputs up to t = {} s are written", result.outcome.t_end);
+            eprintln!(
+                "error: the simulation {d}; the outputs up to t = {} s are written",
+                result.outcome.t_end
+            );
             Ok(1)
         }
         None => Ok(0),
@@ -163,8 +168,16 @@ fn print_summary(name: &str, settle: f64, s: &Summary) {
         mmauv::metrics::Status::Ok => "ok",
         mmauv::metrics::Status::Diverged => "DIVERGED",
     };
-    println!("{name}: {status}, {} samples to t = {} s", s.samples, s.t_end);
-    println!("  {:<22} {:>10} {:>12}", "", "all t", format!("t > {settle} s"));
+    println!(
+        "{name}: {status}, {} samples to t = {} s",
+        s.samples, s.t_end
+    );
+    println!(
+        "  {:<22} {:>10} {:>12}",
+        "",
+        "all t",
+        format!("t > {settle} s")
+    );
     let rows = [
         ("max |x - x_d| (m)", s.max_abs_ex, s.max_abs_ex_settled),
         ("max |y - y_d| (m)", s.max_abs_ey, s.max_abs_ey_settled),

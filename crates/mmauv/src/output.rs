@@ -38,9 +38,36 @@ impl Recorder for TimeSeries {
 /// The columns of `timeseries.csv`; the first twenty are the contract of the issue tracker and
 /// the README, the rest are the controller's other internal signals.
 pub const COLUMNS: [&str; 30] = [
-    "t", "x", "y", "theta", "u", "v", "r", "s", "s_dot", "w1", "x_d", "y_d", "ex", "ey", "e1",
-    "e2", "F", "s_c", "w1c", "V3", "F_cmd", "s_raw", "z2_1", "z2_2", "z3", "alpha", "alpha_dot",
-    "A", "w1d", "at_stop",
+    "t",
+    "x",
+    "y",
+    "theta",
+    "u",
+    "v",
+    "r",
+    "s",
+    "s_dot",
+    "w1",
+    "x_d",
+    "y_d",
+    "ex",
+    "ey",
+    "e1",
+    "e2",
+    "F",
+    "s_c",
+    "w1c",
+    "V3",
+    "F_cmd",
+    "s_raw",
+    "z2_1",
+    "z2_2",
+    "z3",
+    "alpha",
+    "alpha_dot",
+    "A",
+    "w1d",
+    "at_stop",
 ];
 
 /// Writes `series` as CSV: one row per sample, shortest round-trip decimal floats, empty fields
@@ -63,7 +90,13 @@ pub fn write_csv<W: Write>(out: W, series: &TimeSeries) -> io::Result<()> {
                 if v.is_finite() {
                     line.extend_from_slice(buf.format_finite(v).as_bytes());
                 } else {
-                    line.extend_from_slice(if v.is_nan() { b"NaN" } else if v > 0.0 { b"inf" } else { b"-inf" });
+                    line.extend_from_slice(if v.is_nan() {
+                        b"NaN"
+                    } else if v > 0.0 {
+                        b"inf"
+                    } else {
+                        b"-inf"
+                    });
                 }
             }
         };
@@ -107,9 +140,18 @@ pub fn write_csv<W: Write>(out: W, series: &TimeSeries) -> io::Result<()> {
 
 /// Writes `bytes` to `path` atomically: a temporary file in the same folder, flushed to disk,
 /// then renamed over `path`. On error the temporary file is removed.
-pub fn write_atomic(path: &Path, write: impl FnOnce(&mut fs::File) -> io::Result<()>) -> io::Result<()> {
-    let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
-    let name = path.file_name().map(|n| n.to_string_lossy()).unwrap_or_default();
+pub fn write_atomic(
+    path: &Path,
+    write: impl FnOnce(&mut fs::File) -> io::Result<()>,
+) -> io::Result<()> {
+    let dir = path
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy())
+        .unwrap_or_default();
     let tmp = dir.join(format!(".{name}.tmp-{}", std::process::id()));
     let result = (|| {
         let mut f = fs::File::create(&tmp)?;

@@ -46,7 +46,10 @@ fn register_fonts() {
             (FontStyle::Bold, dejavu::sans::bold()),
         ];
         for (style, bytes) in fonts {
-            assert!(register_font(FONT, style, bytes).is_ok(), "the embedded DejaVu font is valid");
+            assert!(
+                register_font(FONT, style, bytes).is_ok(),
+                "the embedded DejaVu font is valid"
+            );
         }
     });
 }
@@ -159,16 +162,31 @@ fn padded((lo, hi): (f64, f64)) -> (f64, f64) {
 
 impl Panel {
     fn data_x(&self) -> Option<(f64, f64)> {
-        let xs = self.series.iter().flat_map(|s| s.points.iter().map(|p| p.0));
+        let xs = self
+            .series
+            .iter()
+            .flat_map(|s| s.points.iter().map(|p| p.0));
         let bx = self.bands.iter().flat_map(|b| b.points.iter().map(|p| p.0));
-        let cx = self.cells.iter().flat_map(|c| c.cells.iter().flat_map(|(r, _)| [r[0], r[1]]));
+        let cx = self
+            .cells
+            .iter()
+            .flat_map(|c| c.cells.iter().flat_map(|(r, _)| [r[0], r[1]]));
         span(xs.chain(bx).chain(cx))
     }
 
     fn data_y(&self) -> Option<(f64, f64)> {
-        let ys = self.series.iter().flat_map(|s| s.points.iter().map(|p| p.1));
-        let by = self.bands.iter().flat_map(|b| b.points.iter().flat_map(|p| [p.1, p.2]));
-        let cy = self.cells.iter().flat_map(|c| c.cells.iter().flat_map(|(r, _)| [r[2], r[3]]));
+        let ys = self
+            .series
+            .iter()
+            .flat_map(|s| s.points.iter().map(|p| p.1));
+        let by = self
+            .bands
+            .iter()
+            .flat_map(|b| b.points.iter().flat_map(|p| [p.1, p.2]));
+        let cy = self
+            .cells
+            .iter()
+            .flat_map(|c| c.cells.iter().flat_map(|(r, _)| [r[2], r[3]]));
         let hy = self.hlines.iter().map(|h| h.0);
         span(ys.chain(by).chain(cy).chain(hy))
     }
@@ -183,10 +201,18 @@ fn tick(v: &f64) -> String {
 
 type DrawResult<DB> = Result<(), DrawingAreaErrorKind<<DB as DrawingBackend>::ErrorType>>;
 
-fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, panel: &Panel, font: u32) -> DrawResult<DB> {
-    let x = panel.x_range.unwrap_or_else(|| panel.data_x().unwrap_or((0.0, 1.0)));
+fn draw_panel<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    panel: &Panel,
+    font: u32,
+) -> DrawResult<DB> {
+    let x = panel
+        .x_range
+        .unwrap_or_else(|| panel.data_x().unwrap_or((0.0, 1.0)));
     let x = if x.1 > x.0 { x } else { padded(x) };
-    let mut y = panel.y_range.unwrap_or_else(|| padded(panel.data_y().unwrap_or((0.0, 1.0))));
+    let mut y = panel
+        .y_range
+        .unwrap_or_else(|| padded(panel.data_y().unwrap_or((0.0, 1.0))));
     let mut x = x;
     let build = |x: (f64, f64), y: (f64, f64)| {
         ChartBuilder::on(area)
@@ -222,15 +248,21 @@ fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, panel: &Panel, 
         .draw()?;
     let mut legend = false;
     if let Some(cells) = &panel.cells {
-        chart.draw_series(cells.cells.iter().map(|(r, c)| {
-            Rectangle::new([(r[0], r[2]), (r[1], r[3])], c.filled())
-        }))?;
+        chart.draw_series(
+            cells
+                .cells
+                .iter()
+                .map(|(r, c)| Rectangle::new([(r[0], r[2]), (r[1], r[3])], c.filled())),
+        )?;
     }
     for band in &panel.bands {
         let mut outline: Vec<(f64, f64)> = band.points.iter().map(|p| (p.0, p.2)).collect();
         outline.extend(band.points.iter().rev().map(|p| (p.0, p.1)));
         let color = band.color;
-        let drawn = chart.draw_series(std::iter::once(Polygon::new(outline, color.mix(0.25).filled())))?;
+        let drawn = chart.draw_series(std::iter::once(Polygon::new(
+            outline,
+            color.mix(0.25).filled(),
+        )))?;
         if !band.label.is_empty() {
             legend = true;
             drawn.label(band.label.as_str()).legend(move |(lx, ly)| {
@@ -241,7 +273,12 @@ fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, panel: &Panel, 
     let mut labelled: Vec<&str> = Vec::new();
     for (value, label) in &panel.hlines {
         let style = GREY.stroke_width(2);
-        let drawn = chart.draw_series(DashedLineSeries::new([(x.0, *value), (x.1, *value)], 8, 6, style))?;
+        let drawn = chart.draw_series(DashedLineSeries::new(
+            [(x.0, *value), (x.1, *value)],
+            8,
+            6,
+            style,
+        ))?;
         if !label.is_empty() && !labelled.contains(&label.as_str()) {
             labelled.push(label);
             legend = true;
@@ -253,16 +290,21 @@ fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, panel: &Panel, 
     for s in &panel.series {
         let style = s.color.stroke_width(2);
         let drawn = if s.dashed {
-            chart.draw_series(DashedLineSeries::new(s.points.iter().copied(), 10, 6, style))?
+            chart.draw_series(DashedLineSeries::new(
+                s.points.iter().copied(),
+                10,
+                6,
+                style,
+            ))?
         } else {
             chart.draw_series(LineSeries::new(s.points.iter().copied(), style))?
         };
         if !s.label.is_empty() {
             legend = true;
             let color = s.color;
-            drawn
-                .label(s.label.as_str())
-                .legend(move |(lx, ly)| PathElement::new(vec![(lx, ly), (lx + 24, ly)], color.stroke_width(3)));
+            drawn.label(s.label.as_str()).legend(move |(lx, ly)| {
+                PathElement::new(vec![(lx, ly), (lx + 24, ly)], color.stroke_width(3))
+            });
         }
     }
     if legend {
@@ -280,7 +322,10 @@ fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, panel: &Panel, 
 fn draw_figure<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, fig: &Figure) -> DrawResult<DB> {
     root.fill(&WHITE)?;
     let font = (fig.size.0 / 50).clamp(14, 26);
-    let body = root.titled(&fig.title, (FONT, font * 5 / 4).into_font().style(FontStyle::Bold))?;
+    let body = root.titled(
+        &fig.title,
+        (FONT, font * 5 / 4).into_font().style(FontStyle::Bold),
+    )?;
     let panels = body.split_evenly((fig.panels.len().max(1), 1));
     for (area, panel) in panels.iter().zip(&fig.panels) {
         draw_panel(area, panel, font)?;
@@ -298,23 +343,33 @@ pub fn save(fig: &Figure, dir: &Path, stem: &str) -> Result<Vec<PathBuf>, Output
     };
     let png = dir.join(format!("{stem}.png"));
     let mut rgb = vec![0u8; (w * h * 3) as usize];
-    draw_figure(BitMapBackend::with_buffer(&mut rgb, (w, h)).into_drawing_area(), fig)
-        .map_err(|e| fail(&png, format!("drawing failed: {e}")))?;
+    draw_figure(
+        BitMapBackend::with_buffer(&mut rgb, (w, h)).into_drawing_area(),
+        fig,
+    )
+    .map_err(|e| fail(&png, format!("drawing failed: {e}")))?;
     let mut encoded = Vec::new();
     image::codecs::png::PngEncoder::new(&mut encoded)
         .write_image(&rgb, w, h, image::ColorType::Rgb8)
         .map_err(|e| fail(&png, format!("PNG encoding failed: {e}")))?;
-    write_atomic(&png, |f| std::io::Write::write_all(f, &encoded)).map_err(|source| OutputError {
-        path: png.clone(),
-        source,
+    write_atomic(&png, |f| std::io::Write::write_all(f, &encoded)).map_err(|source| {
+        OutputError {
+            path: png.clone(),
+            source,
+        }
     })?;
     let svg = dir.join(format!("{stem}.svg"));
     let mut text = String::new();
-    draw_figure(SVGBackend::with_string(&mut text, (w, h)).into_drawing_area(), fig)
-        .map_err(|e| fail(&svg, format!("drawing failed: {e}")))?;
-    write_atomic(&svg, |f| std::io::Write::write_all(f, text.as_bytes())).map_err(|source| OutputError {
-        path: svg.clone(),
-        source,
+    draw_figure(
+        SVGBackend::with_string(&mut text, (w, h)).into_drawing_area(),
+        fig,
+    )
+    .map_err(|e| fail(&svg, format!("drawing failed: {e}")))?;
+    write_atomic(&svg, |f| std::io::Write::write_all(f, text.as_bytes())).map_err(|source| {
+        OutputError {
+            path: svg.clone(),
+            source,
+        }
     })?;
     Ok(vec![png, svg])
 }
@@ -322,10 +377,15 @@ pub fn save(fig: &Figure, dir: &Path, stem: &str) -> Result<Vec<PathBuf>, Output
 use image::ImageEncoder;
 
 /// The four plots of a run: `trajectory`, `errors`, `mass`, `thrust`.
-pub fn run_plots(dir: &Path, scenario: &Scenario, series: &TimeSeries) -> Result<Vec<PathBuf>, OutputError> {
+pub fn run_plots(
+    dir: &Path,
+    scenario: &Scenario,
+    series: &TimeSeries,
+) -> Result<Vec<PathBuf>, OutputError> {
     let s = &series.samples;
     let name = &scenario.name;
-    let t = |f: &dyn Fn(&crate::sim::Sample) -> f64| s.iter().map(|x| (x.t, f(x))).collect::<Vec<_>>();
+    let t =
+        |f: &dyn Fn(&crate::sim::Sample) -> f64| s.iter().map(|x| (x.t, f(x))).collect::<Vec<_>>();
     let tracking = s.first().is_some_and(|x| x.command.tracking.is_some());
     let time = "t (s)".to_string();
     let mut written = Vec::new();
@@ -337,8 +397,18 @@ pub fn run_plots(dir: &Path, scenario: &Scenario, series: &TimeSeries) -> Result
             x_label: "x (m)".into(),
             y_label: "y (m), up".into(),
             series: vec![
-                Series::dashed("desired q_d", GREY, s.iter().map(|x| (x.reference.q[0], x.reference.q[1])).collect()),
-                Series::line("vehicle q", BLUE, s.iter().map(|x| (x.state.x, x.state.y)).collect()),
+                Series::dashed(
+                    "desired q_d",
+                    GREY,
+                    s.iter()
+                        .map(|x| (x.reference.q[0], x.reference.q[1]))
+                        .collect(),
+                ),
+                Series::line(
+                    "vehicle q",
+                    BLUE,
+                    s.iter().map(|x| (x.state.x, x.state.y)).collect(),
+                ),
             ],
             equal_aspect: true,
             ..Panel::default()
@@ -356,7 +426,9 @@ pub fn run_plots(dir: &Path, scenario: &Scenario, series: &TimeSeries) -> Result
         ..Panel::default()
     }];
     if tracking {
-        let e = |i: usize| move |x: &crate::sim::Sample| x.command.tracking.map_or(f64::NAN, |tr| tr.e_q[i]);
+        let e = |i: usize| {
+            move |x: &crate::sim::Sample| x.command.tracking.map_or(f64::NAN, |tr| tr.e_q[i])
+        };
         panels.push(Panel {
             x_label: time.clone(),
             y_label: "body-frame error (m)".into(),
@@ -390,7 +462,10 @@ pub fn run_plots(dir: &Path, scenario: &Scenario, series: &TimeSeries) -> Result
             x_label: time.clone(),
             y_label: "offset along the slot (m)".into(),
             series: mass_series,
-            hlines: vec![(half, "slot ends ±l/2".into()), (-half, "slot ends ±l/2".into())],
+            hlines: vec![
+                (half, "slot ends ±l/2".into()),
+                (-half, "slot ends ±l/2".into()),
+            ],
             ..Panel::default()
         }],
     };
@@ -406,7 +481,10 @@ pub fn run_plots(dir: &Path, scenario: &Scenario, series: &TimeSeries) -> Result
                 x_label: time.clone(),
                 y_label: "F (N), full range".into(),
                 series: vec![f_series()],
-                hlines: vec![(th.f_min, "limits f_min, f_max".into()), (th.f_max, "limits f_min, f_max".into())],
+                hlines: vec![
+                    (th.f_min, "limits f_min, f_max".into()),
+                    (th.f_max, "limits f_min, f_max".into()),
+                ],
                 ..Panel::default()
             },
             Panel {

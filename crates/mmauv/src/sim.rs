@@ -122,7 +122,9 @@ impl Limits {
         checks
             .iter()
             .find(|(_, value, limit, _)| value > limit)
-            .map(|(name, value, limit, unit)| format!("{name} = {value:.6e} {unit} exceeds {limit:e} {unit}"))
+            .map(|(name, value, limit, unit)| {
+                format!("{name} = {value:.6e} {unit} exceeds {limit:e} {unit}")
+            })
     }
 }
 
@@ -147,7 +149,11 @@ impl std::fmt::Display for Divergence {
             .map(|(v, n)| format!("{n}={v:.6e}"))
             .collect::<Vec<_>>()
             .join(" ");
-        write!(f, "diverged at t = {} s: {} (state: {st})", self.t, self.reason)
+        write!(
+            f,
+            "diverged at t = {} s: {} (state: {st})",
+            self.t, self.reason
+        )
     }
 }
 
@@ -226,6 +232,7 @@ impl Reference for AnyReference<'_> {
 }
 
 /// The scenario's controller, one variant per controller kind.
+#[allow(clippy::large_enum_variant)] // one per run, on the stack; a box would only add an indirection
 enum AnyController<'a> {
     Backstepping(Backstepping),
     OpenLoop(OpenLoop<'a>),
@@ -327,7 +334,11 @@ impl<A: Environment, B: Environment> Environment for Combined<'_, A, B> {
     fn sample(&self, t: f64) -> EnvSample {
         let (a, b) = (self.a.sample(t), self.b.sample(t));
         EnvSample {
-            tau: [a.tau[0] + b.tau[0], a.tau[1] + b.tau[1], a.tau[2] + b.tau[2]],
+            tau: [
+                a.tau[0] + b.tau[0],
+                a.tau[1] + b.tau[1],
+                a.tau[2] + b.tau[2],
+            ],
             current: [a.current[0] + b.current[0], a.current[1] + b.current[1]],
         }
     }

@@ -88,7 +88,10 @@ impl core::fmt::Display for GainError {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
         match self {
             GainError::SingularB => {
-                write!(f, "delta[0] = 0 makes B singular; the paper uses delta = [-0.01, 0]")
+                write!(
+                    f,
+                    "delta[0] = 0 makes B singular; the paper uses delta = [-0.01, 0]"
+                )
             }
             GainError::NotFinite(name) => write!(f, "gain {name} is not a finite number"),
         }
@@ -230,11 +233,9 @@ impl Backstepping {
         // Eq. (6): e_q_dot = -S(1) e_q r + nu - R^T q_d_dot.
         let e2_dot = -err.e_q[0] * st.r + st.v - err.gamma[1];
         // gamma_dot = -S(1) gamma r + R^T q_d_ddot.
-        let gamma2_dot =
-            -err.gamma[0] * st.r + (-err.sn * rf.q_ddot[0] + err.cs * rf.q_ddot[1]);
+        let gamma2_dot = -err.gamma[0] * st.r + (-err.sn * rf.q_ddot[0] + err.cs * rf.q_ddot[1]);
         // d/dt (Y_v + Y_vv |v|) v = (Y_v + 2 Y_vv |v|) v_dot.
-        let h2_dot =
-            -(p.y_v + 2.0 * p.y_vv * st.v.abs()) * v_dot + g.k_e * (v_dot - gamma2_dot);
+        let h2_dot = -(p.y_v + 2.0 * p.y_vv * st.v.abs()) * v_dot + g.k_e * (v_dot - gamma2_dot);
         let z2_2_dot = v_dot + g.k_e * e2_dot * inv_m22;
         let c2_dot = -h2_dot - (e2_dot + g.k_z * z2_2_dot) * inv_m22;
         self.b_inv_22 * c2_dot
@@ -257,7 +258,8 @@ impl Backstepping {
     pub fn point_mass_command(&self, st: &State, s_c: f64, r_dot: f64) -> (f64, f64) {
         let g = &self.gains;
         let lag = self.model.params.moving_mass.lag;
-        let w1d = self.model.mass() * (g.k_d * st.s_dot + st.s * st.r * st.r + g.k_p * (st.s - s_c));
+        let w1d =
+            self.model.mass() * (g.k_d * st.s_dot + st.s * st.r * st.r + g.k_p * (st.s - s_c));
         let w1c = st.w1 + lag * self.w1d_dot(st, r_dot) - g.k_w * lag * (st.w1 - w1d);
         (w1d, w1c)
     }
@@ -331,4 +333,324 @@ impl Controller for Backstepping {
 #[inline(always)]
 fn sq(x: f64) -> f64 {
     x * x
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::math::cos;
+    use crate::reference::{Line, Reference, Sine};
+    use crate::{ModelError, ModelParams, Plant, PlantInput, SlotContact, ThrusterLimits};
+    use proptest::prelude::*;
+
+    /// A reference with non-zero velocity and acceleration in both axes' frame components.
+    fn wavy() -> Sine {
+        Sine {
+            line: Line {
+                x0: 0.1,
+                y0: -0.2,
+                vx: 0.012,
+                vy: -0.004,
+            },
+            amplitude: 0.8,
+            omega: 0.03,
+            phase: 0.4,
+        }
+    }
+
+    fn controller(error: &ModelError, gains: BacksteppingGains) -> Backstepping {
+        let model = Model::new(ModelParams::default().perturbed(error));
+        Backstepping::new(model, gains, AlphaDotMode::Analytic).unwrap()
+    }
+
+    fn gains(k: f64, delta2: f64) -> BacksteppingGains {
+        BacksteppingGains {
+            k_e: k,
+            k_z: 0.7 * k,
+            k_s: 1.3 * k,
+            delta: [-0.01, delta2],
+            ..BacksteppingGains::paper_nominal()
+        }
+    }
+
+    prop_compose! {
+        fn state_near(rf: RefSample)(
+            ex in -1.0..1.0f64, ey in -1.0..1.0f64, theta in -0.9..0.9f64,
+            u in -0.4..0.4f64, v in -0.3..0.3f64, r in -0.2..0.2f64,
+            s in -0.1..0.1f64, s_dot in -0.05..0.05f64, w1 in -3.0..3.0f64,
+        ) -> State {
+            State { x: rf.q[0] + ex, y: rf.q[1] + ey, theta, u, v, r, s, s_dot, w1 }
+        }
+    }
+
+    prop_compose! {
+        fn model_error()(e in proptest::array::uniform9(-0.1..0.1f64)) -> ModelError {
+            ModelError {
+                m11: e[0], m22: e[1], m33: e[2], x_u: e[3], x_uu: e[4],
+                y_v: e[5], y_vv: e[6], n_r: e[7], n_rr: e[8], ..ModelError::default()
+            }
+        }
+    }
+
+    fn scenario() -> impl Strategy<Value = (f64, State, ModelError, f64, f64)> {
+        (0.0..800.0f64, 10.0..150.0f64, -0.01..0.01f64, model_error()).prop_flat_map(
+            |(t, k, delta2, e)| {
+                (
+                    Just(t),
+                    state_near(wavy().sample(t)),
+                    Just(e),
+                    Just(k),
+                    Just(delta2),
+                )
+            },
+        )
+    }
+
+    /// The controller's design model of eq. (5) with `w = [w1, w2]` frozen and `r_dot` given:
+    /// the vector field along which `alpha_dot` and eq. (15) are exact.
+    fn design_flow(c: &Backstepping, st: &State, w: [f64; 2], thrust: f64, r_dot: f64) -> State {
+        let p = c.model().vehicle();
+        let (sn, cs) = sin_cos(st.theta);
+        State {
+            x: cs * st.u - sn * st.v,
+            y: sn * st.u + cs * st.v,
+            theta: st.r,
+            u: (p.m22 * st.v * st.r - (p.x_u + p.x_uu * st.u.abs()) * st.u + thrust + w[0]) / p.m11,
+            v: (-p.m11 * st.u * st.r - (p.y_v + p.y_vv * st.v.abs()) * st.v + w[1]) / p.m22,
+            r: r_dot,
+            ..State::default()
+        }
+    }
+
+    fn shifted(st: &State, d: &State, eps: f64) -> State {
+        let (a, b) = (st.to_array(), d.to_array());
+        State::from_array(core::array::from_fn(|i| a[i] + eps * b[i]))
+    }
+
+    /// `w2` of the controller's model at `st`.
+    fn model_w2(c: &Backstepping, st: &State) -> f64 {
+        let (_, r_dot) = c
+            .model()
+            .heave_pitch_accel(st, cos(st.theta), st.v, 0.0, 0.0);
+        -c.model().mass() * (2.0 * st.s_dot * st.r + st.s * r_dot)
+    }
+
+    proptest! {
+        /// READING-NOTES 5: the analytic alpha_dot is the time derivative of alpha = [0, 1] sigma
+        /// along the flow (w held), checked by a central difference with a moving reference.
+        #[test]
+        fn alpha_dot_matches_a_central_difference_along_the_flow((t, st, e, k, delta2) in scenario()) {
+            let reference = wavy();
+            let mut c = controller(&e, gains(k, delta2));
+            let w = [st.w1, model_w2(&c, &st)];
+            let signals = c.compute(t, &st, &reference.sample(t)).tracking.unwrap();
+            let flow = design_flow(&c, &st, w, signals.f_raw, 0.0);
+            let eps = 1e-5;
+            let alpha = |sign: f64| {
+                c.sigma(&shifted(&st, &flow, sign * eps), &reference.sample(t + sign * eps), w)[1]
+            };
+            let fd = (alpha(1.0) - alpha(-1.0)) / (2.0 * eps);
+            prop_assert!((fd - signals.alpha_dot).abs() <= 1e-6 * (1.0 + signals.alpha_dot.abs()),
+                "fd {fd} analytic {}", signals.alpha_dot);
+            prop_assert_eq!(c.sigma(&st, &reference.sample(t), w)[1], signals.alpha);
+        }
+
+        /// Eqs. (12)-(15): with F = [1, 0] sigma and s of eq. (14), both unsaturated, the
+        /// Lyapunov function V3 decreases along the design model exactly as eq. (15) says:
+        /// V3_dot = -k_e e^T M^-1 e - k_z z2^T z2 - k_s z3^2 + e^T delta - e^T gamma.
+        #[test]
+        fn v3_obeys_eq_15_along_the_design_model((t, st, e, k, delta2) in scenario()) {
+            let reference = wavy();
+            let g = gains(k, delta2);
+            let mut c = controller(&e, g);
+            let p = *c.model().vehicle();
+            let w = [st.w1, model_w2(&c, &st)];
+            let rf = reference.sample(t);
+            let sig = c.compute(t, &st, &rf).tracking.unwrap();
+            // m33 r_dot = h1 - s A with s = s_raw (eq. (14)) and A, w3' = s w2 frozen.
+            let h1 = (p.m11 - p.m22) * st.u * st.v - (p.n_r + p.n_rr * st.r.abs()) * st.r + st.s * w[1];
+            let r_dot = (h1 - sig.s_raw * sig.a) / p.m33;
+            let flow = design_flow(&c, &st, w, sig.f_raw, r_dot);
+            let v3 = |x: &State, t: f64| {
+                let rf = reference.sample(t);
+                let (sn, cs) = sin_cos(x.theta);
+                let (ex, ey) = (x.x - rf.q[0], x.y - rf.q[1]);
+                let e_q = [cs * ex + sn * ey, -sn * ex + cs * ey];
+                let z2 = [x.u + g.k_e * e_q[0] / p.m11 - g.delta[0], x.v + g.k_e * e_q[1] / p.m22 - g.delta[1]];
+                let z3 = x.r - c.sigma(x, &rf, w)[1];
+                0.5 * (e_q[0] * e_q[0] + e_q[1] * e_q[1])
+                    + 0.5 * ((p.m11 * z2[0]).powi(2) + (p.m22 * z2[1]).powi(2))
+                    + 0.5 * p.m33 * z3 * z3
+            };
+            let eps = 1e-5;
+            let fd = (v3(&shifted(&st, &flow, eps), t + eps) - v3(&shifted(&st, &flow, -eps), t - eps)) / (2.0 * eps);
+            let [e1, e2] = sig.e_q;
+            let (sn, cs) = sin_cos(st.theta);
+            let gamma = [cs * rf.q_dot[0] + sn * rf.q_dot[1], -sn * rf.q_dot[0] + cs * rf.q_dot[1]];
+            let expected = -g.k_e * (e1 * e1 / p.m11 + e2 * e2 / p.m22)
+                - g.k_z * (sig.z2[0] * sig.z2[0] + sig.z2[1] * sig.z2[1])
+                - g.k_s * sig.z3 * sig.z3
+                + e1 * (g.delta[0] - gamma[0])
+                + e2 * (g.delta[1] - gamma[1]);
+            prop_assert!((fd - expected).abs() <= 1e-5 * (1.0 + expected.abs()), "fd {fd} eq. (15) {expected}");
+            prop_assert!((sig.v3 - v3(&st, t)).abs() <= 1e-9 * (1.0 + sig.v3));
+        }
+
+        /// READING-NOTES 7: w1d_dot is the time derivative of w1d of eq. (20) along the plant's
+        /// own flow (exact model, no disturbance, s_c held).
+        #[test]
+        fn w1d_dot_matches_a_central_difference_along_the_plant((t, st, _e, k, delta2) in scenario(), w1c in -5.0..5.0f64) {
+            let c = controller(&ModelError::default(), gains(k, delta2));
+            let plant = Plant { model: *c.model(), thruster: ThrusterLimits::default(), end_stops: None };
+            let input = PlantInput { thrust: 3.0, w1c };
+            let flow = plant.derivative(&st, &input, &Default::default(), SlotContact::Free);
+            let s_c = 0.03;
+            let w1d = |x: &State| c.point_mass_command(x, s_c, 0.0).0;
+            let eps = 1e-6;
+            let fd = (w1d(&shifted(&st, &flow, eps)) - w1d(&shifted(&st, &flow, -eps))) / (2.0 * eps);
+            let analytic = c.w1d_dot(&st, flow.r);
+            prop_assert!((fd - analytic).abs() <= 1e-6 * (1.0 + analytic.abs()), "fd {fd} analytic {analytic} t {t}");
+        }
+    }
+
+    /// Section 3, eq. (23): with w1c as designed, the servo force error obeys w1e_dot = -k_w w1e
+    /// under the lag of eq. (21), exactly.
+    #[test]
+    fn the_servo_command_makes_the_force_error_decay_at_rate_k_w() {
+        let c = controller(&ModelError::default(), BacksteppingGains::paper_nominal());
+        let plant = Plant {
+            model: *c.model(),
+            thruster: ThrusterLimits::default(),
+            end_stops: None,
+        };
+        let st = State {
+            theta: 0.2,
+            u: 0.1,
+            v: -0.05,
+            r: 0.03,
+            s: 0.04,
+            s_dot: 0.01,
+            w1: 0.5,
+            ..State::default()
+        };
+        let s_c = -0.02;
+        let r_dot = plant
+            .derivative(
+                &st,
+                &PlantInput::default(),
+                &Default::default(),
+                SlotContact::Free,
+            )
+            .r;
+        let (w1d, w1c) = c.point_mass_command(&st, s_c, r_dot);
+        let flow = plant.derivative(
+            &st,
+            &PlantInput { thrust: 0.0, w1c },
+            &Default::default(),
+            SlotContact::Free,
+        );
+        let w1e_dot = flow.w1 - c.w1d_dot(&st, flow.r);
+        let k_w = c.gains().k_w;
+        assert!(
+            (w1e_dot + k_w * (st.w1 - w1d)).abs() < 1e-12,
+            "{w1e_dot} vs {}",
+            -k_w * (st.w1 - w1d)
+        );
+    }
+
+    #[test]
+    fn delta1_zero_is_rejected_because_b_is_singular() {
+        let g = BacksteppingGains {
+            delta: [0.0, 0.0],
+            ..BacksteppingGains::paper_nominal()
+        };
+        let model = Model::new(ModelParams::default());
+        assert_eq!(
+            Backstepping::new(model, g, AlphaDotMode::Analytic),
+            Err(GainError::SingularB)
+        );
+        let g = BacksteppingGains {
+            k_s: f64::NAN,
+            ..BacksteppingGains::paper_nominal()
+        };
+        assert_eq!(
+            Backstepping::new(model, g, AlphaDotMode::Analytic),
+            Err(GainError::NotFinite("k_s"))
+        );
+    }
+
+    /// READING-NOTES 6: pointing straight down, g cos(theta) vanishes and A = m(v_dot + u r) is
+    /// near zero; the guard replaces it by a_min with A's sign and says so.
+    #[test]
+    fn the_guard_keeps_a_away_from_zero_with_its_sign() {
+        let mut c = controller(&ModelError::default(), BacksteppingGains::paper_nominal());
+        let rf = RefSample::default();
+        let st = State {
+            theta: -core::f64::consts::FRAC_PI_2,
+            u: 0.01,
+            r: 0.01,
+            ..State::default()
+        };
+        let sig = c.compute(0.0, &st, &rf).tracking.unwrap();
+        assert!(sig.a_guarded);
+        assert_eq!(sig.a.abs(), 0.981);
+        let st = State {
+            theta: -core::f64::consts::FRAC_PI_2,
+            u: 0.01,
+            r: -0.01,
+            ..State::default()
+        };
+        let sig = c.compute(0.0, &st, &rf).tracking.unwrap();
+        assert!(sig.a_guarded && sig.a == -0.981, "A = {}", sig.a);
+        let sig = c.compute(0.0, &State::default(), &rf).tracking.unwrap();
+        assert!(!sig.a_guarded);
+        assert!((sig.a - 9.81).abs() < 1e-12);
+    }
+
+    /// Remark 1: the commanded offset is saturated to the slot; the raw demand is kept for logs.
+    #[test]
+    fn a_large_error_saturates_s_c_to_the_slot() {
+        let mut c = controller(&ModelError::default(), BacksteppingGains::paper_nominal());
+        let st = State {
+            y: 5.0,
+            ..State::default()
+        };
+        let sig = c.compute(0.0, &st, &RefSample::default()).tracking.unwrap();
+        assert!(sig.s_raw.abs() > 0.1, "s_raw {}", sig.s_raw);
+        assert_eq!(sig.s_c.abs(), 0.1);
+        assert_eq!(sig.s_c.signum(), sig.s_raw.signum());
+    }
+
+    /// The paper's initial condition: at rest at the origin with the reference at (0.1, -0.2),
+    /// so the target is ahead (thrust demand positive) and below (the demanded pitch rate alpha
+    /// is nose-down, negative, and the pitch-rate error z3 = r - alpha positive).
+    #[test]
+    fn the_first_command_of_the_paper_run_points_the_right_way() {
+        let mut c = controller(&ModelError::default(), BacksteppingGains::paper_nominal());
+        let rf = crate::reference::PaperDive::default().sample(0.0);
+        let cmd = c.command(0.0, &State::default(), &rf);
+        let sig = cmd.tracking.unwrap();
+        assert_eq!(sig.e_q, [-0.1, 0.2]);
+        assert!(cmd.thrust > 0.0, "F = {}", cmd.thrust);
+        assert!(sig.alpha < 0.0, "alpha = {}", sig.alpha);
+        assert!(sig.z3 > 0.0);
+    }
+
+    #[test]
+    fn finite_difference_alpha_dot_is_the_backward_quotient() {
+        let model = Model::new(ModelParams::default());
+        let mut c = Backstepping::new(
+            model,
+            BacksteppingGains::paper_nominal(),
+            AlphaDotMode::FiniteDifference,
+        )
+        .unwrap();
+        let r = crate::reference::PaperDive::default();
+        let st = State::default();
+        let a0 = c.compute(0.0, &st, &r.sample(0.0)).tracking.unwrap();
+        assert_eq!(a0.alpha_dot, 0.0);
+        let st1 = State { y: -0.01, ..st };
+        let a1 = c.compute(0.1, &st1, &r.sample(0.1)).tracking.unwrap();
+        assert!((a1.alpha_dot - (a1.alpha - a0.alpha) / 0.1).abs() < 1e-12);
+    }
 }

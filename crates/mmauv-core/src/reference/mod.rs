@@ -41,7 +41,11 @@ pub(crate) mod tests {
         for i in 0..2 {
             let dq = (c.q[i] - a.q[i]) / (2.0 * eps);
             let ddq = (c.q_dot[i] - a.q_dot[i]) / (2.0 * eps);
-            assert!((dq - b.q_dot[i]).abs() < tol, "q_dot[{i}] at {t}: fd {dq} vs {}", b.q_dot[i]);
+            assert!(
+                (dq - b.q_dot[i]).abs() < tol,
+                "q_dot[{i}] at {t}: fd {dq} vs {}",
+                b.q_dot[i]
+            );
             assert!(
                 (ddq - b.q_ddot[i]).abs() < tol,
                 "q_ddot[{i}] at {t}: fd {ddq} vs {}",

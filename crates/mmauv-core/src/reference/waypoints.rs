@@ -40,7 +40,11 @@ pub fn natural_spline_second_derivatives(t: &[f64], y: &[f64], m: &mut [f64], sc
         let h0 = t[i] - t[i - 1];
         let h1 = t[i + 1] - t[i];
         let rhs = 6.0 * ((y[i + 1] - y[i]) / h1 - (y[i] - y[i - 1]) / h0);
-        let (c_prev, d_prev) = if i == 1 { (0.0, 0.0) } else { (scratch[i - 1], m[i - 1]) };
+        let (c_prev, d_prev) = if i == 1 {
+            (0.0, 0.0)
+        } else {
+            (scratch[i - 1], m[i - 1])
+        };
         let denom = 2.0 * (h0 + h1) - h0 * c_prev;
         scratch[i] = h1 / denom;
         m[i] = (rhs - h0 * d_prev) / denom;

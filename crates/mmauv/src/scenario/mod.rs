@@ -222,7 +222,11 @@ pub enum ScenarioError {
 }
 
 fn list(problems: &[Problem]) -> String {
-    problems.iter().map(|p| format!("  {p}")).collect::<Vec<_>>().join("\n")
+    problems
+        .iter()
+        .map(|p| format!("  {p}"))
+        .collect::<Vec<_>>()
+        .join("\n")
 }
 
 /// A loaded scenario with the warnings found on the way.
@@ -239,7 +243,11 @@ pub struct Loaded {
 /// Loads `spec` (a preset name or a path to a TOML file) with `overrides` applied.
 pub fn load(spec: &str, overrides: &[Override]) -> Result<Loaded, ScenarioError> {
     let (text, origin, base) = match presets::get(spec) {
-        Some(preset) => (preset.toml.to_string(), Origin::Preset(preset.name), PathBuf::from(".")),
+        Some(preset) => (
+            preset.toml.to_string(),
+            Origin::Preset(preset.name),
+            PathBuf::from("."),
+        ),
         None => {
             let path = PathBuf::from(spec);
             let text = std::fs::read_to_string(&path).map_err(|source| ScenarioError::Io {
@@ -297,7 +305,9 @@ pub fn parse(
 /// True when a problem at `problem` concerns the key set by an override at `set`.
 fn covers(set: &str, problem: &str) -> bool {
     problem == set
-        || problem.strip_prefix(set).is_some_and(|rest| rest.starts_with('.') || rest.starts_with('['))
+        || problem
+            .strip_prefix(set)
+            .is_some_and(|rest| rest.starts_with('.') || rest.starts_with('['))
 }
 
 /// Puts an override's value into the tree, creating tables on the way.
@@ -318,6 +328,9 @@ fn set_in_table(table: &mut Table, parts: &[reader::PathPart], value: Value) -> 
     if rest.is_empty() {
         table.insert(key.to_string(), value);
         return Ok(());
+    }
+    if let (Some(reader::PathPart::Index(i)), false) = (rest.first(), table.contains_key(*key)) {
+        return Err(format!("`{key}` is not set, so it has no item [{i}]"));
     }
     let slot = table
         .entry(key.to_string())
@@ -354,7 +367,13 @@ fn read(root: &Table, base: &Path, d: &mut Diagnostics) -> Scenario {
     let description = top.string(d, "description", Some("")).unwrap_or_default();
 
     let mut sec = top.section(d, "simulation");
-    let duration = sec.num(d, "duration", Some(1000.0), Rule::Positive, "the simulated time, s");
+    let duration = sec.num(
+        d,
+        "duration",
+        Some(1000.0),
+        Rule::Positive,
+        "the simulated time, s",
+    );
     let step = sec.num(d, "step", Some(0.1), Rule::Positive, "the RK4 step, s");
     let control_period = sec.num(
         d,
@@ -363,7 +382,13 @@ fn read(root: &Table, base: &Path, d: &mut Diagnostics) -> Scenario {
         Rule::Positive,
         "the control period, s",
     );
-    let settle_time = sec.num(d, "settle_time", Some(100.0), Rule::NonNegative, "a time, s");
+    let settle_time = sec.num(
+        d,
+        "settle_time",
+        Some(100.0),
+        Rule::NonNegative,
+        "a time, s",
+    );
     sec.finish(d);
     let simulation = SimulationSettings {
         duration,
@@ -390,19 +415,49 @@ fn read(root: &Table, base: &Path, d: &mut Diagnostics) -> Scenario {
         y_vv: damping(&mut sec, d, "y_vv", p.y_vv, "a damping coefficient, kg/m"),
         n_r: damping(&mut sec, d, "n_r", p.n_r, "a damping coefficient, kg m^2/s"),
         n_rr: damping(&mut sec, d, "n_rr", p.n_rr, "a damping coefficient, kg m^2"),
-        g: sec.num(d, "g", Some(p.g), Rule::NonNegative, "the gravitational acceleration, m/s^2"),
+        g: sec.num(
+            d,
+            "g",
+            Some(p.g),
+            Rule::NonNegative,
+            "the gravitational acceleration, m/s^2",
+        ),
     };
     sec.finish(d);
 
     let mut sec = top.section(d, "moving_mass");
     let mm = MovingMassParams::default();
     let moving_mass = MovingMassParams {
-        mass: sec.num(d, "mass", Some(mm.mass), Rule::Positive, "the point mass, kg"),
-        slot_length: sec.num(d, "slot_length", Some(mm.slot_length), Rule::Positive, "the slot length, m"),
-        lag: sec.num(d, "lag", Some(mm.lag), Rule::Positive, "the servo time constant T, s"),
+        mass: sec.num(
+            d,
+            "mass",
+            Some(mm.mass),
+            Rule::Positive,
+            "the point mass, kg",
+        ),
+        slot_length: sec.num(
+            d,
+            "slot_length",
+            Some(mm.slot_length),
+            Rule::Positive,
+            "the slot length, m",
+        ),
+        lag: sec.num(
+            d,
+            "lag",
+            Some(mm.lag),
+            Rule::Positive,
+            "the servo time constant T, s",
+        ),
     };
     let end_stops = sec.boolean(d, "end_stops", true);
-    let restitution = sec.num(d, "restitution", Some(0.0), Rule::Between(0.0, 1.0), "a restitution coefficient");
+    let restitution = sec.num(
+        d,
+        "restitution",
+        Some(0.0),
+        Rule::Between(0.0, 1.0),
+        "a restitution coefficient",
+    );
     sec.finish(d);
 
     let mut sec = top.section(d, "thruster");
@@ -417,7 +472,13 @@ fn read(root: &Table, base: &Path, d: &mut Diagnostics) -> Scenario {
     let units = ["m", "m", "rad", "m/s", "m/s", "rad/s", "m", "m/s", "N"];
     let mut values = [0.0; 9];
     for (i, key) in State::NAMES.iter().enumerate() {
-        values[i] = sec.num(d, key, Some(0.0), Rule::Finite, &format!("a number, {}", units[i]));
+        values[i] = sec.num(
+            d,
+            key,
+            Some(0.0),
+            Rule::Finite,
+            &format!("a number, {}", units[i]),
+        );
     }
     sec.finish(d);
     let initial = State::from_array(values);
@@ -483,7 +544,13 @@ fn read_trajectory(sec: &mut Section, base: &Path, d: &mut Diagnostics) -> Traje
         Some("sine") => Trajectory::Sine(Sine {
             line: line(sec, d),
             amplitude: sec.num(d, "amplitude", None, Rule::Finite, "an amplitude, m"),
-            omega: sec.num(d, "omega", None, Rule::NonNegative, "an angular frequency, rad/s"),
+            omega: sec.num(
+                d,
+                "omega",
+                None,
+                Rule::NonNegative,
+                "an angular frequency, rad/s",
+            ),
             phase: sec.num(d, "phase", Some(0.0), Rule::Finite, "a phase, rad"),
         }),
         Some("waypoints") => {
@@ -496,8 +563,20 @@ fn read_trajectory(sec: &mut Section, base: &Path, d: &mut Diagnostics) -> Traje
                 x0: sec.num(d, "x0", Some(p.x0), Rule::Finite, length),
                 speed: sec.num(d, "speed", Some(p.speed), Rule::Finite, speed),
                 y0: sec.num(d, "y0", Some(p.y0), Rule::Finite, length),
-                amplitude: sec.num(d, "amplitude", Some(p.amplitude), Rule::Finite, "an amplitude, m"),
-                omega: sec.num(d, "omega", Some(p.omega), Rule::Positive, "an angular frequency, rad/s"),
+                amplitude: sec.num(
+                    d,
+                    "amplitude",
+                    Some(p.amplitude),
+                    Rule::Finite,
+                    "an amplitude, m",
+                ),
+                omega: sec.num(
+                    d,
+                    "omega",
+                    Some(p.omega),
+                    Rule::Positive,
+                    "an angular frequency, rad/s",
+                ),
                 t_start: sec.num(d, "t_start", Some(p.t_start), Rule::Finite, "a time, s"),
             })
         }
@@ -525,7 +604,13 @@ fn read_controller(
             } else {
                 sec.get("inputs");
                 ControllerSpec::OpenLoop(OpenLoopSpec::Constant {
-                    thrust: sec.num(d, "F", None, Rule::Finite, "a thrust demand, N (or give `inputs`)"),
+                    thrust: sec.num(
+                        d,
+                        "F",
+                        None,
+                        Rule::Finite,
+                        "a thrust demand, N (or give `inputs`)",
+                    ),
                     w1c: sec.num(d, "w1c", Some(0.0), Rule::Finite, "a servo command, N"),
                 })
             }
@@ -535,7 +620,10 @@ fn read_controller(
             let gain = |sec: &mut Section, d: &mut Diagnostics, key, default, what| {
                 sec.num(d, key, Some(default), Rule::Positive, what)
             };
+            // 0.1 m g, rounded to ten significant digits so that the resolved file shows
+            // 0.981 rather than 0.9810000000000001.
             let mg = model.moving_mass.mass * model.vehicle.g;
+            let tenth_mg = format!("{:.9e}", mg / 10.0).parse().unwrap_or(mg / 10.0);
             let gains = BacksteppingGains {
                 k_e: gain(sec, d, "k_e", g.k_e, "a gain, kg/s"),
                 k_z: gain(sec, d, "k_z", g.k_z, "a gain, kg^2/s"),
@@ -543,21 +631,40 @@ fn read_controller(
                 k_d: gain(sec, d, "k_d", g.k_d, "a gain, 1/s"),
                 k_p: gain(sec, d, "k_p", g.k_p, "a gain, 1/s^2"),
                 k_w: gain(sec, d, "k_w", g.k_w, "a gain, 1/s"),
-                delta: sec.numbers(d, "delta", Some(g.delta), Rule::Finite, "[delta1, delta2], m/s"),
+                delta: sec.numbers(
+                    d,
+                    "delta",
+                    Some(g.delta),
+                    Rule::Finite,
+                    "[delta1, delta2], m/s",
+                ),
                 a_min: gain(
                     sec,
                     d,
                     "a_min",
-                    if mg > 0.0 { 0.1 * mg } else { g.a_min },
+                    if tenth_mg > 0.0 { tenth_mg } else { g.a_min },
                     "the least |A| in eq. (14), N",
                 ),
             };
-            let alpha_dot = match sec.choice(d, "alpha_dot", Some("analytic"), &["analytic", "finite-difference"]) {
+            let alpha_dot = match sec.choice(
+                d,
+                "alpha_dot",
+                Some("analytic"),
+                &["analytic", "finite-difference"],
+            ) {
                 Some("finite-difference") => AlphaDotMode::FiniteDifference,
                 _ => AlphaDotMode::Analytic,
             };
             let mut me = sec.section(d, "model_error");
-            let mut e = |key| me.num(d, key, Some(0.0), Rule::Inside(-1.0, 1.0), "a relative error");
+            let mut e = |key| {
+                me.num(
+                    d,
+                    key,
+                    Some(0.0),
+                    Rule::Inside(-1.0, 1.0),
+                    "a relative error",
+                )
+            };
             let model_error = ModelError {
                 m11: e("m11"),
                 m22: e("m22"),
@@ -590,7 +697,13 @@ fn read_term(t: &mut Section, d: &mut Diagnostics) -> Option<DisturbanceTerm> {
         }),
         _ => Some(DisturbanceTerm::Sine {
             amplitude: t.num(d, "amplitude", None, Rule::Finite, unit),
-            omega: t.num(d, "omega", None, Rule::Finite, "an angular frequency, rad/s"),
+            omega: t.num(
+                d,
+                "omega",
+                None,
+                Rule::Finite,
+                "an angular frequency, rad/s",
+            ),
             phase: t.num(d, "phase", Some(0.0), Rule::Finite, "a phase, rad"),
         }),
     }
@@ -607,7 +720,10 @@ pub const MAX_ROWS: f64 = 2e7;
 /// Checks between fields; only called when every field is individually valid.
 fn validate(s: &Scenario, d: &mut Diagnostics) {
     if s.name.is_empty()
-        || !s.name.chars().all(|c| c.is_ascii_alphanumeric() || "-_.".contains(c))
+        || !s
+            .name
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || "-_.".contains(c))
         || s.name.starts_with('.')
     {
         d.error(
@@ -678,7 +794,10 @@ fn validate(s: &Scenario, d: &mut Diagnostics) {
     if s.thruster.f_min > s.thruster.f_max {
         d.error(
             "thruster.f_min",
-            format!("= {}: expected at most thruster.f_max = {}", s.thruster.f_min, s.thruster.f_max),
+            format!(
+                "= {}: expected at most thruster.f_max = {}",
+                s.thruster.f_min, s.thruster.f_max
+            ),
         );
     }
     let half = 0.5 * s.model.moving_mass.slot_length;

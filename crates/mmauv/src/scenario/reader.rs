@@ -134,13 +134,25 @@ fn as_number(v: &Value) -> Option<f64> {
 }
 
 /// Checks a number against [`Rule`], recording an error at `path`. Returns it when valid.
-pub fn check_number(d: &mut Diagnostics, path: &str, v: &Value, rule: Rule, what: &str) -> Option<f64> {
+pub fn check_number(
+    d: &mut Diagnostics,
+    path: &str,
+    v: &Value,
+    rule: Rule,
+    what: &str,
+) -> Option<f64> {
     let Some(x) = as_number(v) else {
-        d.error(path, format!("expected {what}, found {} {}", type_name(v), show(v)));
+        d.error(
+            path,
+            format!("expected {what}, found {} {}", type_name(v), show(v)),
+        );
         return None;
     };
     if !x.is_finite() {
-        d.error(path, format!("= {x}: expected {what}, and it must be finite"));
+        d.error(
+            path,
+            format!("= {x}: expected {what}, and it must be finite"),
+        );
         return None;
     }
     match rule.check(x) {
@@ -235,7 +247,10 @@ impl<'a> Section<'a> {
             None => default,
             Some(Value::Boolean(b)) => *b,
             Some(v) => {
-                d.error(path, format!("expected true or false, found {} {}", type_name(v), show(v)));
+                d.error(
+                    path,
+                    format!("expected true or false, found {} {}", type_name(v), show(v)),
+                );
                 default
             }
         }
@@ -258,7 +273,10 @@ impl<'a> Section<'a> {
             }
             Some(Value::String(s)) => Some(s.clone()),
             Some(v) => {
-                d.error(path, format!("expected a string, found {} {}", type_name(v), show(v)));
+                d.error(
+                    path,
+                    format!("expected a string, found {} {}", type_name(v), show(v)),
+                );
                 None
             }
         }
@@ -277,7 +295,11 @@ impl<'a> Section<'a> {
         match choices.iter().find(|c| **c == given) {
             Some(c) => Some(c),
             None => {
-                let list = choices.iter().map(|c| format!("`{c}`")).collect::<Vec<_>>().join(", ");
+                let list = choices
+                    .iter()
+                    .map(|c| format!("`{c}`"))
+                    .collect::<Vec<_>>()
+                    .join(", ");
                 let hint = suggestion(&given, choices)
                     .map(|s| format!("; did you mean `{s}`?"))
                     .unwrap_or_default();
@@ -294,7 +316,10 @@ impl<'a> Section<'a> {
             None => Section::new(path, None),
             Some(Value::Table(t)) => Section::new(path, Some(t)),
             Some(v) => {
-                d.error(&path, format!("expected a table, found {} {}", type_name(v), show(v)));
+                d.error(
+                    &path,
+                    format!("expected a table, found {} {}", type_name(v), show(v)),
+                );
                 Section::new(path, None)
             }
         }
@@ -323,7 +348,14 @@ impl<'a> Section<'a> {
                 })
                 .collect(),
             Some(v) => {
-                d.error(path, format!("expected an array of tables, found {} {}", type_name(v), show(v)));
+                d.error(
+                    path,
+                    format!(
+                        "expected an array of tables, found {} {}",
+                        type_name(v),
+                        show(v)
+                    ),
+                );
                 Vec::new()
             }
         }
@@ -374,11 +406,21 @@ pub fn read_row<const N: usize>(
     what: &str,
 ) -> Option<[f64; N]> {
     let Value::Array(items) = v else {
-        d.error(path, format!("expected an array of {N} numbers ({what}), found {} {}", type_name(v), show(v)));
+        d.error(
+            path,
+            format!(
+                "expected an array of {N} numbers ({what}), found {} {}",
+                type_name(v),
+                show(v)
+            ),
+        );
         return None;
     };
     if items.len() != N {
-        d.error(path, format!("expected {N} numbers ({what}), found {}", items.len()));
+        d.error(
+            path,
+            format!("expected {N} numbers ({what}), found {}", items.len()),
+        );
         return None;
     }
     let mut out = [0.0; N];
@@ -425,7 +467,9 @@ pub fn locate(source: &str, path: &str) -> Option<(usize, usize)> {
                 }
             }
             PathPart::Index(i) => {
-                let Some(DeValue::Array(items)) = value else { return None };
+                let Some(DeValue::Array(items)) = value else {
+                    return None;
+                };
                 let item = items.get(i)?;
                 span = Some(item.span());
                 value = Some(item.get_ref());
@@ -435,7 +479,10 @@ pub fn locate(source: &str, path: &str) -> Option<(usize, usize)> {
     let offset = span?.start;
     let before = &source[..offset.min(source.len())];
     let line = before.matches('\n').count() + 1;
-    let col = before.rfind('\n').map_or(before.len(), |nl| before.len() - nl - 1) + 1;
+    let col = before
+        .rfind('\n')
+        .map_or(before.len(), |nl| before.len() - nl - 1)
+        + 1;
     Some((line, col))
 }
 
@@ -488,7 +535,10 @@ mod tests {
         let mut d = Diagnostics::default();
         let mut s = Section::root(&t);
         assert_eq!(s.num(&mut d, "a", None, Rule::Positive, "a mass, kg"), 1.0);
-        assert!(s.num(&mut d, "b", None, Rule::Positive, "a mass, kg").is_nan());
+        assert!(
+            s.num(&mut d, "b", None, Rule::Positive, "a mass, kg")
+                .is_nan()
+        );
         assert!(s.num(&mut d, "c", None, Rule::Finite, "a gain").is_nan());
         assert!(s.num(&mut d, "d", None, Rule::Finite, "a gain").is_nan());
         assert!(s.num(&mut d, "e", None, Rule::Finite, "a gain").is_nan());
@@ -526,8 +576,15 @@ mod tests {
         let t = parse("kind = 'paper-dve'\n");
         let mut d = Diagnostics::default();
         let mut s = Section::root(&t);
-        assert_eq!(s.choice(&mut d, "kind", None, &["paper-dive", "line"]), None);
-        assert!(d.errors[0].message.contains("expected one of `paper-dive`, `line`"));
+        assert_eq!(
+            s.choice(&mut d, "kind", None, &["paper-dive", "line"]),
+            None
+        );
+        assert!(
+            d.errors[0]
+                .message
+                .contains("expected one of `paper-dive`, `line`")
+        );
         assert!(d.errors[0].message.contains("did you mean `paper-dive`?"));
     }
 
@@ -544,7 +601,10 @@ mod tests {
     #[test]
     fn key_paths_split_into_keys_and_indices() {
         use PathPart::*;
-        assert_eq!(split_path("a.b[2].c"), vec![Key("a"), Key("b"), Index(2), Key("c")]);
+        assert_eq!(
+            split_path("a.b[2].c"),
+            vec![Key("a"), Key("b"), Index(2), Key("c")]
+        );
         assert_eq!(split_path("x[0][1]"), vec![Key("x"), Index(0), Index(1)]);
         assert_eq!(split_path("k_e"), vec![Key("k_e")]);
     }

@@ -155,8 +155,14 @@ struct Disturbance {
 #[derive(Serialize)]
 #[serde(tag = "kind", rename_all = "kebab-case")]
 enum Term {
-    Constant { value: f64 },
-    Sine { amplitude: f64, omega: f64, phase: f64 },
+    Constant {
+        value: f64,
+    },
+    Sine {
+        amplitude: f64,
+        omega: f64,
+        phase: f64,
+    },
 }
 
 fn terms(ts: &[DisturbanceTerm]) -> Vec<Term> {
@@ -238,11 +244,13 @@ pub(super) fn to_toml(s: &Scenario) -> String {
                 },
             }
         }
-        ControllerSpec::OpenLoop(OpenLoopSpec::Constant { thrust, w1c }) => ControllerOut::OpenLoop {
-            thrust: Some(*thrust),
-            w1c: Some(*w1c),
-            inputs: None,
-        },
+        ControllerSpec::OpenLoop(OpenLoopSpec::Constant { thrust, w1c }) => {
+            ControllerOut::OpenLoop {
+                thrust: Some(*thrust),
+                w1c: Some(*w1c),
+                inputs: None,
+            }
+        }
         ControllerSpec::OpenLoop(OpenLoopSpec::Table(rows)) => ControllerOut::OpenLoop {
             thrust: None,
             w1c: None,

@@ -66,7 +66,10 @@ pub fn read_rows(
     if rows.len() < min_rows {
         d.error(
             &path,
-            format!("has {} row(s): expected at least {min_rows} rows of {header}", rows.len()),
+            format!(
+                "has {} row(s): expected at least {min_rows} rows of {header}",
+                rows.len()
+            ),
         );
         return None;
     }
@@ -114,7 +117,13 @@ fn read_csv(
         }
     };
     if headers.is_empty() || headers.iter().all(str::is_empty) {
-        d.error(key_path, format!("{shown} is empty: expected a header line {} and rows below it", columns.join(",")));
+        d.error(
+            key_path,
+            format!(
+                "{shown} is empty: expected a header line {} and rows below it",
+                columns.join(",")
+            ),
+        );
         return None;
     }
     let mut index = [0usize; 3];
@@ -155,13 +164,22 @@ fn read_csv(
             match field.parse::<f64>() {
                 Ok(x) if x.is_finite() => row[k] = x,
                 Ok(x) => {
-                    d.error(key_path, format!("{shown} line {line}, column {}: {x} is not finite", columns[k]));
+                    d.error(
+                        key_path,
+                        format!(
+                            "{shown} line {line}, column {}: {x} is not finite",
+                            columns[k]
+                        ),
+                    );
                     ok = false;
                 }
                 Err(_) => {
                     d.error(
                         key_path,
-                        format!("{shown} line {line}, column {}: {field:?} is not a number", columns[k]),
+                        format!(
+                            "{shown} line {line}, column {}: {field:?} is not a number",
+                            columns[k]
+                        ),
                     );
                     ok = false;
                 }

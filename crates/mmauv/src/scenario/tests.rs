@@ -1,0 +1,410 @@
+use super::*;
+
+fn preset(name: &str) -> Scenario {
+    load(name, &[]).unwrap().scenario
+}
+
+fn parse_str(text: &str) -> Result<Loaded, ScenarioError> {
+    parse(text, Origin::File("test.toml".into()), Path::new("."), &[])
+}
+
+fn problems(text: &str, overrides: &[&str]) -> Vec<Problem> {
+    let overrides: Vec<Override> = overrides.iter().map(|s| s.parse().unwrap()).collect();
+    match parse(
+        text,
+        Origin::File("test.toml".into()),
+        Path::new("."),
+        &overrides,
+    ) {
+        Err(ScenarioError::Invalid { problems, .. }) => problems,
+        Err(e) => panic!("expected validation problems, got {e}"),
+        Ok(_) => panic!("expected validation problems, the scenario was accepted"),
+    }
+}
+
+#[test]
+fn presets_load_and_carry_the_papers_values() {
+    let n = preset("paper-nominal");
+    assert_eq!(n.name, "paper-nominal");
+    assert_eq!(n.model, ModelParams::default());
+    assert!(n.end_stops);
+    let ControllerSpec::Backstepping(b) = &n.controller else {
+        panic!("backstepping")
+    };
+    assert_eq!(b.gains, BacksteppingGains::paper_nominal());
+    assert_eq!(b.model_error, ModelError::default());
+    let r = preset("paper-robustness");
+    let ControllerSpec::Backstepping(b) = &r.controller else {
+        panic!("backstepping")
+    };
+    assert_eq!(
+        (b.gains.k_e, b.gains.k_z, b.gains.k_s, b.gains.k_w),
+        (100.0, 100.0, 100.0, 15.0)
+    );
+    assert_eq!(b.model_error.m11, 0.05);
+    assert_eq!(b.model_error.n_r, -0.05);
+    assert_eq!(r.disturbance.heave.len(), 1);
+}
+
+#[test]
+fn a_minimal_file_takes_the_papers_defaults() {
+    let s = parse_str("name = 'mini'\n").unwrap().scenario;
+    let n = preset("paper-nominal");
+    assert_eq!(s.model, n.model);
+    assert_eq!(s.simulation, n.simulation);
+    assert_eq!(s.trajectory, n.trajectory);
+    assert_eq!(s.controller, n.controller);
+    assert_eq!(s.initial, State::default());
+}
+
+#[test]
+fn the_resolved_scenario_reads_back_to_the_same_scenario() {
+    for name in presets::names() {
+        let s = preset(name);
+        let again = parse_str(&s.to_toml()).unwrap().scenario;
+        assert_eq!(again, s, "{name}");
+    }
+    let odd = "name = 'odd'\n[trajectory]\nkind = 'waypoints'\npoints = [[0, 0, 0], [10, 1, -1], [30, 2, -1]]\n\
+               [controller]\nkind = 'open-loop'\ninputs = [[0, 5, 0], [50, 10, 0.5]]\n\
+               [disturbance]\nsurge = [{ kind = 'constant', value = 0.1 }]\n";
+    let s = parse_str(odd).unwrap().scenario;
+    assert_eq!(parse_str(&s.to_toml()).unwrap().scenario, s);
+}
+
+#[test]
+fn overrides_set_values_inside_tables_and_arrays() {
+    let o: Vec<Override> = [
+        "controller.k_e=50",
+        "moving_mass.end_stops=false",
+        "controller.delta=[-0.02,0.0]",
+        "disturbance.surge[0].phase=1.5",
+        "trajectory.kind=line",
+        "trajectory.vx=0.01",
+        "trajectory.vy=0",
+    ]
+    .iter()
+    .map(|s| s.parse().unwrap())
+    .collect();
+    let mut text = presets::get("paper-robustness").unwrap().toml.to_string();
+    // A line trajectory takes none of the paper-dive keys.
+    text = text
+        .replace("x0 = 0.1", "")
+        .replace("speed = 0.01", "")
+        .replace("y0 = -0.2", "");
+    text = text
+        .replace("amplitude = 2.0 ", "")
+        .replace("omega = 0.01 ", "")
+        .replace("t_start = 300.0", "");
+    let s = parse(
+        &text,
+        Origin::Preset("paper-robustness"),
+        Path::new("."),
+        &o,
+    )
+    .unwrap()
+    .scenario;
+    let ControllerSpec::Backstepping(b) = &s.controller else {
+        panic!()
+    };
+    assert_eq!(b.gains.k_e, 50.0);
+    assert_eq!(b.gains.delta, [-0.02, 0.0]);
+    assert!(!s.end_stops);
+    assert_eq!(
+        s.disturbance.surge[0],
+        DisturbanceTerm::Sine {
+            amplitude: 0.05,
+            omega: 0.05,
+            phase: 1.5
+        }
+    );
+    assert_eq!(
+        s.trajectory,
+        Trajectory::Line(Line {
+            x0: 0.0,
+            y0: 0.0,
+            vx: 0.01,
+            vy: 0.0
+        })
+    );
+}
+
+#[test]
+fn override_text_is_parsed_as_toml_or_else_as_a_string() {
+    let o: Override = "a.b = [1, 2]".parse().unwrap();
+    assert_eq!(o.path, "a.b");
+    assert_eq!(
+        o.value,
+        Value::Array(vec![Value::Integer(1), Value::Integer(2)])
+    );
+    let o: Override = "trajectory.kind=sine".parse().unwrap();
+    assert_eq!(o.value, Value::String("sine".into()));
+    assert!("no-equals-sign".parse::<Override>().is_err());
+    assert!("=3".parse::<Override>().is_err());
+}
+
+#[test]
+fn every_problem_of_a_file_is_reported_at_once_with_its_line() {
+    let text = "name = 'x'\n[simulation]\nstepp = 0.1\nduration = -5\n[controller]\nk_e = 'big'\n";
+    let p = problems(text, &[]);
+    let paths: Vec<&str> = p.iter().map(|p| p.path.as_str()).collect();
+    assert_eq!(
+        paths,
+        ["simulation.duration", "simulation.stepp", "controller.k_e"],
+        "{p:#?}"
+    );
+    assert_eq!(p[0].location.as_deref(), Some("test.toml:4:1"));
+    assert!(p[0].message.contains("= -5") && p[0].message.contains("> 0"));
+    assert_eq!(p[1].location.as_deref(), Some("test.toml:3:1"));
+    assert!(p[1].message.contains("did you mean `step`?"));
+    assert!(p[2].message.contains("found a string \"big\""));
+}
+
+#[test]
+fn problems_from_overrides_say_so() {
+    let p = problems("name = 'x'\n", &["controller.k_e=-1"]);
+    assert_eq!(p.len(), 1);
+    assert_eq!(p[0].path, "controller.k_e");
+    assert_eq!(p[0].location.as_deref(), Some("--set controller.k_e=-1"));
+    let p = problems("name = 'x'\n", &["disturbance.surge[2].phase=1"]);
+    assert_eq!(p.len(), 1, "{p:?}");
+    assert!(p[0].message.contains("has no item [2]"), "{p:?}");
+    let text = "name = 'x'\n[disturbance]\nsurge = [{ kind = 'constant', value = 1 }]\n";
+    let p = problems(text, &["disturbance.surge[2].value=1"]);
+    assert!(
+        p[0].message.contains("out of range: the array has 1 items"),
+        "{p:?}"
+    );
+}
+
+/// One bad input per check, each with the key the message must name and a word it must use.
+#[test]
+fn bad_scenarios_name_the_key_and_what_is_allowed() {
+    let cases: &[(&str, &str, &str)] = &[
+        ("[vehicle]\nm11 = 0", "vehicle.m11", "> 0"),
+        ("[vehicle]\nm33 = -80", "vehicle.m33", "> 0"),
+        ("[vehicle]\nx_u = -1", "vehicle.x_u", ">= 0"),
+        ("[vehicle]\nm22 = 0.5", "vehicle.m22", "point mass"),
+        ("[vehicle]\ng = nan", "vehicle.g", "finite"),
+        ("[moving_mass]\nmass = 0", "moving_mass.mass", "> 0"),
+        (
+            "[moving_mass]\nslot_length = -0.2",
+            "moving_mass.slot_length",
+            "> 0",
+        ),
+        ("[moving_mass]\nlag = 0", "moving_mass.lag", "> 0"),
+        ("[moving_mass]\nlag = 0.02", "moving_mass.lag", "stability"),
+        (
+            "[moving_mass]\nrestitution = 1.5",
+            "moving_mass.restitution",
+            "[0, 1]",
+        ),
+        (
+            "[moving_mass]\nend_stops = 'yes'",
+            "moving_mass.end_stops",
+            "true or false",
+        ),
+        ("[thruster]\nf_min = 600", "thruster.f_min", "f_max"),
+        ("[thruster]\nf_max = inf", "thruster.f_max", "finite"),
+        ("[simulation]\nstep = 0", "simulation.step", "> 0"),
+        (
+            "[simulation]\ncontrol_period = 0.15",
+            "simulation.control_period",
+            "integer multiple",
+        ),
+        (
+            "[simulation]\nduration = 1000.05",
+            "simulation.duration",
+            "integer multiple",
+        ),
+        (
+            "[simulation]\nduration = 1e12",
+            "simulation.duration",
+            "too large",
+        ),
+        ("[initial]\ns = 0.5", "initial.s", "inside the slot"),
+        (
+            "[initial]\ntheta = 'up'",
+            "initial.theta",
+            "expected a number",
+        ),
+        (
+            "[controller]\ndelta = [0.0, 0.0]",
+            "controller.delta",
+            "singular",
+        ),
+        (
+            "[controller]\ndelta = [0.0]",
+            "controller.delta",
+            "2 numbers",
+        ),
+        ("[controller]\nk_p = 0", "controller.k_p", "> 0"),
+        (
+            "[controller]\nkind = 'pid'",
+            "controller.kind",
+            "backstepping",
+        ),
+        (
+            "[controller]\nalpha_dot = 'numeric'",
+            "controller.alpha_dot",
+            "finite-difference",
+        ),
+        (
+            "[controller.model_error]\nm11 = -1.5",
+            "controller.model_error.m11",
+            "(-1, 1)",
+        ),
+        (
+            "[controller.model_error]\nm44 = 0.1",
+            "controller.model_error.m44",
+            "unknown key",
+        ),
+        (
+            "[controller]\nkind = 'open-loop'",
+            "controller.F",
+            "missing",
+        ),
+        (
+            "[controller]\nkind = 'open-loop'\nF = 1\ninputs = [[0, 1, 0]]",
+            "controller.inputs",
+            "not both",
+        ),
+        (
+            "[controller]\nkind = 'open-loop'\ninputs = [[0, 1, 0], [0, 2, 0]]",
+            "controller.inputs",
+            "increase strictly",
+        ),
+        (
+            "[trajectory]\nkind = 'line'\nvx = 0.1",
+            "trajectory.vy",
+            "missing",
+        ),
+        (
+            "[trajectory]\nkind = 'line'\nvx = 0.1\nvy = 0\nspeed = 1",
+            "trajectory.speed",
+            "unknown key",
+        ),
+        ("[trajectory]\nomega = 0", "trajectory.omega", "> 0"),
+        (
+            "[trajectory]\nkind = 'waypoints'\npoints = [[0, 0, 0]]",
+            "trajectory.points",
+            "at least 2",
+        ),
+        (
+            "[trajectory]\nkind = 'waypoints'\npoints = [[0, 0, 0], [5, 1]]",
+            "trajectory.points[1]",
+            "3 numbers",
+        ),
+        (
+            "[trajectory]\nkind = 'waypoints'\npoints = [[0, 0, 0], [5, 1, 1], [4, 2, 2]]",
+            "trajectory.points",
+            "increase strictly",
+        ),
+        (
+            "[trajectory]\nkind = 'waypoints'\npoints = 'missing-file.csv'",
+            "trajectory.points",
+            "cannot read",
+        ),
+        (
+            "[disturbance]\nsurge = [{ kind = 'sine', amplitude = 1 }]",
+            "disturbance.surge[0].omega",
+            "missing",
+        ),
+        (
+            "[disturbance]\nheave = [{ kind = 'square', value = 1 }]",
+            "disturbance.heave[0].kind",
+            "constant",
+        ),
+        (
+            "[disturbance]\npitch = 3",
+            "disturbance.pitch",
+            "array of tables",
+        ),
+        ("[disturbance]\nyaw = []", "disturbance.yaw", "unknown key"),
+        ("colour = 'red'", "colour", "unknown key"),
+    ];
+    for (body, key, word) in cases {
+        let text = format!("name = 'bad'\n{body}\n");
+        let p = problems(&text, &[]);
+        let hit = p.iter().find(|p| p.path == *key);
+        assert!(hit.is_some(), "`{body}`: no problem at `{key}` in {p:#?}");
+        let msg = hit.unwrap().to_string();
+        assert!(
+            msg.contains(word),
+            "`{body}`: message `{msg}` lacks `{word}`"
+        );
+    }
+}
+
+#[test]
+fn names_must_make_a_folder_name() {
+    for bad in ["", "a/b", "..", "with space"] {
+        let p = problems(&format!("name = {bad:?}\n"), &[]);
+        assert_eq!(p[0].path, "name", "{bad:?}");
+    }
+}
+
+#[test]
+fn warnings_do_not_stop_a_run() {
+    let loaded = parse_str("name = 'w'\n[controller]\ndelta = [0.01, 0.0]\nk_w = 40\n").unwrap();
+    let paths: Vec<&str> = loaded.warnings.iter().map(|w| w.path.as_str()).collect();
+    assert_eq!(paths, ["controller.delta", "controller.k_w"]);
+    assert!(loaded.warnings[1].message.contains("unstable"));
+}
+
+#[test]
+fn csv_tables_are_read_relative_to_the_scenario_with_line_numbers_in_errors() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(
+        dir.path().join("wp.csv"),
+        "t,x,y\n0,0,0\n# a comment\n10,1,-1\n20,2,-1.5\n",
+    )
+    .unwrap();
+    std::fs::write(dir.path().join("bad.csv"), "t,x,y\n0,0,0\n10,abc,-1\n").unwrap();
+    std::fs::write(dir.path().join("cols.csv"), "t,x\n0,0\n").unwrap();
+    std::fs::write(dir.path().join("empty.csv"), "").unwrap();
+    let scenario = |file: &str| {
+        let path = dir.path().join("s.toml");
+        std::fs::write(
+            &path,
+            format!("name = 'c'\n[trajectory]\nkind = 'waypoints'\npoints = '{file}'\n"),
+        )
+        .unwrap();
+        load(path.to_str().unwrap(), &[])
+    };
+    let s = scenario("wp.csv").unwrap().scenario;
+    assert_eq!(
+        s.trajectory,
+        Trajectory::Waypoints(vec![[0.0, 0.0, 0.0], [10.0, 1.0, -1.0], [20.0, 2.0, -1.5]])
+    );
+    for (file, words) in [
+        ("bad.csv", ["line 3", "column x"]),
+        ("cols.csv", ["line 1", "missing column(s) y"]),
+        ("empty.csv", ["empty", "header"]),
+    ] {
+        let Err(ScenarioError::Invalid { problems, .. }) = scenario(file) else {
+            panic!("{file} accepted")
+        };
+        let msg = problems[0].to_string();
+        for w in words {
+            assert!(msg.contains(w), "{file}: `{msg}` lacks `{w}`");
+        }
+    }
+}
+
+#[test]
+fn syntax_errors_and_missing_files_are_clear() {
+    match parse_str("name = 'x'\n[simulation\n") {
+        Err(e @ ScenarioError::Syntax { .. }) => assert!(e.to_string().contains("line 2"), "{e}"),
+        other => panic!("{other:?}"),
+    }
+    match load("no-such-file.toml", &[]) {
+        Err(e @ ScenarioError::Io { .. }) => {
+            let msg = e.to_string();
+            assert!(
+                msg.contains("no-such-file.toml") && msg.contains("paper-nominal"),
+                "{msg}"
+            );
+        }
+        other => panic!("{other:?}"),
+    }
+}

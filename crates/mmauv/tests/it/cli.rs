@@ -1,0 +1,241 @@
+//! The `mmauv` binary: output files, exit codes and messages.
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+fn mmauv(args: &[&str], cwd: &Path) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_mmauv"))
+        .args(args)
+        .current_dir(cwd)
+        .env_remove("RUST_BACKTRACE")
+        .env_remove("RUST_LIB_BACKTRACE")
+        .output()
+        .expect("the binary runs")
+}
+
+fn text(b: &[u8]) -> String {
+    String::from_utf8_lossy(b).into_owned()
+}
+
+const CONTRACT: &str = "t,x,y,theta,u,v,r,s,s_dot,w1,x_d,y_d,ex,ey,e1,e2,F,s_c,w1c,V3";
+
+#[test]
+fn run_writes_every_output_and_each_parses() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = mmauv(&["run"], dir.path());
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let stdout = text(&out.stdout);
+    assert!(
+        stdout.contains("paper-nominal: ok") && stdout.contains("max |x - x_d|"),
+        "{stdout}"
+    );
+    let run = dir.path().join("out/paper-nominal");
+
+    let mut rdr = csv::Reader::from_path(run.join("timeseries.csv")).unwrap();
+    let header: Vec<String> = rdr.headers().unwrap().iter().map(String::from).collect();
+    assert_eq!(header[..20].join(","), CONTRACT);
+    let rows: Vec<csv::StringRecord> = rdr.records().map(|r| r.unwrap()).collect();
+    assert_eq!(rows.len(), 10001);
+    assert_eq!(&rows[0][0], "0.0");
+    assert_eq!(rows[10000][0].parse::<f64>().unwrap(), 1000.0);
+    for row in [&rows[0], &rows[5000], &rows[10000]] {
+        for field in row.iter() {
+            field.parse::<f64>().unwrap();
+        }
+    }
+
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(run.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["status"], "ok");
+    assert_eq!(summary["t_end"], 1000.0);
+    for key in [
+        "max_abs_ex",
+        "max_abs_ey",
+        "rms_ex",
+        "rms_ey",
+        "max_abs_e2",
+        "max_abs_ex_settled",
+        "max_abs_ey_settled",
+        "rms_ex_settled",
+        "rms_ey_settled",
+        "max_abs_e2_settled",
+        "max_abs_s",
+        "f_min",
+        "f_max",
+        "frac_f_saturated",
+        "frac_s_saturated",
+        "end_stop_contacts",
+        "a_guard_samples",
+    ] {
+        assert!(summary[key].is_number(), "summary.json lacks {key}");
+    }
+
+    let resolved = std::fs::read_to_string(run.join("scenario.toml")).unwrap();
+    let again = mmauv::scenario::parse(
+        &resolved,
+        mmauv::scenario::Origin::Preset("x"),
+        Path::new("."),
+        &[],
+    )
+    .unwrap();
+    assert_eq!(
+        again.scenario,
+        mmauv::scenario::load("paper-nominal", &[])
+            .unwrap()
+            .scenario
+    );
+
+    for stem in ["trajectory", "errors", "mass", "thrust"] {
+        let png = image::open(run.join(format!("{stem}.png"))).unwrap();
+        assert!(png.width() >= 1000 && png.height() >= 600, "{stem}.png");
+        let svg = std::fs::read_to_string(run.join(format!("{stem}.svg"))).unwrap();
+        assert!(
+            svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"),
+            "{stem}.svg"
+        );
+    }
+    // Nothing temporary is left behind.
+    let leftovers: Vec<_> = std::fs::read_dir(&run)
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .filter(|e| e.file_name().to_string_lossy().starts_with('.'))
+        .collect();
+    assert!(leftovers.is_empty(), "{leftovers:?}");
+}
+
+#[test]
+fn a_bad_scenario_exits_2_names_the_key_and_writes_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(
+        dir.path().join("bad.toml"),
+        "name = 'bad'\n[controller]\nk_e = -30\n[vehicle]\nm11 = 'heavy'\n",
+    )
+    .unwrap();
+    let out = mmauv(&["run", "bad.toml", "--out", "results"], dir.path());
+    assert_eq!(out.status.code(), Some(2));
+    let err = text(&out.stderr);
+    assert!(err.contains("2 problems"), "{err}");
+    assert!(err.contains("bad.toml:3:1: controller.k_e: = -30"), "{err}");
+    assert!(
+        err.contains("bad.toml:5:1: vehicle.m11: expected a mass, kg, found a string"),
+        "{err}"
+    );
+    assert!(
+        !err.contains("stack backtrace") && !err.contains("panicked"),
+        "{err}"
+    );
+    assert!(!dir.path().join("results").exists());
+    assert!(!dir.path().join("out").exists());
+
+    let out = mmauv(&["run", "--set", "controller.k_ee=3"], dir.path());
+    assert_eq!(out.status.code(), Some(2));
+    let err = text(&out.stderr);
+    assert!(
+        err.contains("--set controller.k_ee=3: controller.k_ee: unknown key; did you mean `k_e`?"),
+        "{err}"
+    );
+
+    let out = mmauv(&["run", "--set", "controller.k_e"], dir.path());
+    assert_eq!(out.status.code(), Some(2));
+    assert!(text(&out.stderr).contains("expected KEY=VALUE"));
+
+    let out = mmauv(&["run", "no-such.toml"], dir.path());
+    assert_eq!(out.status.code(), Some(2));
+    assert!(text(&out.stderr).contains("presets: paper-nominal"));
+}
+
+#[test]
+fn show_then_run_of_the_printed_toml_gives_the_presets_result() {
+    let dir = tempfile::tempdir().unwrap();
+    for preset in ["paper-nominal", "paper-robustness"] {
+        let shown = mmauv(&["show", preset], dir.path());
+        assert!(shown.status.success());
+        let file = format!("{preset}.toml");
+        std::fs::write(dir.path().join(&file), &shown.stdout).unwrap();
+        let a = mmauv(&["run", preset, "--out", "a", "--no-plots"], dir.path());
+        let b = mmauv(&["run", &file, "--out", "b", "--no-plots"], dir.path());
+        assert!(a.status.success() && b.status.success());
+        for f in ["timeseries.csv", "summary.json", "scenario.toml"] {
+            let (x, y) = (
+                std::fs::read(dir.path().join("a").join(f)).unwrap(),
+                std::fs::read(dir.path().join("b").join(f)).unwrap(),
+            );
+            assert!(x == y, "{preset}: {f} differs");
+        }
+    }
+}
+
+#[test]
+fn a_diverged_run_exits_1_and_still_writes_its_outputs() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = mmauv(
+        &[
+            "run",
+            "--set",
+            "controller.k_w=40",
+            "--out",
+            "d",
+            "--no-plots",
+        ],
+        dir.path(),
+    );
+    assert_eq!(out.status.code(), Some(1));
+    let err = text(&out.stderr);
+    assert!(
+        err.contains("warning: --set controller.k_w=40") && err.contains("unstable"),
+        "{err}"
+    );
+    assert!(
+        err.contains("error: the simulation diverged at t = "),
+        "{err}"
+    );
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("d/summary.json")).unwrap())
+            .unwrap();
+    assert_eq!(summary["status"], "diverged");
+    assert!(summary["divergence"].as_str().unwrap().contains("state:"));
+    let rows = csv::Reader::from_path(dir.path().join("d/timeseries.csv"))
+        .unwrap()
+        .records()
+        .count();
+    assert_eq!(rows as u64, summary["samples"].as_u64().unwrap());
+}
+
+#[test]
+fn presets_check_and_help_answer() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = mmauv(&["presets"], dir.path());
+    assert!(text(&out.stdout).contains("paper-robustness"));
+    let out = mmauv(
+        &[
+            "check",
+            "paper-robustness",
+            "--set",
+            "simulation.duration=50",
+        ],
+        dir.path(),
+    );
+    assert!(out.status.success());
+    assert!(text(&out.stdout).contains("valid scenario `paper-robustness`"));
+    let out = mmauv(&["show", "nope"], dir.path());
+    assert_eq!(out.status.code(), Some(2));
+    let out = mmauv(&["frobnicate"], dir.path());
+    assert_eq!(out.status.code(), Some(2));
+    let out = mmauv(
+        &["check", "paper-nominal", "--set", "simulation.step=0.0"],
+        dir.path(),
+    );
+    assert_eq!(out.status.code(), Some(2));
+    assert!(text(&out.stderr).contains("simulation.step"));
+    assert!(!dir.path().join("out").exists(), "check writes nothing");
+}
+
+#[test]
+fn an_unwritable_output_location_is_reported_before_the_run() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("file"), "").unwrap();
+    let out = mmauv(&["run", "--out", "file/sub", "--no-plots"], dir.path());
+    assert_eq!(out.status.code(), Some(2));
+    let err = text(&out.stderr);
+    assert!(err.contains("cannot write file/sub"), "{err}");
+}

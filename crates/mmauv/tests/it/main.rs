@@ -1,0 +1,12 @@
+//! Integration tests of mmauv, one binary split by topic (ripgrep's layout).
+//!
+//! - `paper`: `paper_*` tests of the paper's claims (Section 4) and of what it leaves out.
+//! - `regress`: `regress_*` values pinned from our own earlier runs (how each was made is said).
+//! - `runs`: determinism, divergence, open-loop and other trajectories through the library.
+//! - `cli`: the `mmauv` binary: files, exit codes, messages.
+
+mod cli;
+mod paper;
+mod regress;
+mod runs;
+mod util;

@@ -1,0 +1,104 @@
+//! Values pinned from our own runs, to catch unintended changes.
+//!
+//! How they were made: `cargo run --release -- run paper-nominal` (and `paper-robustness`, each
+//! also with `--set moving_mass.end_stops=false`) at the commit that added this file; the
+//! `end_stops=false` runs agree with the independent Python implementation in `validation/`
+//! (`python3 validation/compare.py`) to 4e-15 m in position, so the pins are the paper's model
+//! as READING-NOTES reads it, not just our own output. Floats are compared to 1e-9 relative:
+//! tighter than any modelling change, looser than a change of compiler or libm build.
+
+use crate::util::{run, scenario};
+
+fn close(name: &str, got: f64, want: f64) {
+    assert!(
+        (got - want).abs() <= 1e-9 * want.abs().max(1e-12),
+        "{name}: got {got:e}, pinned {want:e}"
+    );
+}
+
+struct Pin {
+    scenario: &'static str,
+    set: &'static [&'static str],
+    /// `x, y, theta` at t = 1000 s.
+    end: [f64; 3],
+    max_abs_ex_settled: f64,
+    max_abs_ey: f64,
+    max_abs_s: f64,
+    contacts: u64,
+}
+
+const PINS: &[Pin] = &[
+    Pin {
+        scenario: "paper-nominal",
+        set: &[],
+        end: [
+            9.932943429032393,
+            -4.199999999970813,
+            -1.4903901142683633e-10,
+        ],
+        max_abs_ex_settled: 0.23513904263560625,
+        max_abs_ey: 0.2580773825624938,
+        max_abs_s: 0.1,
+        contacts: 10,
+    },
+    Pin {
+        scenario: "paper-nominal",
+        set: &["moving_mass.end_stops=false"],
+        end: [
+            9.933203933010063,
+            -4.199999999972138,
+            -1.4249767202063955e-10,
+        ],
+        max_abs_ex_settled: 0.23452393563652496,
+        max_abs_ey: 0.2577007719156228,
+        max_abs_s: 0.11881579230288268,
+        contacts: 0,
+    },
+    Pin {
+        scenario: "paper-robustness",
+        set: &[],
+        end: [9.875824895126241, -4.209361594664115, 0.02206614254237092],
+        max_abs_ex_settled: 0.22417510487375836,
+        max_abs_ey: 0.2233093414625964,
+        max_abs_s: 0.09999999999945731,
+        contacts: 216,
+    },
+    Pin {
+        scenario: "paper-robustness",
+        set: &["moving_mass.end_stops=false"],
+        end: [9.875233526281555, -4.209498956579781, 0.0429135815084374],
+        max_abs_ex_settled: 0.2248086756471892,
+        max_abs_ey: 0.2235006277803917,
+        max_abs_s: 0.12764821131747492,
+        contacts: 0,
+    },
+];
+
+#[test]
+fn regress_presets_end_where_they_ended() {
+    for pin in PINS {
+        let (ts, summary, outcome) = run(&scenario(pin.scenario, pin.set));
+        assert!(outcome.divergence.is_none());
+        let last = ts.samples.last().unwrap();
+        let label = format!("{} {:?}", pin.scenario, pin.set);
+        close(&format!("{label} x"), last.state.x, pin.end[0]);
+        close(&format!("{label} y"), last.state.y, pin.end[1]);
+        close(&format!("{label} theta"), last.state.theta, pin.end[2]);
+        close(
+            &format!("{label} max_abs_ex_settled"),
+            summary.max_abs_ex_settled.unwrap(),
+            pin.max_abs_ex_settled,
+        );
+        close(
+            &format!("{label} max_abs_ey"),
+            summary.max_abs_ey.unwrap(),
+            pin.max_abs_ey,
+        );
+        close(
+            &format!("{label} max_abs_s"),
+            summary.max_abs_s.unwrap(),
+            pin.max_abs_s,
+        );
+        assert_eq!(summary.end_stop_contacts, pin.contacts, "{label}");
+    }
+}

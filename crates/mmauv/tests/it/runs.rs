@@ -1,0 +1,163 @@
+//! Runs through the library: determinism, divergence, other trajectories and controllers.
+
+use crate::util::{run, scenario};
+use mmauv::metrics::Status;
+use mmauv::output::write_csv;
+use mmauv::sim;
+
+fn csv_bytes(set: &[&str]) -> Vec<u8> {
+    let (ts, _, _) = run(&scenario("paper-robustness", set));
+    let mut out = Vec::new();
+    write_csv(&mut out, &ts).unwrap();
+    out
+}
+
+#[test]
+fn the_same_scenario_gives_bit_identical_output() {
+    assert_eq!(csv_bytes(&[]), csv_bytes(&[]));
+    assert_ne!(csv_bytes(&[]), csv_bytes(&["controller.k_e=99"]));
+}
+
+#[test]
+fn recording_does_not_change_the_run() {
+    let s = scenario("paper-robustness", &[]);
+    let with = run(&s).2;
+    let without = sim::simulate(&s, &mut ()).unwrap();
+    assert_eq!(with, without);
+}
+
+/// The sampled servo loop is unstable for k_w T (1 - exp(-period / T)) > 2 (k_w = 40 here):
+/// the run stops with the time and the bad state, and what came before is kept.
+#[test]
+fn a_diverging_run_says_when_and_how_and_keeps_what_it_computed() {
+    let (ts, summary, outcome) = run(&scenario("paper-nominal", &["controller.k_w=40"]));
+    let d = outcome.divergence.expect("k_w = 40 diverges");
+    assert!(d.t > 1.0 && d.t < 10.0, "t = {}", d.t);
+    assert!(
+        d.reason.contains("exceeds") || d.reason.contains("not finite"),
+        "{}",
+        d.reason
+    );
+    let msg = d.to_string();
+    assert!(
+        msg.contains("diverged at t = ") && msg.contains("w1="),
+        "{msg}"
+    );
+    assert_eq!(summary.status, Status::Diverged);
+    assert_eq!(summary.diverged_at, Some(d.t));
+    assert_eq!(ts.samples.len() as u64, summary.samples);
+    let last = ts.samples.last().unwrap();
+    assert!(last.t < d.t && last.state.is_finite());
+    assert!((d.t - last.t) <= 0.1 + 1e-12);
+}
+
+#[test]
+fn open_loop_constant_inputs_are_saturated_by_the_thruster() {
+    let (ts, summary, _) = run(&scenario(
+        "paper-nominal",
+        &[
+            "controller={kind='open-loop', F=600.0, w1c=0.0}",
+            "simulation.duration=100",
+        ],
+    ));
+    assert!(
+        ts.samples
+            .iter()
+            .all(|x| x.applied.thrust == 500.0 && x.command.tracking.is_none())
+    );
+    assert_eq!(summary.frac_f_saturated, Some(1.0));
+    assert_eq!(summary.frac_s_saturated, None);
+    // Terminal surge speed for 500 N: 70 u + 100 u^2 = 500.
+    let u_terminal = (-70.0 + (70.0f64 * 70.0 + 4.0 * 100.0 * 500.0).sqrt()) / 200.0;
+    let u = ts.samples.last().unwrap().state.u;
+    assert!((u - u_terminal).abs() < 1e-6, "u {u} vs {u_terminal}");
+}
+
+#[test]
+fn open_loop_tables_are_sampled_and_held_like_a_controller() {
+    let (ts, _, _) = run(&scenario(
+        "paper-nominal",
+        &[
+            "controller={kind='open-loop', inputs=[[0.0, 10.0, 0.0], [10.0, 20.0, 1.0]]}",
+            "simulation.duration=20",
+        ],
+    ));
+    let at = |t: f64| ts.samples.iter().find(|x| (x.t - t).abs() < 1e-9).unwrap();
+    assert_eq!(at(0.0).applied.thrust, 10.0);
+    assert!((at(5.0).applied.thrust - 15.0).abs() < 1e-12);
+    assert!((at(5.0).applied.w1c - 0.5).abs() < 1e-12);
+    assert_eq!(at(15.0).applied.thrust, 20.0);
+}
+
+/// Other references: a descending line and a waypoint spline are tracked with errors of the size
+/// of the paper's run; a 0.5 m depth oscillation is followed with a lag that leaves errors below
+/// its amplitude.
+#[test]
+fn other_trajectories_are_tracked() {
+    let cases: &[(&str, f64)] = &[
+        (
+            "trajectory={kind='line', x0=0.1, y0=-0.2, vx=0.01, vy=-0.003}",
+            0.3,
+        ),
+        (
+            "trajectory={kind='sine', x0=0.1, y0=-0.5, vx=0.01, vy=0.0, amplitude=0.5, omega=0.01}",
+            0.45,
+        ),
+        (
+            "trajectory={kind='waypoints', points=[[0.0, 0.1, -0.2], [300.0, 3.0, -0.5], [600.0, 6.5, -2.0], [1000.0, 10.0, -2.5]]}",
+            0.3,
+        ),
+    ];
+    for (set, bound) in cases {
+        let (_, summary, outcome) = run(&scenario("paper-nominal", &[set]));
+        assert!(outcome.divergence.is_none(), "{set}");
+        assert!(
+            summary.max_abs_ex_settled.unwrap() < *bound,
+            "{set}: {:?}",
+            summary.max_abs_ex_settled
+        );
+        assert!(
+            summary.max_abs_ey_settled.unwrap() < *bound,
+            "{set}: {:?}",
+            summary.max_abs_ey_settled
+        );
+    }
+}
+
+#[test]
+fn a_control_period_of_several_steps_holds_the_command() {
+    let (ts, _, outcome) = run(&scenario(
+        "paper-nominal",
+        &[
+            "simulation.step=0.05",
+            "simulation.control_period=0.2",
+            "simulation.duration=100",
+        ],
+    ));
+    assert!(outcome.divergence.is_none());
+    assert_eq!(ts.samples.len(), 501);
+    assert!((ts.samples[3].t - 0.6).abs() < 1e-12);
+}
+
+/// The Simulink-like finite-difference alpha_dot gives a similar run to the analytic one.
+#[test]
+fn finite_difference_alpha_dot_is_close_to_the_analytic_run() {
+    let analytic = run(&scenario("paper-nominal", &[])).1;
+    let fd = run(&scenario(
+        "paper-nominal",
+        &["controller.alpha_dot=finite-difference"],
+    ))
+    .1;
+    let d = (analytic.max_abs_ey.unwrap() - fd.max_abs_ey.unwrap()).abs();
+    assert!(d < 0.02, "{d}");
+}
+
+#[test]
+fn elastic_stops_bounce_the_mass_and_keep_it_in_the_slot() {
+    let (ts, summary, _) = run(&scenario(
+        "paper-robustness",
+        &["moving_mass.restitution=0.5"],
+    ));
+    assert!(ts.samples.iter().all(|x| x.state.s.abs() <= 0.1));
+    assert!(summary.end_stop_contacts > 0);
+}
