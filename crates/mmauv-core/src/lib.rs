@@ -10,7 +10,7 @@
 //! - [`Plant`]: the plant right-hand side (kinematics (1), dynamics (2) with interaction forces
 //!   (4), point mass (19), servo lag (21)), thrust saturation and the slot's end stops, advanced
 //!   by one RK4 step ([`rk4`]).
-//! - [`Reference`]: desired trajectories `q_d(t)` with two derivatives ([`reference`]).
+//! - [`Reference`]: desired trajectories `q_d(t)` with two derivatives ([`mod@reference`]).
 //! - [`Controller`]: sampled controllers; [`Backstepping`] implements Sections 2 and 3 of the paper,
 //!   [`OpenLoop`] plays prescribed inputs.
 //! - [`Environment`]: what the plant meets and the controller never sees: the disturbance
@@ -21,6 +21,25 @@
 //! `mmauv` crate builds simulations, scenarios and outputs on top of this.
 //!
 //! All quantities are SI: m, s, kg, N, N m, rad.
+//!
+//! # A control loop on a vehicle
+//!
+//! ```
+//! use mmauv_core::control::AlphaDotMode;
+//! use mmauv_core::reference::PaperDive;
+//! use mmauv_core::{Backstepping, BacksteppingGains, Controller, Model, ModelParams, Reference, State};
+//!
+//! let model = Model::new(ModelParams::default()); // the controller's copy of the parameters
+//! let mut controller =
+//!     Backstepping::new(model, BacksteppingGains::paper_nominal(), AlphaDotMode::Analytic).unwrap();
+//! let reference = PaperDive::default();
+//! let t = 12.3;
+//! let measured = State { x: 0.05, y: -0.1, ..State::default() }; // from the navigation filter
+//! let command = controller.command(t, &measured, &reference.sample(t));
+//! let thrust = command.thrust.clamp(0.0, 500.0); // to the thruster
+//! let servo = command.w1c; // to the moving-mass servo
+//! assert!(thrust >= 0.0 && servo.is_finite());
+//! ```
 #![cfg_attr(not(feature = "std"), no_std)]
 
 pub mod control;
