@@ -9,6 +9,8 @@
 //! - [`metrics`]: a recorder that accumulates the figures of `summary.json`.
 //! - [`output`]: the time series, CSV and atomic file writing; [`plot`]: PNG and SVG plots.
 //! - [`run_to_dir`]: all of it for one scenario, as `mmauv run` does.
+//! - [`campaign`]: Monte Carlo campaigns and sweeps over many runs, in parallel, shardable and
+//!   resumable; [`noise`]: the random disturbance terms they disperse.
 //!
 //! ```
 //! let loaded = mmauv::scenario::load("paper-nominal", &[]).unwrap();
@@ -19,7 +21,9 @@
 //! assert!(summary.max_abs_ey_settled.unwrap() < 0.5);
 //! ```
 
+pub mod campaign;
 pub mod metrics;
+pub mod noise;
 pub mod output;
 pub mod plot;
 pub mod scenario;

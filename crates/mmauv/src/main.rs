@@ -5,9 +5,11 @@
 
 use std::path::PathBuf;
 use std::process::ExitCode;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use clap::{Parser, Subcommand};
 
+use mmauv::campaign::{self, Aggregate, Ended};
 use mmauv::metrics::Summary;
 use mmauv::scenario::{self, Override, presets};
 
@@ -36,6 +38,20 @@ enum Command {
         /// Preset name (see `mmauv presets`).
         preset: String,
     },
+    /// Run a campaign: many runs with dispersed parameters, or a sweep, on every core.
+    Campaign(CampaignArgs),
+    /// Merge the shard folders of one campaign into exactly its unsharded result.
+    Merge {
+        /// The shard folders.
+        #[arg(required = true)]
+        dirs: Vec<PathBuf>,
+        /// Output folder [default: out/<campaign name>].
+        #[arg(long, value_name = "DIR")]
+        out: Option<PathBuf>,
+        /// Skip the plots.
+        #[arg(long)]
+        no_plots: bool,
+    },
     /// Validate a scenario without running it.
     Check {
         /// Preset name or TOML path.
@@ -59,6 +75,34 @@ struct RunArgs {
     #[arg(long = "set", value_name = "KEY=VALUE")]
     set: Vec<Override>,
     /// Skip the plots (CSV, JSON and TOML only).
+    #[arg(long)]
+    no_plots: bool,
+}
+
+#[derive(clap::Args)]
+struct CampaignArgs {
+    /// Campaign preset name or path to a campaign TOML file.
+    campaign: String,
+    /// Output folder [default: out/<name>, or out/<name>-shard<I>of<N>].
+    #[arg(long, value_name = "DIR")]
+    out: Option<PathBuf>,
+    /// Worker threads [default: one per core].
+    #[arg(long, value_name = "N")]
+    threads: Option<usize>,
+    /// Run only shard I of N (I from 0): the runs with index % N == I. `env/N` takes I from
+    /// SLURM_ARRAY_TASK_ID or JOB_COMPLETION_INDEX.
+    #[arg(long, value_name = "I/N")]
+    shard: Option<String>,
+    /// Override a key of the base scenario (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    set: Vec<Override>,
+    /// Continue an interrupted campaign in its folder.
+    #[arg(long, conflicts_with = "force")]
+    resume: bool,
+    /// Discard the campaign in the folder and start again.
+    #[arg(long)]
+    force: bool,
+    /// Skip the plots.
     #[arg(long)]
     no_plots: bool,
 }
@@ -87,19 +131,32 @@ fn main() -> ExitCode {
         }),
         Some(Command::Run(args)) => run(args),
         Some(Command::Presets) => {
-            for p in presets::PRESETS {
-                println!("{:<20} {}", p.name, p.summary);
+            for p in presets::PRESETS.iter().chain(campaign::PRESETS) {
+                println!("{:<28} {}", p.name, p.summary);
             }
             Ok(0)
         }
-        Some(Command::Show { preset }) => match presets::get(&preset) {
+        Some(Command::Campaign(args)) => run_campaign(args),
+        Some(Command::Merge {
+            dirs,
+            out,
+            no_plots,
+        }) => merge(&dirs, out, !no_plots),
+        Some(Command::Show { preset }) => match presets::get(&preset)
+            .or_else(|| campaign::PRESETS.iter().find(|p| p.name == preset))
+        {
             Some(p) => {
                 print!("{}", p.toml);
                 Ok(0)
             }
             None => Err(Failure::input(format!(
-                "no preset `{preset}`; presets: {}",
-                presets::names().join(", ")
+                "no preset `{preset}`; presets: {}, {}",
+                presets::names().join(", "),
+                campaign::PRESETS
+                    .iter()
+                    .map(|p| p.name)
+                    .collect::<Vec<_>>()
+                    .join(", ")
             ))),
         },
         Some(Command::Check { scenario, set }) => check(&scenario, &set),
@@ -204,4 +261,191 @@ fn print_summary(name: &str, settle: f64, s: &Summary) {
         s.time_at_stop,
         s.a_guard_samples.map_or("-".to_string(), |n| n.to_string())
     );
+}
+
+/// `I/N`, or `env/N` with I from the scheduler's environment.
+fn parse_shard(text: &str) -> Result<[u64; 2], Failure> {
+    let bad = |why: String| Failure::input(format!("--shard {text}: {why}"));
+    let (i, n) = text
+        .split_once('/')
+        .ok_or_else(|| bad("expected I/N, e.g. 0/4, or env/N".into()))?;
+    let n: u64 = n
+        .trim()
+        .parse()
+        .map_err(|_| bad(format!("N = {n:?} is not a whole number")))?;
+    let i: u64 = if i.trim() == "env" {
+        let (var, value) = ["SLURM_ARRAY_TASK_ID", "JOB_COMPLETION_INDEX"]
+            .iter()
+            .find_map(|v| std::env::var(v).ok().map(|x| (*v, x)))
+            .ok_or_else(|| {
+                bad("neither SLURM_ARRAY_TASK_ID nor JOB_COMPLETION_INDEX is set".into())
+            })?;
+        value
+            .trim()
+            .parse()
+            .map_err(|_| bad(format!("{var} = {value:?} is not a whole number")))?
+    } else {
+        i.trim()
+            .parse()
+            .map_err(|_| bad(format!("I = {i:?} is not a whole number")))?
+    };
+    if n == 0 || i >= n {
+        return Err(bad(format!("expected 0 <= I < N, got I = {i}, N = {n}")));
+    }
+    Ok([i, n])
+}
+
+fn stop_flag() -> &'static AtomicBool {
+    static STOP: AtomicBool = AtomicBool::new(false);
+    let _ = ctrlc::set_handler(|| {
+        if STOP.swap(true, Ordering::SeqCst) {
+            std::process::exit(130);
+        }
+        eprintln!(
+            "\ninterrupted: finishing the runs under way and saving them (Ctrl-C again to quit at once)"
+        );
+    });
+    &STOP
+}
+
+fn run_campaign(args: CampaignArgs) -> Result<u8, Failure> {
+    let shard = match &args.shard {
+        Some(s) => parse_shard(s)?,
+        None => [0, 1],
+    };
+    if args.threads == Some(0) {
+        return Err(Failure::input("--threads 0: expected at least 1"));
+    }
+    let loaded = campaign::load(&args.campaign, &args.set).map_err(Failure::input)?;
+    let c = &loaded.campaign;
+    let dir = args.out.unwrap_or_else(|| {
+        let name = if shard[1] > 1 {
+            format!("{}-shard{}of{}", c.name, shard[0], shard[1])
+        } else {
+            c.name.clone()
+        };
+        PathBuf::from("out").join(name)
+    });
+    let opts = campaign::Options {
+        threads: args.threads,
+        shard,
+        resume: args.resume,
+        force: args.force,
+        plots: !args.no_plots,
+        progress: true,
+    };
+    let total = c.total_runs();
+    let mine = (0..total).filter(|i| i % shard[1] == shard[0]).count();
+    eprintln!(
+        "{}: {} runs{}, {} threads",
+        c.name,
+        total,
+        if shard[1] > 1 {
+            format!(" ({mine} in shard {}/{})", shard[0], shard[1])
+        } else {
+            String::new()
+        },
+        args.threads.unwrap_or_else(rayon::current_num_threads)
+    );
+    let started = std::time::Instant::now();
+    let ended = campaign::run(&loaded, &dir, &opts, stop_flag()).map_err(campaign_failure)?;
+    let secs = started.elapsed().as_secs_f64();
+    match ended {
+        Ended::Interrupted { done, total } => {
+            eprintln!(
+                "interrupted after {done} of {total} runs; they are saved in {}/runs.jsonl. Continue with: mmauv campaign {} --out {} --resume",
+                dir.display(),
+                args.campaign,
+                dir.display()
+            );
+            Ok(130)
+        }
+        Ended::Complete {
+            ran,
+            aggregate: None,
+        } => {
+            println!(
+                "shard {}/{}: {ran} runs in {secs:.1} s written to {}; combine the shards with: mmauv merge DIR...",
+                shard[0],
+                shard[1],
+                dir.display()
+            );
+            Ok(0)
+        }
+        Ended::Complete {
+            ran,
+            aggregate: Some(a),
+        } => {
+            println!("{ran} runs in {secs:.1} s");
+            print_aggregate(c, &a);
+            println!(
+                "wrote {}/: runs.csv aggregate.json runs.jsonl and plots",
+                dir.display()
+            );
+            Ok(0)
+        }
+    }
+}
+
+fn campaign_failure(e: campaign::CampaignFailure) -> Failure {
+    Failure::input(e)
+}
+
+fn merge(dirs: &[PathBuf], out: Option<PathBuf>, plots: bool) -> Result<u8, Failure> {
+    let (loaded, _) = campaign::load_dir(&dirs[0]).map_err(campaign_failure)?;
+    let out = out.unwrap_or_else(|| PathBuf::from("out").join(&loaded.campaign.name));
+    let a = campaign::merge(dirs, &out, plots).map_err(campaign_failure)?;
+    print_aggregate(&loaded.campaign, &a);
+    println!("wrote {}/", out.display());
+    Ok(0)
+}
+
+fn print_aggregate(c: &campaign::Campaign, a: &Aggregate) {
+    println!(
+        "{}: {} runs: {} ok, {} diverged, {} invalid",
+        a.name, a.runs, a.ok, a.diverged, a.invalid
+    );
+    if !a.success.criterion.is_empty() {
+        let crit = a
+            .success
+            .criterion
+            .iter()
+            .map(|(m, b)| format!("{m} <= {b}"))
+            .collect::<Vec<_>>()
+            .join(", ");
+        let ci = a.success.ci95.map_or(String::new(), |[lo, hi]| {
+            format!(" (95% CI {:.1}% to {:.1}%)", 100.0 * lo, 100.0 * hi)
+        });
+        println!(
+            "  success ({crit}): {} of {} = {:.1}%{ci}",
+            a.success.count,
+            a.runs,
+            100.0 * a.success.rate
+        );
+    }
+    let f = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{v:.4}"));
+    println!(
+        "  {:<22} {:>10} {:>10} {:>10} {:>10}",
+        "metric (ok runs)", "p5", "p50", "p95", "max"
+    );
+    for m in &c.metrics {
+        if let Some(s) = a.metrics.get(*m) {
+            println!(
+                "  {m:<22} {:>10} {:>10} {:>10} {:>10}",
+                f(s.p5),
+                f(s.p50),
+                f(s.p95),
+                f(s.max)
+            );
+        }
+    }
+    for w in &a.worst {
+        println!(
+            "  kept run {} ({} = {}) in {}",
+            w.index,
+            c.keep_by,
+            f(w.value),
+            w.folder
+        );
+    }
 }

@@ -45,6 +45,10 @@ impl ErrorStats {
 #[derive(Clone, Debug)]
 pub struct Metrics {
     settle_time: f64,
+    band: f64,
+    /// Time of the first sample after the last one outside the band (`None`: the last sample
+    /// is outside).
+    converged_since: Option<f64>,
     all: ErrorStats,
     settled: ErrorStats,
     last_error: [f64; 2],
@@ -63,6 +67,8 @@ impl Metrics {
     pub fn new(scenario: &Scenario) -> Self {
         Metrics {
             settle_time: scenario.simulation.settle_time,
+            band: scenario.simulation.convergence_band,
+            converged_since: None,
             all: ErrorStats::default(),
             settled: ErrorStats::default(),
             last_error: [f64::NAN; 2],
@@ -106,6 +112,11 @@ impl Metrics {
             max_abs_e2_settled: s.max_e2,
             final_ex: finite(self.last_error[0]),
             final_ey: finite(self.last_error[1]),
+            t_converged: if outcome.divergence.is_some() {
+                None
+            } else {
+                self.converged_since
+            },
             max_abs_s: (self.samples > 0).then_some(self.max_s),
             f_min: finite(self.f_lo),
             f_max: finite(self.f_hi),
@@ -133,6 +144,11 @@ impl Recorder for Metrics {
             self.settled.add(ex, ey, e_q);
         }
         self.last_error = [ex, ey];
+        if ex.abs() <= self.band && ey.abs() <= self.band {
+            self.converged_since.get_or_insert(sample.t);
+        } else {
+            self.converged_since = None;
+        }
         self.samples += 1;
         self.max_s = self.max_s.max(sample.state.s.abs());
         let f = sample.applied.thrust;
@@ -205,6 +221,10 @@ pub struct Summary {
     pub final_ex: Option<f64>,
     /// `y - y_d` at the last sample, m.
     pub final_ey: Option<f64>,
+    /// Time from which both `|x - x_d|` and `|y - y_d|` stay within
+    /// `simulation.convergence_band` to the end, s; `null` when they are not within it at the
+    /// end (or the run diverged).
+    pub t_converged: Option<f64>,
     /// `max |s|`, m.
     pub max_abs_s: Option<f64>,
     /// Least applied thrust, N.
@@ -225,7 +245,7 @@ pub struct Summary {
 
 impl Summary {
     /// Names of the numeric metrics, as in `summary.json`.
-    pub const METRICS: [&'static str; 25] = [
+    pub const METRICS: [&'static str; 26] = [
         "t_end",
         "max_abs_ex",
         "max_abs_ey",
@@ -241,6 +261,7 @@ impl Summary {
         "max_abs_e2_settled",
         "final_ex",
         "final_ey",
+        "t_converged",
         "max_abs_s",
         "f_min",
         "f_max",
@@ -273,6 +294,7 @@ impl Summary {
             "max_abs_e2_settled" => return self.max_abs_e2_settled,
             "final_ex" => return self.final_ex,
             "final_ey" => return self.final_ey,
+            "t_converged" => return self.t_converged,
             "max_abs_s" => return self.max_abs_s,
             "f_min" => return self.f_min,
             "f_max" => return self.f_max,

@@ -127,6 +127,12 @@ pub struct Panel {
     pub y_range: Option<(f64, f64)>,
     /// Same metres per pixel on both axes (trajectory plots).
     pub equal_aspect: bool,
+    /// Relative height in the figure (0 counts as 1).
+    pub weight: u32,
+    /// The x data are `log10` of the values: label the ticks with the values.
+    pub x_log10: bool,
+    /// No tick labels on y (colour bars).
+    pub hide_y_ticks: bool,
 }
 
 /// A titled stack of panels.
@@ -199,6 +205,13 @@ fn tick(v: &f64) -> String {
     if s == "-0" { "0".into() } else { s.into() }
 }
 
+/// A tick label for a `log10` axis: the value itself, to three significant digits.
+fn log_tick(v: &f64) -> String {
+    let x = 10f64.powf(*v);
+    let digits = (2 - x.log10().floor() as i32).max(0) as usize;
+    tick(&format!("{x:.digits$}").parse().unwrap_or(x))
+}
+
 type DrawResult<DB> = Result<(), DrawingAreaErrorKind<<DB as DrawingBackend>::ErrorType>>;
 
 fn draw_panel<DB: DrawingBackend>(
@@ -242,8 +255,8 @@ fn draw_panel<DB: DrawingBackend>(
         .light_line_style(RGBColor(235, 235, 235))
         .bold_line_style(RGBColor(205, 205, 205))
         .x_labels(8)
-        .y_labels(7)
-        .x_label_formatter(&tick)
+        .y_labels(if panel.hide_y_ticks { 0 } else { 7 })
+        .x_label_formatter(if panel.x_log10 { &log_tick } else { &tick })
         .y_label_formatter(&tick)
         .draw()?;
     let mut legend = false;
@@ -326,9 +339,20 @@ fn draw_figure<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, fig: &Figure) -
         &fig.title,
         (FONT, font * 5 / 4).into_font().style(FontStyle::Bold),
     )?;
-    let panels = body.split_evenly((fig.panels.len().max(1), 1));
-    for (area, panel) in panels.iter().zip(&fig.panels) {
-        draw_panel(area, panel, font)?;
+    let weights: Vec<u32> = fig.panels.iter().map(|p| p.weight.max(1)).collect();
+    let total: u32 = weights.iter().sum();
+    let height = body.dim_in_pixel().1 as f64;
+    let mut rest = body;
+    for (k, panel) in fig.panels.iter().enumerate() {
+        let area = if k + 1 == fig.panels.len() {
+            rest.clone()
+        } else {
+            let cut = (height * weights[k] as f64 / total as f64).round() as i32;
+            let (top, bottom) = rest.split_vertically(cut);
+            rest = bottom;
+            top
+        };
+        draw_panel(&area, panel, font)?;
     }
     root.present()
 }

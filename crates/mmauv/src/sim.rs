@@ -13,11 +13,12 @@
 use mmauv_core::control::InputSchedule;
 use mmauv_core::reference::{Line, PaperDive, Sine, Waypoints, natural_spline_second_derivatives};
 use mmauv_core::{
-    Backstepping, Command, Controller, Disturbance, EndStops, EnvSample, Environment, Model,
+    Backstepping, Command, Controller, DisturbanceTerm, EndStops, EnvSample, Environment, Model,
     OpenLoop, Plant, PlantInput, RefSample, Reference, SlotContact, State,
 };
 
-use crate::scenario::{ControllerSpec, OpenLoopSpec, Scenario, Trajectory};
+use crate::noise::{self, Path};
+use crate::scenario::{ControllerSpec, OpenLoopSpec, Scenario, Term, Trajectory};
 
 /// Everything known at one control sample.
 #[derive(Clone, Copy, Debug)]
@@ -304,13 +305,8 @@ pub fn simulate_in<E: Environment, R: Recorder>(
             schedule: InputSchedule::Table(rows),
         }),
     };
-    let d = &scenario.disturbance;
     let env = Combined {
-        a: Disturbance {
-            surge: &d.surge,
-            heave: &d.heave,
-            pitch: &d.pitch,
-        },
+        a: ScenarioEnvironment::new(scenario),
         b: extra,
     };
     Ok(run_loop(
@@ -321,6 +317,69 @@ pub fn simulate_in<E: Environment, R: Recorder>(
         scenario,
         recorder,
     ))
+}
+
+/// One channel of the scenario's environment: deterministic terms and drawn noise paths.
+struct Channel {
+    fixed: Vec<DisturbanceTerm>,
+    random: Vec<Path>,
+}
+
+impl Channel {
+    fn new(terms: &[Term], duration: f64, seed: u64, channel: u64) -> Self {
+        let mut fixed = Vec::new();
+        let mut random = Vec::new();
+        for (i, term) in terms.iter().enumerate() {
+            match term {
+                Term::Fixed(t) => fixed.push(*t),
+                Term::GaussMarkov(g) => random.push(g.draw(
+                    duration,
+                    noise::mix(noise::mix(seed) ^ (channel << 32) ^ i as u64),
+                )),
+            }
+        }
+        Channel { fixed, random }
+    }
+
+    #[inline(always)]
+    fn at(&self, t: f64) -> f64 {
+        let fixed: f64 = self.fixed.iter().map(|term| term.value(t)).sum();
+        fixed + self.random.iter().map(|p| p.at(t)).sum::<f64>()
+    }
+}
+
+/// The scenario's disturbance and current (what the controller never sees).
+struct ScenarioEnvironment {
+    tau: [Channel; 3],
+    current: [Channel; 2],
+}
+
+impl ScenarioEnvironment {
+    fn new(s: &Scenario) -> Self {
+        let (d, c) = (&s.disturbance, &s.current);
+        let (t, seed) = (s.simulation.duration, s.simulation.seed);
+        ScenarioEnvironment {
+            tau: [
+                Channel::new(&d.surge, t, seed, 0),
+                Channel::new(&d.heave, t, seed, 1),
+                Channel::new(&d.pitch, t, seed, 2),
+            ],
+            current: [
+                Channel::new(&c.x, t, seed, 3),
+                Channel::new(&c.y, t, seed, 4),
+            ],
+        }
+    }
+}
+
+impl Environment for ScenarioEnvironment {
+    #[inline(always)]
+    fn sample(&self, t: f64) -> EnvSample {
+        EnvSample {
+            tau: [self.tau[0].at(t), self.tau[1].at(t), self.tau[2].at(t)],
+            current: [self.current[0].at(t), self.current[1].at(t)],
+        }
+    }
 }
 
 /// The sum of two environments.

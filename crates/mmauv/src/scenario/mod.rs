@@ -24,6 +24,7 @@ use mmauv_core::{
 };
 use toml::{Table, Value};
 
+use crate::noise::GaussMarkov;
 use reader::{Diagnostics, Problem, Rule, Section};
 
 /// Time settings of a run.
@@ -38,6 +39,11 @@ pub struct SimulationSettings {
     pub control_period: f64,
     /// Metrics with the `_settled` suffix use only samples with `t > settle_time`, s.
     pub settle_time: f64,
+    /// Seed of the random disturbance terms.
+    pub seed: u64,
+    /// Half-width of the band, m, that `t_converged` measures entry into: both inertial
+    /// errors within it for the rest of the run.
+    pub convergence_band: f64,
 }
 
 impl SimulationSettings {
@@ -99,15 +105,33 @@ pub enum ControllerSpec {
     OpenLoop(OpenLoopSpec),
 }
 
+/// One term of a disturbance or current channel.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Term {
+    /// A deterministic term (constant or sine).
+    Fixed(DisturbanceTerm),
+    /// Band-limited noise, drawn per run from `simulation.seed`.
+    GaussMarkov(GaussMarkov),
+}
+
 /// `tau_d` per channel as sums of terms.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct DisturbanceSpec {
     /// Surge, N.
-    pub surge: Vec<DisturbanceTerm>,
+    pub surge: Vec<Term>,
     /// Heave, N.
-    pub heave: Vec<DisturbanceTerm>,
+    pub heave: Vec<Term>,
     /// Pitch, N m.
-    pub pitch: Vec<DisturbanceTerm>,
+    pub pitch: Vec<Term>,
+}
+
+/// The water current, inertial frame, per axis as sums of terms.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct CurrentSpec {
+    /// Horizontal component, m/s.
+    pub x: Vec<Term>,
+    /// Vertical component, m/s.
+    pub y: Vec<Term>,
 }
 
 /// A validated scenario.
@@ -135,6 +159,8 @@ pub struct Scenario {
     pub controller: ControllerSpec,
     /// Disturbance.
     pub disturbance: DisturbanceSpec,
+    /// Water current.
+    pub current: CurrentSpec,
 }
 
 /// Where a scenario's text came from.
@@ -276,10 +302,15 @@ pub fn parse(
     for o in overrides {
         apply_override(&mut root, o, &mut d);
     }
-    let scenario = read(&root, base, &mut d);
-    if d.errors.is_empty() {
-        validate(&scenario, &mut d);
-    }
+    let checked = from_table(&root, base);
+    let (scenario, warnings) = match checked {
+        Ok((scenario, warnings)) => (Some(scenario), warnings),
+        Err(errors) => {
+            d.errors.extend(errors);
+            (None, Vec::new())
+        }
+    };
+    d.warnings.extend(warnings);
     let locate = |mut p: Problem| {
         p.location = match overrides.iter().rev().find(|o| covers(&o.path, &p.path)) {
             Some(o) => Some(format!("--set {}", o.text)),
@@ -290,16 +321,36 @@ pub fn parse(
         };
         p
     };
-    if !d.errors.is_empty() {
-        let problems = d.errors.into_iter().map(locate).collect();
-        return Err(ScenarioError::Invalid { origin, problems });
+    match scenario {
+        Some(scenario) if d.errors.is_empty() => {
+            let warnings = d.warnings.into_iter().map(locate).collect();
+            Ok(Loaded {
+                scenario,
+                warnings,
+                origin,
+            })
+        }
+        _ => {
+            let problems = d.errors.into_iter().map(locate).collect();
+            Err(ScenarioError::Invalid { origin, problems })
+        }
     }
-    let warnings = d.warnings.into_iter().map(locate).collect();
-    Ok(Loaded {
-        scenario,
-        warnings,
-        origin,
-    })
+}
+
+/// Reads and validates a parsed scenario tree: the scenario and its warnings, or every error.
+/// Problems carry key paths but no locations (see [`parse`] for those). Relative CSV paths are
+/// taken from `base`.
+pub fn from_table(root: &Table, base: &Path) -> Result<(Scenario, Vec<Problem>), Vec<Problem>> {
+    let mut d = Diagnostics::default();
+    let scenario = read(root, base, &mut d);
+    if d.errors.is_empty() {
+        validate(&scenario, &mut d);
+    }
+    if d.errors.is_empty() {
+        Ok((scenario, d.warnings))
+    } else {
+        Err(d.errors)
+    }
 }
 
 /// True when a problem at `problem` concerns the key set by an override at `set`.
@@ -358,7 +409,7 @@ fn set_in_value(slot: &mut Value, parts: &[reader::PathPart], value: Value) -> R
 
 const TRAJECTORY_KINDS: [&str; 4] = ["paper-dive", "line", "sine", "waypoints"];
 const CONTROLLER_KINDS: [&str; 2] = ["backstepping", "open-loop"];
-const TERM_KINDS: [&str; 2] = ["constant", "sine"];
+const TERM_KINDS: [&str; 3] = ["constant", "sine", "gauss-markov"];
 
 /// Reads every section; invalid numbers come back as NaN with an error recorded.
 fn read(root: &Table, base: &Path, d: &mut Diagnostics) -> Scenario {
@@ -389,12 +440,22 @@ fn read(root: &Table, base: &Path, d: &mut Diagnostics) -> Scenario {
         Rule::NonNegative,
         "a time, s",
     );
+    let seed = sec.count(d, "seed", 0, u64::MAX, "a seed");
+    let convergence_band = sec.num(
+        d,
+        "convergence_band",
+        Some(0.3),
+        Rule::Positive,
+        "an error bound, m",
+    );
     sec.finish(d);
     let simulation = SimulationSettings {
         duration,
         step,
         control_period,
         settle_time,
+        seed,
+        convergence_band,
     };
 
     let mut sec = top.section(d, "vehicle");
@@ -496,20 +557,17 @@ fn read(root: &Table, base: &Path, d: &mut Diagnostics) -> Scenario {
     sec.finish(d);
 
     let mut sec = top.section(d, "disturbance");
-    let mut channel = |key| {
-        let mut terms = Vec::new();
-        for mut t in sec.tables(d, key) {
-            if let Some(term) = read_term(&mut t, d) {
-                terms.push(term);
-            }
-            t.finish(d);
-        }
-        terms
-    };
+    let force = "N (N m in pitch)";
     let disturbance = DisturbanceSpec {
-        surge: channel("surge"),
-        heave: channel("heave"),
-        pitch: channel("pitch"),
+        surge: read_channel(&mut sec, d, "surge", force),
+        heave: read_channel(&mut sec, d, "heave", force),
+        pitch: read_channel(&mut sec, d, "pitch", force),
+    };
+    sec.finish(d);
+    let mut sec = top.section(d, "current");
+    let current = CurrentSpec {
+        x: read_channel(&mut sec, d, "x", "a velocity, m/s"),
+        y: read_channel(&mut sec, d, "y", "a velocity, m/s"),
     };
     sec.finish(d);
     top.finish(d);
@@ -526,6 +584,7 @@ fn read(root: &Table, base: &Path, d: &mut Diagnostics) -> Scenario {
         trajectory,
         controller,
         disturbance,
+        current,
     }
 }
 
@@ -689,13 +748,28 @@ fn read_controller(
     }
 }
 
-fn read_term(t: &mut Section, d: &mut Diagnostics) -> Option<DisturbanceTerm> {
-    let unit = "N (N m in pitch)";
+fn read_channel(
+    sec: &mut Section,
+    d: &mut Diagnostics,
+    key: &'static str,
+    unit: &str,
+) -> Vec<Term> {
+    let mut terms = Vec::new();
+    for mut t in sec.tables(d, key) {
+        if let Some(term) = read_term(&mut t, d, unit) {
+            terms.push(term);
+        }
+        t.finish(d);
+    }
+    terms
+}
+
+fn read_term(t: &mut Section, d: &mut Diagnostics, unit: &str) -> Option<Term> {
     match t.choice(d, "kind", None, &TERM_KINDS)? {
-        "constant" => Some(DisturbanceTerm::Constant {
+        "constant" => Some(Term::Fixed(DisturbanceTerm::Constant {
             value: t.num(d, "value", None, Rule::Finite, unit),
-        }),
-        _ => Some(DisturbanceTerm::Sine {
+        })),
+        "sine" => Some(Term::Fixed(DisturbanceTerm::Sine {
             amplitude: t.num(d, "amplitude", None, Rule::Finite, unit),
             omega: t.num(
                 d,
@@ -705,7 +779,20 @@ fn read_term(t: &mut Section, d: &mut Diagnostics) -> Option<DisturbanceTerm> {
                 "an angular frequency, rad/s",
             ),
             phase: t.num(d, "phase", Some(0.0), Rule::Finite, "a phase, rad"),
-        }),
+        })),
+        _ => {
+            let sigma = t.num(d, "sigma", None, Rule::NonNegative, unit);
+            let tau = t.num(d, "tau", None, Rule::Positive, "a correlation time, s");
+            let default_dt = if tau > 0.0 { tau / 10.0 } else { 1.0 };
+            let dt = t.num(
+                d,
+                "dt",
+                Some(default_dt),
+                Rule::Positive,
+                "a grid spacing, s",
+            );
+            Some(Term::GaussMarkov(GaussMarkov { sigma, tau, dt }))
+        }
     }
 }
 
@@ -771,6 +858,32 @@ fn validate(s: &Scenario, d: &mut Diagnostics) {
             "simulation.settle_time",
             format!("= {} is not before the end of the run ({} s): the `_settled` metrics will be empty", sim.settle_time, sim.duration),
         );
+    }
+    let channels = [
+        ("disturbance.surge", &s.disturbance.surge),
+        ("disturbance.heave", &s.disturbance.heave),
+        ("disturbance.pitch", &s.disturbance.pitch),
+        ("current.x", &s.current.x),
+        ("current.y", &s.current.y),
+    ];
+    for (name, terms) in channels {
+        for (i, term) in terms.iter().enumerate() {
+            if let Term::GaussMarkov(gm) = term {
+                let points = sim.duration / gm.dt;
+                if points > MAX_ROWS {
+                    d.error(
+                        format!("{name}[{i}].dt"),
+                        format!("= {}: {points:.3e} grid points over the run is too many; at most {MAX_ROWS:.0e}", gm.dt),
+                    );
+                }
+                if gm.dt > gm.tau {
+                    d.warn(
+                        format!("{name}[{i}].dt"),
+                        format!("= {} is longer than tau = {}: the grid does not resolve the correlation time (default tau/10)", gm.dt, gm.tau),
+                    );
+                }
+            }
+        }
     }
     let lag = s.model.moving_mass.lag;
     if sim.step / lag >= RK4_STABILITY_LIMIT {

@@ -240,6 +240,40 @@ impl<'a> Section<'a> {
         }
     }
 
+    /// A whole number in `[0, max]` with a default (floats with no fraction are accepted, so that
+    /// sweeps that write `3.0` work).
+    pub fn count(
+        &mut self,
+        d: &mut Diagnostics,
+        key: &'static str,
+        default: u64,
+        max: u64,
+        what: &str,
+    ) -> u64 {
+        let path = self.key_path(key);
+        let Some(v) = self.get(key) else {
+            return default;
+        };
+        let n = match v {
+            Value::Integer(i) => u64::try_from(*i).ok(),
+            Value::Float(x) if x.fract() == 0.0 && *x >= 0.0 && *x <= max as f64 => Some(*x as u64),
+            _ => None,
+        };
+        match n {
+            Some(n) if n <= max => n,
+            _ => {
+                d.error(
+                    path,
+                    format!(
+                        "= {}: expected {what}, a whole number in [0, {max}]",
+                        show(v)
+                    ),
+                );
+                default
+            }
+        }
+    }
+
     /// A boolean with a default.
     pub fn boolean(&mut self, d: &mut Diagnostics, key: &'static str, default: bool) -> bool {
         let path = self.key_path(key);

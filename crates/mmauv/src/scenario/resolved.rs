@@ -7,7 +7,7 @@ use serde::Serialize;
 use mmauv_core::DisturbanceTerm;
 use mmauv_core::control::AlphaDotMode;
 
-use super::{ControllerSpec, OpenLoopSpec, Scenario, Trajectory};
+use super::{ControllerSpec, OpenLoopSpec, Scenario, Term, Trajectory};
 
 #[derive(Serialize)]
 struct File<'a> {
@@ -21,6 +21,7 @@ struct File<'a> {
     trajectory: TrajectoryOut<'a>,
     controller: ControllerOut<'a>,
     disturbance: Disturbance,
+    current: Current,
 }
 
 #[derive(Serialize)]
@@ -29,6 +30,8 @@ struct Simulation {
     step: f64,
     control_period: f64,
     settle_time: f64,
+    seed: u64,
+    convergence_band: f64,
 }
 
 #[derive(Serialize)]
@@ -147,14 +150,20 @@ struct ModelErrorOut {
 
 #[derive(Serialize)]
 struct Disturbance {
-    surge: Vec<Term>,
-    heave: Vec<Term>,
-    pitch: Vec<Term>,
+    surge: Vec<TermOut>,
+    heave: Vec<TermOut>,
+    pitch: Vec<TermOut>,
+}
+
+#[derive(Serialize)]
+struct Current {
+    x: Vec<TermOut>,
+    y: Vec<TermOut>,
 }
 
 #[derive(Serialize)]
 #[serde(tag = "kind", rename_all = "kebab-case")]
-enum Term {
+enum TermOut {
     Constant {
         value: f64,
     },
@@ -163,20 +172,30 @@ enum Term {
         omega: f64,
         phase: f64,
     },
+    GaussMarkov {
+        sigma: f64,
+        tau: f64,
+        dt: f64,
+    },
 }
 
-fn terms(ts: &[DisturbanceTerm]) -> Vec<Term> {
+fn terms(ts: &[Term]) -> Vec<TermOut> {
     ts.iter()
         .map(|t| match *t {
-            DisturbanceTerm::Constant { value } => Term::Constant { value },
-            DisturbanceTerm::Sine {
+            Term::Fixed(DisturbanceTerm::Constant { value }) => TermOut::Constant { value },
+            Term::Fixed(DisturbanceTerm::Sine {
                 amplitude,
                 omega,
                 phase,
-            } => Term::Sine {
+            }) => TermOut::Sine {
                 amplitude,
                 omega,
                 phase,
+            },
+            Term::GaussMarkov(g) => TermOut::GaussMarkov {
+                sigma: g.sigma,
+                tau: g.tau,
+                dt: g.dt,
             },
         })
         .collect()
@@ -265,6 +284,8 @@ pub(super) fn to_toml(s: &Scenario) -> String {
             step: s.simulation.step,
             control_period: s.simulation.control_period,
             settle_time: s.simulation.settle_time,
+            seed: s.simulation.seed,
+            convergence_band: s.simulation.convergence_band,
         },
         vehicle: Vehicle {
             m11: v.m11,
@@ -306,6 +327,10 @@ pub(super) fn to_toml(s: &Scenario) -> String {
             surge: terms(&s.disturbance.surge),
             heave: terms(&s.disturbance.heave),
             pitch: terms(&s.disturbance.pitch),
+        },
+        current: Current {
+            x: terms(&s.current.x),
+            y: terms(&s.current.y),
         },
     };
     // Serializing plain numbers, strings and tables cannot fail.

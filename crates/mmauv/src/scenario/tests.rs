@@ -111,11 +111,11 @@ fn overrides_set_values_inside_tables_and_arrays() {
     assert!(!s.end_stops);
     assert_eq!(
         s.disturbance.surge[0],
-        DisturbanceTerm::Sine {
+        Term::Fixed(DisturbanceTerm::Sine {
             amplitude: 0.05,
             omega: 0.05,
             phase: 1.5
-        }
+        })
     );
     assert_eq!(
         s.trajectory,
@@ -407,4 +407,36 @@ fn syntax_errors_and_missing_files_are_clear() {
         }
         other => panic!("{other:?}"),
     }
+}
+
+#[test]
+fn random_terms_and_currents_are_read_and_resolved() {
+    let text = "name = 'gm'\n[simulation]\nseed = 42\n[disturbance]\nheave = [{ kind = 'gauss-markov', sigma = 0.1, tau = 20 }]\n\
+                [current]\nx = [{ kind = 'constant', value = 0.05 }]\ny = [{ kind = 'gauss-markov', sigma = 0.01, tau = 100, dt = 5 }]\n";
+    let s = parse_str(text).unwrap().scenario;
+    assert_eq!(s.simulation.seed, 42);
+    assert_eq!(
+        s.disturbance.heave,
+        vec![Term::GaussMarkov(GaussMarkov {
+            sigma: 0.1,
+            tau: 20.0,
+            dt: 2.0
+        })]
+    );
+    assert_eq!(
+        s.current.x,
+        vec![Term::Fixed(DisturbanceTerm::Constant { value: 0.05 })]
+    );
+    assert_eq!(parse_str(&s.to_toml()).unwrap().scenario, s);
+    let p = problems(
+        "name = 'gm'\n[disturbance]\nsurge = [{ kind = 'gauss-markov', sigma = -1, tau = 0 }]\n",
+        &[],
+    );
+    let paths: Vec<&str> = p.iter().map(|p| p.path.as_str()).collect();
+    assert_eq!(
+        paths,
+        ["disturbance.surge[0].sigma", "disturbance.surge[0].tau"]
+    );
+    let p = problems("name = 'gm'\n[simulation]\nseed = -3\n", &[]);
+    assert_eq!(p[0].path, "simulation.seed");
 }

@@ -239,3 +239,171 @@ fn an_unwritable_output_location_is_reported_before_the_run() {
     let err = text(&out.stderr);
     assert!(err.contains("cannot write file/sub"), "{err}");
 }
+
+const SMALL_CAMPAIGN: &str = r#"
+name = "cli-mc"
+base = "paper-robustness"
+runs = 120
+seed = 3
+set = ["simulation.duration=400"]
+[success]
+max_abs_ey_settled = 0.25
+[keep]
+worst = 1
+[[vary]]
+key = "controller.model_error.x_u"
+uniform = { low = -0.05, high = 0.05 }
+[[vary]]
+key = "disturbance.heave[0].phase"
+uniform = { low = 0.0, high = 6.283185307179586 }
+"#;
+
+fn same_outputs(a: &Path, b: &Path) {
+    for f in [
+        "runs.csv",
+        "aggregate.json",
+        "runs.jsonl",
+        "envelope.svg",
+        "histograms.svg",
+    ] {
+        let (x, y) = (
+            std::fs::read(a.join(f)).unwrap(),
+            std::fs::read(b.join(f)).unwrap(),
+        );
+        assert!(
+            x == y,
+            "{f} differs between {} and {}",
+            a.display(),
+            b.display()
+        );
+    }
+}
+
+#[test]
+fn campaigns_give_the_same_result_for_threads_and_merged_shards() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("c.toml"), SMALL_CAMPAIGN).unwrap();
+    let ok = |args: &[&str]| {
+        let out = mmauv(args, dir.path());
+        assert!(out.status.success(), "{args:?}: {}", text(&out.stderr));
+        out
+    };
+    let one = ok(&["campaign", "c.toml", "--threads", "1", "--out", "one"]);
+    assert!(
+        text(&one.stdout).contains("success (max_abs_ey_settled <= 0.25)"),
+        "{}",
+        text(&one.stdout)
+    );
+    ok(&["campaign", "c.toml", "--threads", "2", "--out", "two"]);
+    // Shard 0 by index, shard 1 from the scheduler's variable as in a Slurm job array.
+    ok(&["campaign", "c.toml", "--shard", "0/2", "--out", "s0"]);
+    let s1 = Command::new(env!("CARGO_BIN_EXE_mmauv"))
+        .args(["campaign", "c.toml", "--shard", "env/2", "--out", "s1"])
+        .current_dir(dir.path())
+        .env("SLURM_ARRAY_TASK_ID", "1")
+        .env_remove("JOB_COMPLETION_INDEX")
+        .output()
+        .unwrap();
+    assert!(s1.status.success(), "{}", text(&s1.stderr));
+    let merged = ok(&["merge", "s0", "s1", "--out", "merged"]);
+    assert!(text(&merged.stdout).contains("cli-mc: 120 runs"));
+    same_outputs(&dir.path().join("one"), &dir.path().join("two"));
+    same_outputs(&dir.path().join("one"), &dir.path().join("merged"));
+
+    // Merging an incomplete set of shards is refused.
+    let out = mmauv(&["merge", "s0", "--out", "half"], dir.path());
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        text(&out.stderr).contains("60 of the 120 runs"),
+        "{}",
+        text(&out.stderr)
+    );
+    // Running again into a campaign folder needs --resume or --force.
+    let out = mmauv(&["campaign", "c.toml", "--out", "one"], dir.path());
+    assert_eq!(out.status.code(), Some(2));
+    assert!(text(&out.stderr).contains("--resume"));
+    let out = mmauv(&["campaign", "c.toml", "--shard", "2/2"], dir.path());
+    assert_eq!(out.status.code(), Some(2));
+    assert!(text(&out.stderr).contains("0 <= I < N"));
+}
+
+/// A campaign killed mid-run (SIGKILL: no chance to clean up) resumes to exactly the result of
+/// an uninterrupted one; one stopped by Ctrl-C (SIGINT) exits 130 after saving its runs.
+#[test]
+fn a_killed_campaign_resumes_to_the_uninterrupted_result() {
+    let dir = tempfile::tempdir().unwrap();
+    let long = SMALL_CAMPAIGN
+        .replace("runs = 120", "runs = 600")
+        .replace("duration=400", "duration=1000");
+    std::fs::write(dir.path().join("c.toml"), &long).unwrap();
+    let whole = mmauv(
+        &["campaign", "c.toml", "--out", "whole", "--no-plots"],
+        dir.path(),
+    );
+    assert!(whole.status.success(), "{}", text(&whole.stderr));
+
+    for signal in ["KILL", "INT"] {
+        let out = format!("cut-{signal}");
+        let mut child = Command::new(env!("CARGO_BIN_EXE_mmauv"))
+            .args(["campaign", "c.toml", "--out", &out, "--no-plots"])
+            .current_dir(dir.path())
+            .env_remove("RUST_BACKTRACE")
+            .stdout(std::process::Stdio::piped())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap();
+        let journal = dir.path().join(&out).join("runs.jsonl");
+        let lines = || {
+            std::fs::read(&journal)
+                .map(|b| b.iter().filter(|c| **c == b'\n').count())
+                .unwrap_or(0)
+        };
+        let started = std::time::Instant::now();
+        while lines() < 20 && started.elapsed().as_secs() < 60 {
+            std::thread::sleep(std::time::Duration::from_millis(5));
+        }
+        let killed = Command::new("kill")
+            .args([&format!("-{signal}"), &child.id().to_string()])
+            .status()
+            .unwrap();
+        assert!(killed.success());
+        let status = child.wait().unwrap();
+        let done = lines();
+        assert!(
+            done < 600,
+            "{signal}: the campaign finished before it could be interrupted"
+        );
+        if signal == "INT" {
+            assert_eq!(status.code(), Some(130));
+            let mut err = String::new();
+            std::io::Read::read_to_string(&mut child.stderr.take().unwrap(), &mut err).unwrap();
+            assert!(err.contains("--resume"), "{err}");
+        }
+        let resumed = mmauv(
+            &[
+                "campaign",
+                "c.toml",
+                "--out",
+                &out,
+                "--no-plots",
+                "--resume",
+            ],
+            dir.path(),
+        );
+        assert!(
+            resumed.status.success(),
+            "{signal}: {}",
+            text(&resumed.stderr)
+        );
+        for f in ["runs.csv", "aggregate.json", "runs.jsonl"] {
+            let (x, y) = (
+                std::fs::read(dir.path().join("whole").join(f)).unwrap(),
+                std::fs::read(dir.path().join(&out).join(f)).unwrap(),
+            );
+            assert!(
+                x == y,
+                "{signal}: {f} differs after resuming from {done} runs"
+            );
+        }
+    }
+}

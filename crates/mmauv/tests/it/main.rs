@@ -5,6 +5,7 @@
 //! - `runs`: determinism, divergence, open-loop and other trajectories through the library.
 //! - `cli`: the `mmauv` binary: files, exit codes, messages.
 
+mod campaign;
 mod cli;
 mod paper;
 mod regress;

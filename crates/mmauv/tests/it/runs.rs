@@ -161,3 +161,66 @@ fn elastic_stops_bounce_the_mass_and_keep_it_in_the_slot() {
     assert!(ts.samples.iter().all(|x| x.state.s.abs() <= 0.1));
     assert!(summary.end_stop_contacts > 0);
 }
+
+/// A current of zero is the paper's model exactly. Under a steady following current `c` and a
+/// constant thrust, the hull's speed through the water is what it was without the current, so
+/// its speed over ground is larger by `c` (damping acts on the relative velocity).
+#[test]
+fn currents_act_on_the_plant_through_the_relative_velocity() {
+    let none = csv_bytes(&[]);
+    let zero = csv_bytes(&[
+        "current.x=[{kind='constant', value=0.0}]",
+        "current.y=[{kind='constant', value=0.0}]",
+    ]);
+    assert!(none == zero);
+    let open = [
+        "controller={kind='open-loop', F=50.0}",
+        "simulation.duration=200",
+    ];
+    let speed = |extra: &[&str]| {
+        let set: Vec<&str> = open.iter().chain(extra).copied().collect();
+        run(&scenario("paper-nominal", &set))
+            .0
+            .samples
+            .last()
+            .unwrap()
+            .state
+            .u
+    };
+    let calm = speed(&[]);
+    let u_water = (-70.0 + (70.0f64 * 70.0 + 400.0 * 50.0).sqrt()) / 200.0;
+    assert!((calm - u_water).abs() < 1e-6);
+    let drift = speed(&["current.x=[{kind='constant', value=0.1}]"]);
+    assert!(
+        (drift - (u_water + 0.1)).abs() < 1e-6,
+        "{drift} vs {}",
+        u_water + 0.1
+    );
+}
+
+/// Gauss-Markov terms are drawn from simulation.seed on their own time grid: the same seed gives
+/// the same run, another seed another, and halving the integration step integrates the same
+/// disturbance path (the runs stay close).
+#[test]
+fn random_disturbances_are_reproducible_and_independent_of_the_step() {
+    let gm = "disturbance.heave=[{kind='gauss-markov', sigma=0.2, tau=30.0}]";
+    assert!(csv_bytes(&[gm]) == csv_bytes(&[gm]));
+    assert!(csv_bytes(&[gm]) != csv_bytes(&[gm, "simulation.seed=1"]));
+    let coarse = run(&scenario("paper-robustness", &[gm])).1;
+    let fine = run(&scenario(
+        "paper-robustness",
+        &[gm, "simulation.step=0.05", "simulation.control_period=0.1"],
+    ))
+    .1;
+    let other_seed = run(&scenario("paper-robustness", &[gm, "simulation.seed=1"])).1;
+    let d_step = (coarse.final_ey.unwrap() - fine.final_ey.unwrap()).abs();
+    let d_seed = (coarse.final_ey.unwrap() - other_seed.final_ey.unwrap()).abs();
+    assert!(
+        d_step < 1e-4,
+        "halving the step moved the end by {d_step} m"
+    );
+    assert!(
+        d_seed > 10.0 * d_step,
+        "another seed moved it by only {d_seed} m"
+    );
+}

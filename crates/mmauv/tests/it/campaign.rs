@@ -1,0 +1,268 @@
+//! Campaigns: determinism across threads, shards and interruptions; failed runs recorded.
+
+use std::path::Path;
+use std::sync::atomic::AtomicBool;
+
+use mmauv::campaign::{self, Ended, Options, RunStatus};
+
+/// A small random campaign: 24 runs of 200 s with dispersed model errors, random phases and a
+/// random Gauss-Markov term, so that every kind of random number is exercised.
+const RANDOM: &str = r#"
+name = "small-mc"
+base = "paper-robustness"
+runs = 24
+seed = 7
+set = ["simulation.duration=200", "simulation.settle_time=50",
+       "disturbance.heave=[{kind='gauss-markov', sigma=0.05, tau=20.0}]"]
+[success]
+max_abs_ey_settled = 0.2
+[keep]
+worst = 1
+[[vary]]
+key = "controller.model_error.m11"
+uniform = { low = -0.05, high = 0.05 }
+[[vary]]
+key = "disturbance.surge[0].phase"
+normal = { mean = 0.0, sd = 1.0, low = -3.0, high = 3.0 }
+[[vary]]
+key = "controller.k_w"
+choice = [10.0, 15.0]
+"#;
+
+fn load(text: &str) -> campaign::Loaded {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("c.toml");
+    std::fs::write(&path, text).unwrap();
+    campaign::load(path.to_str().unwrap(), &[]).unwrap()
+}
+
+fn opts(threads: usize, shard: [u64; 2]) -> Options {
+    Options {
+        threads: Some(threads),
+        shard,
+        resume: false,
+        force: false,
+        plots: false,
+        progress: false,
+    }
+}
+
+fn read(dir: &Path, name: &str) -> Vec<u8> {
+    std::fs::read(dir.join(name)).unwrap_or_else(|e| panic!("{}: {e}", dir.join(name).display()))
+}
+
+const OUTPUTS: [&str; 3] = ["runs.csv", "aggregate.json", "runs.jsonl"];
+
+#[test]
+fn results_are_identical_for_any_thread_count_and_sharding() {
+    let c = load(RANDOM);
+    let tmp = tempfile::tempdir().unwrap();
+    let stop = AtomicBool::new(false);
+    let one = tmp.path().join("one");
+    let two = tmp.path().join("two");
+    campaign::run(&c, &one, &opts(1, [0, 1]), &stop).unwrap();
+    campaign::run(&c, &two, &opts(2, [0, 1]), &stop).unwrap();
+    let shards: Vec<_> = (0..3)
+        .map(|i| tmp.path().join(format!("shard{i}")))
+        .collect();
+    for (i, dir) in shards.iter().enumerate() {
+        let ended = campaign::run(&c, dir, &opts(2, [i as u64, 3]), &stop).unwrap();
+        assert!(matches!(
+            ended,
+            Ended::Complete {
+                aggregate: None,
+                ..
+            }
+        ));
+    }
+    let merged = tmp.path().join("merged");
+    campaign::merge(&shards, &merged, false).unwrap();
+    for f in OUTPUTS {
+        let reference = read(&one, f);
+        assert!(reference == read(&two, f), "{f}: 1 vs 2 threads");
+        assert!(
+            reference == read(&merged, f),
+            "{f}: unsharded vs 3 merged shards"
+        );
+    }
+    // The kept worst run was run again in full.
+    let worst: Vec<_> = std::fs::read_dir(one.join("worst")).unwrap().collect();
+    assert_eq!(worst.len(), 1);
+}
+
+#[test]
+fn each_runs_values_come_from_the_seed_and_its_index_alone() {
+    let c = load(RANDOM).campaign;
+    let forward: Vec<_> = (0..24).map(|i| c.values(i)).collect();
+    let backward: Vec<_> = (0..24).rev().map(|i| c.values(i)).collect();
+    assert!(forward.iter().eq(backward.iter().rev()));
+    assert_ne!(forward[0], forward[1]);
+    let reseeded = load(&RANDOM.replace("seed = 7", "seed = 8")).campaign;
+    assert_ne!(reseeded.values(0), forward[0]);
+    // The truncated normal stays in its interval.
+    for (values, _) in &forward {
+        let phase = values[1].as_float().unwrap();
+        assert!((-3.0..=3.0).contains(&phase));
+    }
+}
+
+/// An interrupted campaign resumes without redoing or duplicating runs and ends identical to an
+/// uninterrupted one, also when the journal's last line was torn by a crash.
+#[test]
+fn an_interrupted_campaign_resumes_to_the_uninterrupted_result() {
+    let c = load(RANDOM);
+    let tmp = tempfile::tempdir().unwrap();
+    let whole = tmp.path().join("whole");
+    campaign::run(&c, &whole, &opts(2, [0, 1]), &AtomicBool::new(false)).unwrap();
+
+    let cut = tmp.path().join("cut");
+    // Stopped before it starts: nothing done, the folder is a campaign folder.
+    let ended = campaign::run(&c, &cut, &opts(2, [0, 1]), &AtomicBool::new(true)).unwrap();
+    assert_eq!(ended, Ended::Interrupted { done: 0, total: 24 });
+    // Part of the journal, as a crash would leave it: ten whole lines and a torn one.
+    let journal = read(&whole, "runs.jsonl");
+    let lines: Vec<&[u8]> = journal
+        .split(|b| *b == b'\n')
+        .filter(|l| !l.is_empty())
+        .collect();
+    let mut partial: Vec<u8> = Vec::new();
+    for l in lines.iter().step_by(2).take(10) {
+        partial.extend_from_slice(l);
+        partial.push(b'\n');
+    }
+    partial.extend_from_slice(&lines[1][..lines[1].len() / 2]);
+    std::fs::write(cut.join("runs.jsonl"), &partial).unwrap();
+
+    let again = campaign::run(&c, &cut, &opts(2, [0, 1]), &AtomicBool::new(false));
+    assert!(again.unwrap_err().to_string().contains("--resume"));
+    let resume = Options {
+        resume: true,
+        ..opts(2, [0, 1])
+    };
+    match campaign::run(&c, &cut, &resume, &AtomicBool::new(false)).unwrap() {
+        Ended::Complete { ran, .. } => assert_eq!(ran, 14),
+        other => panic!("{other:?}"),
+    }
+    for f in OUTPUTS {
+        assert!(
+            read(&whole, f) == read(&cut, f),
+            "{f} differs after resuming"
+        );
+    }
+    // Resuming a complete campaign runs nothing and changes nothing.
+    match campaign::run(&c, &cut, &resume, &AtomicBool::new(false)).unwrap() {
+        Ended::Complete { ran, .. } => assert_eq!(ran, 0),
+        other => panic!("{other:?}"),
+    }
+    assert!(read(&whole, "runs.csv") == read(&cut, "runs.csv"));
+    // Another campaign cannot resume this folder.
+    let other = load(&RANDOM.replace("seed = 7", "seed = 9"));
+    let err = campaign::run(&other, &cut, &resume, &AtomicBool::new(false)).unwrap_err();
+    assert!(err.to_string().contains("different campaign"), "{err}");
+}
+
+#[test]
+fn diverged_and_invalid_runs_are_recorded_with_their_reason() {
+    let text = r#"
+name = "failures"
+base = "paper-nominal"
+set = ["simulation.duration=30"]
+[success]
+max_abs_ey = 1.0
+[[vary]]
+key = "controller.k_w"
+values = [10.0, 40.0]
+[[vary]]
+key = "moving_mass.mass"
+normal = { mean = 1.0, sd = 3.0 }
+runs = 4
+"#;
+    // `runs` must come before the tables in TOML: move it up.
+    let text = text
+        .replace("runs = 4\n", "")
+        .replace("[success]", "runs = 4\n[success]");
+    let c = load(&text);
+    let tmp = tempfile::tempdir().unwrap();
+    let ended = campaign::run(&c, tmp.path(), &opts(2, [0, 1]), &AtomicBool::new(false)).unwrap();
+    let Ended::Complete {
+        aggregate: Some(a), ..
+    } = ended
+    else {
+        panic!("{ended:?}")
+    };
+    assert_eq!(a.runs, 8);
+    assert!(a.diverged > 0, "{a:?}");
+    assert!(a.invalid > 0, "{a:?}");
+    assert_eq!(a.ok + a.diverged + a.invalid, 8);
+    let (records, _) = campaign::read_journal(&tmp.path().join("runs.jsonl")).unwrap();
+    for r in records.values() {
+        match r.status {
+            RunStatus::Ok => assert!(r.reason.is_none()),
+            RunStatus::Diverged => assert!(r.reason.as_ref().unwrap().contains("diverged at t = ")),
+            RunStatus::Invalid => assert!(r.reason.as_ref().unwrap().contains("moving_mass.mass")),
+        }
+    }
+    let csv = String::from_utf8(read(tmp.path(), "runs.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 9);
+    assert!(
+        csv.lines()
+            .next()
+            .unwrap()
+            .starts_with("index,controller.k_w,moving_mass.mass,status,success,")
+    );
+}
+
+#[test]
+fn bad_campaign_files_name_the_key() {
+    let cases = [
+        ("base = 'nope'", "nope"),
+        (
+            "base = 'paper-nominal'\n[[vary]]\nkey = 'controller.k_ee'\nvalues = [1.0]",
+            "did you mean `k_e`?",
+        ),
+        (
+            "base = 'paper-nominal'\n[[vary]]\nkey = 'controller.k_e'\nvalues = [-1.0]",
+            "vary[0]",
+        ),
+        (
+            "base = 'paper-nominal'\n[[vary]]\nkey = 'controller.k_e'\nuniform = { low = 2.0, high = 1.0 }\ngrid = { low = 1.0, high = 2.0, n = 3 }",
+            "exactly one of",
+        ),
+        (
+            "base = 'paper-nominal'\nruns = 10\n[success]\nmax_abs_exx = 0.1",
+            "did you mean `max_abs_ex`?",
+        ),
+        ("base = 'paper-nominal'", "runs: missing"),
+        (
+            "base = 'paper-nominal'\nruns = 2\ncolour = 1",
+            "colour: unknown key",
+        ),
+        (
+            "base = 'paper-nominal'\nruns = 2\nset = ['controller.k_e=-4']",
+            "controller.k_e",
+        ),
+    ];
+    for (body, word) in cases {
+        let text = format!("name = 'bad'\n{body}\n");
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("c.toml");
+        std::fs::write(&path, &text).unwrap();
+        let err = campaign::load(path.to_str().unwrap(), &[])
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains(word), "`{body}`: `{err}` lacks `{word}`");
+    }
+}
+
+#[test]
+fn the_presets_load_and_have_the_advertised_sizes() {
+    let sizes = [
+        ("paper-robustness-mc", 1000),
+        ("paper-region-of-attraction", 1875),
+        ("paper-gain-sweep", 41),
+    ];
+    for (name, runs) in sizes {
+        let c = campaign::load(name, &[]).unwrap().campaign;
+        assert_eq!(c.total_runs(), runs, "{name}");
+    }
+}
