@@ -445,14 +445,16 @@ pub enum Ended {
     },
 }
 
-/// Reads a journal; a torn last line (a crash while writing) is dropped, duplicates keep the
-/// first. Returns the records by index and how many lines were dropped.
-pub fn read_journal(path: &Path) -> Result<(BTreeMap<u64, RunRecord>, usize), CampaignFailure> {
-    let mut records = BTreeMap::new();
-    let mut dropped = 0;
+/// Visits each record of a journal once, streaming: the first line of an index wins, and lines
+/// that do not parse (a line torn by a crash while it was written) are skipped and counted.
+/// `visit` gets the record and its raw line. Returns the number of lines skipped.
+pub fn scan_journal(
+    path: &Path,
+    mut visit: impl FnMut(RunRecord, &[u8]) -> Result<(), CampaignFailure>,
+) -> Result<usize, CampaignFailure> {
     let file = match File::open(path) {
         Ok(f) => f,
-        Err(e) if e.kind() == io::ErrorKind::NotFound => return Ok((records, 0)),
+        Err(e) if e.kind() == io::ErrorKind::NotFound => return Ok(0),
         Err(e) => {
             return Err(CampaignFailure::Input(format!(
                 "cannot read {}: {e}",
@@ -460,6 +462,8 @@ pub fn read_journal(path: &Path) -> Result<(BTreeMap<u64, RunRecord>, usize), Ca
             )));
         }
     };
+    let mut seen = std::collections::HashSet::new();
+    let mut skipped = 0;
     for line in BufReader::new(file).split(b'\n') {
         let line = line
             .map_err(|e| CampaignFailure::Input(format!("cannot read {}: {e}", path.display())))?;
@@ -467,13 +471,55 @@ pub fn read_journal(path: &Path) -> Result<(BTreeMap<u64, RunRecord>, usize), Ca
             continue;
         }
         match serde_json::from_slice::<RunRecord>(&line) {
-            Ok(r) => {
-                records.entry(r.i).or_insert(r);
-            }
-            Err(_) => dropped += 1,
+            Ok(r) if seen.insert(r.i) => visit(r, &line)?,
+            Ok(_) => skipped += 1,
+            Err(_) => skipped += 1,
         }
     }
-    Ok((records, dropped))
+    Ok(skipped)
+}
+
+/// Reads a whole journal into memory (for tools and tests; campaigns stream it).
+pub fn read_journal(path: &Path) -> Result<(BTreeMap<u64, RunRecord>, usize), CampaignFailure> {
+    let mut records = BTreeMap::new();
+    let skipped = scan_journal(path, |r, _| {
+        records.insert(r.i, r);
+        Ok(())
+    })?;
+    Ok((records, skipped))
+}
+
+/// Copies the records of the journals `from` that `keep` accepts into a new journal at `to`,
+/// each index once, without torn lines. Returns the indices copied.
+fn copy_journal(
+    from: &[PathBuf],
+    to: &Path,
+    mut keep: impl FnMut(u64) -> bool,
+) -> Result<std::collections::HashSet<u64>, CampaignFailure> {
+    let mut copied = std::collections::HashSet::new();
+    write_atomic(to, |f| {
+        let mut w = io::BufWriter::new(f);
+        for path in from {
+            let skipped = scan_journal(path, |r, line| {
+                if keep(r.i) && copied.insert(r.i) {
+                    w.write_all(line)
+                        .and_then(|_| w.write_all(b"\n"))
+                        .map_err(io_at(to))?;
+                }
+                Ok(())
+            })
+            .map_err(|e| io::Error::other(e.to_string()))?;
+            if skipped > 0 {
+                eprintln!(
+                    "warning: {}: skipped {skipped} unreadable or repeated line(s)",
+                    path.display()
+                );
+            }
+        }
+        w.flush()
+    })
+    .map_err(io_at(to))?;
+    Ok(copied)
 }
 
 /// Runs (or resumes) `loaded` into `dir`, then, for a whole campaign, [`finish`]es it. Sets of
@@ -530,25 +576,25 @@ pub fn run(
     write_atomic(&state_path, |f| f.write_all(state_json.as_bytes()))
         .map_err(io_at(&state_path))?;
 
-    let (done, dropped) = read_journal(&journal_path)?;
-    if dropped > 0 {
+    // What the journal holds already; a torn or repeated line is dropped by rewriting it.
+    let mut done = std::collections::HashSet::new();
+    let skipped = scan_journal(&journal_path, |r, _| {
+        done.insert(r.i);
+        Ok(())
+    })?;
+    if skipped > 0 {
         eprintln!(
-            "warning: {}: dropped {dropped} unreadable line(s) (a run cut short); they are run again",
+            "warning: {}: {skipped} unreadable or repeated line(s) (a run cut short) are dropped; those runs are done again",
             journal_path.display()
         );
+        let tmp = dir.join(".runs.jsonl.clean");
+        copy_journal(std::slice::from_ref(&journal_path), &tmp, |_| true)?;
+        fs::rename(&tmp, &journal_path).map_err(io_at(&journal_path))?;
     }
     let mine: Vec<u64> = (0..c.total_runs())
         .filter(|i| i % shards == shard)
         .collect();
-    let todo: Vec<u64> = mine
-        .iter()
-        .copied()
-        .filter(|i| !done.contains_key(i))
-        .collect();
-    // Rewrite the journal without torn lines before appending to it.
-    if dropped > 0 {
-        rewrite_journal(&journal_path, done.values())?;
-    }
+    let todo: Vec<u64> = mine.iter().copied().filter(|i| !done.contains(i)).collect();
     let journal = OpenOptions::new()
         .create(true)
         .append(true)
@@ -630,18 +676,6 @@ fn progress_bar(len: u64, show: bool) -> indicatif::ProgressBar {
     bar
 }
 
-fn rewrite_journal<'a>(
-    path: &Path,
-    records: impl Iterator<Item = &'a RunRecord>,
-) -> Result<(), CampaignFailure> {
-    let mut text = Vec::new();
-    for r in records {
-        serde_json::to_writer(&mut text, r).map_err(|e| io_at(path)(e.into()))?;
-        text.push(b'\n');
-    }
-    write_atomic(path, |f| f.write_all(&text)).map_err(io_at(path))
-}
-
 /// Merges the shard folders `dirs` of one campaign into `out` and finishes it.
 pub fn merge(dirs: &[PathBuf], out: &Path, plots: bool) -> Result<Aggregate, CampaignFailure> {
     let Some(first) = dirs.first() else {
@@ -650,7 +684,6 @@ pub fn merge(dirs: &[PathBuf], out: &Path, plots: bool) -> Result<Aggregate, Cam
         ));
     };
     let (loaded, state0) = load_dir(first)?;
-    let mut records = BTreeMap::new();
     let mut shards_seen = Vec::new();
     for dir in dirs {
         let (other, state) = load_dir(dir)?;
@@ -673,31 +706,23 @@ pub fn merge(dirs: &[PathBuf], out: &Path, plots: bool) -> Result<Aggregate, Cam
             )));
         }
         shards_seen.push(state.shard[0]);
-        let (rs, dropped) = read_journal(&dir.join("runs.jsonl"))?;
-        if dropped > 0 {
-            eprintln!(
-                "warning: {}: dropped {dropped} unreadable line(s)",
-                dir.join("runs.jsonl").display()
-            );
-        }
-        for (i, r) in rs {
-            if i % state.shard[1] == state.shard[0] {
-                records.entry(i).or_insert(r);
-            }
-        }
-    }
-    let total = loaded.campaign.total_runs();
-    if (records.len() as u64) < total {
-        let missing: Vec<u64> = (0..total)
-            .filter(|i| !records.contains_key(i))
-            .take(5)
-            .collect();
-        return Err(CampaignFailure::Input(format!(
-            "the shards hold {} of the {total} runs (missing e.g. {missing:?}): finish every shard first (`mmauv campaign ... --shard I/N --resume`)",
-            records.len()
-        )));
     }
     fs::create_dir_all(out).map_err(io_at(out))?;
+    let n = state0.shard[1];
+    let journals: Vec<PathBuf> = dirs.iter().map(|d| d.join("runs.jsonl")).collect();
+    let total = loaded.campaign.total_runs();
+    let merged = out.join("runs.jsonl");
+    let copied = copy_journal(&journals, &merged, |i| {
+        i < total && shards_seen.contains(&(i % n))
+    })?;
+    if (copied.len() as u64) < total {
+        let _ = fs::remove_file(&merged);
+        let missing: Vec<u64> = (0..total).filter(|i| !copied.contains(i)).take(5).collect();
+        return Err(CampaignFailure::Input(format!(
+            "the shards hold {} of the {total} runs (missing e.g. {missing:?}): run every shard to its end first (`mmauv campaign ... --shard I/N --resume`)",
+            copied.len()
+        )));
+    }
     for (name, text) in [
         ("campaign.toml", loaded.text.as_str()),
         ("base.toml", loaded.base_toml.as_str()),
@@ -709,7 +734,6 @@ pub fn merge(dirs: &[PathBuf], out: &Path, plots: bool) -> Result<Aggregate, Cam
     let state_path = out.join("state.json");
     let json = serde_json::to_string_pretty(&state).unwrap_or_default();
     write_atomic(&state_path, |f| f.write_all(json.as_bytes())).map_err(io_at(&state_path))?;
-    rewrite_journal(&out.join("runs.jsonl"), records.values())?;
     finish(&loaded, out, plots)
 }
 
@@ -759,13 +783,26 @@ pub struct Worst {
     pub folder: String,
 }
 
-/// Writes a complete campaign's outputs from its journal: `runs.jsonl` sorted by index,
-/// `runs.csv`, `aggregate.json`, plots, and the worst runs in full.
+/// Writes a complete campaign's outputs from its journal: `runs.csv` (sorted by index),
+/// `aggregate.json`, plots, and the worst runs in full. The journal stays as it is: in the
+/// order the runs finished.
 pub fn finish(loaded: &Loaded, dir: &Path, plots: bool) -> Result<Aggregate, CampaignFailure> {
     let c = &loaded.campaign;
-    let journal = dir.join("runs.jsonl");
-    let (records, _) = read_journal(&journal)?;
     let total = c.total_runs();
+    // One pass over the journal: the envelope is summed as records come, and each record keeps
+    // its metrics but not its envelope bins.
+    let mut envelope = Envelope::new(stats::envelope_times(c.base.simulation.duration));
+    let mut records: Vec<RunRecord> = Vec::with_capacity(total as usize);
+    scan_journal(&dir.join("runs.jsonl"), |mut r, _| {
+        if r.i < total {
+            if r.status == RunStatus::Ok {
+                envelope.add(&r.env);
+            }
+            r.env = Vec::new();
+            records.push(r);
+        }
+        Ok(())
+    })?;
     if (records.len() as u64) < total {
         return Err(CampaignFailure::Input(format!(
             "{}: {} of {total} runs done",
@@ -773,8 +810,7 @@ pub fn finish(loaded: &Loaded, dir: &Path, plots: bool) -> Result<Aggregate, Cam
             records.len()
         )));
     }
-    let records: Vec<RunRecord> = records.into_values().filter(|r| r.i < total).collect();
-    rewrite_journal(&journal, records.iter())?;
+    records.sort_by_key(|r| r.i);
 
     let csv_path = dir.join("runs.csv");
     write_atomic(&csv_path, |f| write_runs_csv(f, c, &records)).map_err(io_at(&csv_path))?;
@@ -837,10 +873,6 @@ pub fn finish(loaded: &Loaded, dir: &Path, plots: bool) -> Result<Aggregate, Cam
     })
     .map_err(io_at(&agg_path))?;
     if plots {
-        let mut envelope = Envelope::new(stats::envelope_times(c.base.simulation.duration));
-        for r in records.iter().filter(|r| r.status == RunStatus::Ok) {
-            envelope.add(&r.env);
-        }
         plots::campaign_plots(dir, c, &records, &envelope).map_err(|e| CampaignFailure::Io {
             path: e.path,
             source: e.source,

@@ -51,7 +51,8 @@ fn read(dir: &Path, name: &str) -> Vec<u8> {
     std::fs::read(dir.join(name)).unwrap_or_else(|e| panic!("{}: {e}", dir.join(name).display()))
 }
 
-const OUTPUTS: [&str; 3] = ["runs.csv", "aggregate.json", "runs.jsonl"];
+// runs.jsonl is the journal, in the order runs finished: not compared.
+const OUTPUTS: [&str; 2] = ["runs.csv", "aggregate.json"];
 
 #[test]
 fn results_are_identical_for_any_thread_count_and_sharding() {

@@ -259,10 +259,10 @@ uniform = { low = 0.0, high = 6.283185307179586 }
 "#;
 
 fn same_outputs(a: &Path, b: &Path) {
+    // runs.jsonl is the journal, in the order runs finished: not compared.
     for f in [
         "runs.csv",
         "aggregate.json",
-        "runs.jsonl",
         "envelope.svg",
         "histograms.svg",
     ] {
@@ -395,7 +395,7 @@ fn a_killed_campaign_resumes_to_the_uninterrupted_result() {
             "{signal}: {}",
             text(&resumed.stderr)
         );
-        for f in ["runs.csv", "aggregate.json", "runs.jsonl"] {
+        for f in ["runs.csv", "aggregate.json"] {
             let (x, y) = (
                 std::fs::read(dir.path().join("whole").join(f)).unwrap(),
                 std::fs::read(dir.path().join(&out).join(f)).unwrap(),
