@@ -96,7 +96,7 @@ struct CampaignArgs {
     /// Override a key of the base scenario (repeatable).
     #[arg(long = "set", value_name = "KEY=VALUE")]
     set: Vec<Override>,
-    /// Continue an interrupted campaign in its folder.
+    /// Continue an interrupted campaign in its folder (starts it when the folder holds none).
     #[arg(long, conflicts_with = "force")]
     resume: bool,
     /// Discard the campaign in the folder and start again.

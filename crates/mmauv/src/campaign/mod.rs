@@ -415,7 +415,8 @@ pub struct Options {
     pub threads: Option<usize>,
     /// `[I, N]`: run only the runs with `i % N == I`.
     pub shard: [u64; 2],
-    /// Continue the campaign in the folder.
+    /// Continue the campaign in the folder (or start it there if the folder holds none: a
+    /// scheduler can retry a shard with the same command).
     pub resume: bool,
     /// Discard what the folder holds and start again.
     pub force: bool,
@@ -552,9 +553,10 @@ pub fn run(
                 dir.display()
             )));
         }
-    } else if opts.resume && !state_path.exists() {
+    }
+    if !state_path.exists() && journal_path.exists() && !opts.force {
         return Err(CampaignFailure::Input(format!(
-            "nothing to resume: {} holds no campaign",
+            "{} holds a runs.jsonl without its state.json: not a folder this campaign can continue; use --force to start again or choose another --out",
             dir.display()
         )));
     }
