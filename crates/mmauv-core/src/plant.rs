@@ -161,8 +161,14 @@ impl Plant {
         t: f64,
         h: f64,
     ) -> State {
-        let f = |t: f64, x: &[f64; 9]| {
-            self.derivative(&State::from_array(*x), input, &env.sample(t), contact)
+        // The environment at the three distinct stage times t, t + h/2 (twice), t + h, each
+        // sampled once; `rk4` calls the right-hand side in stage order.
+        let samples = [env.sample(t), env.sample(t + 0.5 * h), env.sample(t + h)];
+        let mut stage = 0;
+        let f = |_t: f64, x: &[f64; 9]| {
+            let e = &samples[[0, 1, 1, 2][stage]];
+            stage += 1;
+            self.derivative(&State::from_array(*x), input, e, contact)
                 .to_array()
         };
         State::from_array(rk4(f, t, &st.to_array(), h))

@@ -3,7 +3,7 @@
 /// One classic RK4 step of `x' = f(t, x)` from `(t, x)` with step `h`.
 ///
 /// Stage times are `t`, `t + h/2`, `t + h/2`, `t + h`; the result is
-/// `x + h/6 (k1 + 2 k2 + 2 k3 + k4)`.
+/// `x + h/6 (k1 + 2 k2 + 2 k3 + k4)`. `f` is called exactly four times, in stage order.
 #[inline(always)]
 pub fn rk4<const N: usize>(
     mut f: impl FnMut(f64, &[f64; N]) -> [f64; N],

@@ -259,16 +259,6 @@ pub enum SetupError {
 
 /// Runs `scenario` to its end or to divergence, feeding every sample to `recorder`.
 pub fn simulate<R: Recorder>(scenario: &Scenario, recorder: &mut R) -> Result<Outcome, SetupError> {
-    simulate_in(scenario, &(), recorder)
-}
-
-/// [`simulate`] with an extra environment added to the scenario's disturbance (for random
-/// disturbances and currents built outside the scenario).
-pub fn simulate_in<E: Environment, R: Recorder>(
-    scenario: &Scenario,
-    extra: &E,
-    recorder: &mut R,
-) -> Result<Outcome, SetupError> {
     let plant = Plant {
         model: Model::new(scenario.model),
         thruster: scenario.thruster,
@@ -305,10 +295,7 @@ pub fn simulate_in<E: Environment, R: Recorder>(
             schedule: InputSchedule::Table(rows),
         }),
     };
-    let env = Combined {
-        a: ScenarioEnvironment::new(scenario),
-        b: extra,
-    };
+    let env = ScenarioEnvironment::new(scenario);
     Ok(run_loop(
         &plant,
         &mut controller,
@@ -352,53 +339,40 @@ impl Channel {
 struct ScenarioEnvironment {
     tau: [Channel; 3],
     current: [Channel; 2],
+    /// No term at all: the paper's nominal case, sampled for free.
+    calm: bool,
 }
 
 impl ScenarioEnvironment {
     fn new(s: &Scenario) -> Self {
         let (d, c) = (&s.disturbance, &s.current);
         let (t, seed) = (s.simulation.duration, s.simulation.seed);
-        ScenarioEnvironment {
-            tau: [
-                Channel::new(&d.surge, t, seed, 0),
-                Channel::new(&d.heave, t, seed, 1),
-                Channel::new(&d.pitch, t, seed, 2),
-            ],
-            current: [
-                Channel::new(&c.x, t, seed, 3),
-                Channel::new(&c.y, t, seed, 4),
-            ],
-        }
+        let tau = [
+            Channel::new(&d.surge, t, seed, 0),
+            Channel::new(&d.heave, t, seed, 1),
+            Channel::new(&d.pitch, t, seed, 2),
+        ];
+        let current = [
+            Channel::new(&c.x, t, seed, 3),
+            Channel::new(&c.y, t, seed, 4),
+        ];
+        let calm = tau
+            .iter()
+            .chain(&current)
+            .all(|ch| ch.fixed.is_empty() && ch.random.is_empty());
+        ScenarioEnvironment { tau, current, calm }
     }
 }
 
 impl Environment for ScenarioEnvironment {
     #[inline(always)]
     fn sample(&self, t: f64) -> EnvSample {
+        if self.calm {
+            return EnvSample::default();
+        }
         EnvSample {
             tau: [self.tau[0].at(t), self.tau[1].at(t), self.tau[2].at(t)],
             current: [self.current[0].at(t), self.current[1].at(t)],
-        }
-    }
-}
-
-/// The sum of two environments.
-struct Combined<'a, A, B> {
-    a: A,
-    b: &'a B,
-}
-
-impl<A: Environment, B: Environment> Environment for Combined<'_, A, B> {
-    #[inline(always)]
-    fn sample(&self, t: f64) -> EnvSample {
-        let (a, b) = (self.a.sample(t), self.b.sample(t));
-        EnvSample {
-            tau: [
-                a.tau[0] + b.tau[0],
-                a.tau[1] + b.tau[1],
-                a.tau[2] + b.tau[2],
-            ],
-            current: [a.current[0] + b.current[0], a.current[1] + b.current[1]],
         }
     }
 }
