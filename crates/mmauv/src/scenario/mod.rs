@@ -846,7 +846,7 @@ fn validate(s: &Scenario, d: &mut Diagnostics) {
         d.error(
             "simulation.duration",
             format!(
-                "= {}: {steps:.3e} RK4 steps and {rows:.3e} output rows is too large a run (about {:.0} s of computing and {:.1} GB of CSV); at most {MAX_STEPS:.0e} steps and {MAX_ROWS:.0e} rows",
+                "= {}: {steps:.3e} RK4 steps and {rows:.3e} output rows is too large a run (about {:.1e} s of computing and {:.1e} GB of CSV); at most {MAX_STEPS:.0e} steps and {MAX_ROWS:.0e} rows",
                 sim.duration,
                 steps * 2e-7,
                 rows * 450.0 / 1e9

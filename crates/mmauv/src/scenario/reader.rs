@@ -468,14 +468,16 @@ pub fn read_row<const N: usize>(
     ok.then_some(out)
 }
 
-/// The closest of `candidates` to `given`, if close enough to be a likely typo.
+/// The closest of `candidates` to `given`, if close enough to be a likely typo: within an edit
+/// distance of a third of its length (at least 1), or very similar by Jaro-Winkler.
 pub fn suggestion<'c>(given: &str, candidates: &[&'c str]) -> Option<&'c str> {
+    let limit = (given.chars().count() / 3).max(1);
     candidates
         .iter()
-        .map(|c| (strsim::jaro_winkler(given, c), *c))
-        .filter(|(score, _)| *score > 0.8)
-        .max_by(|a, b| a.0.total_cmp(&b.0))
-        .map(|(_, c)| c)
+        .map(|c| (strsim::levenshtein(given, c), strsim::jaro_winkler(given, c), *c))
+        .filter(|(d, jw, _)| *d <= limit || *jw > 0.85)
+        .min_by(|a, b| a.0.cmp(&b.0).then(b.1.total_cmp(&a.1)))
+        .map(|(_, _, c)| c)
 }
 
 /// The 1-based line and column of the key at `path` (`a.b[2].c`) in TOML `source`, if found.
@@ -603,6 +605,17 @@ mod tests {
         assert!(d.errors[0].message.contains("did you mean `k_e`?"));
         assert_eq!(d.errors[1].path, "controller.zzz");
         assert!(d.errors[1].message.contains("known keys here: k_e, k_z"));
+    }
+
+    #[test]
+    fn suggestions_catch_common_typos_and_nothing_else() {
+        let keys = ["k_e", "k_z", "k_s", "delta", "settle_time", "control_period"];
+        assert_eq!(suggestion("kee", &keys), Some("k_e"));
+        assert_eq!(suggestion("k_ee", &keys), Some("k_e"));
+        assert_eq!(suggestion("detla", &keys), Some("delta"));
+        assert_eq!(suggestion("settletime", &keys), Some("settle_time"));
+        assert_eq!(suggestion("controlperiod", &keys), Some("control_period"));
+        assert_eq!(suggestion("colour", &keys), None);
     }
 
     #[test]
