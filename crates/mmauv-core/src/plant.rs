@@ -162,12 +162,16 @@ impl Plant {
         h: f64,
     ) -> State {
         // The environment at the three distinct stage times t, t + h/2 (twice), t + h, each
-        // sampled once; `rk4` calls the right-hand side in stage order.
-        let samples = [env.sample(t), env.sample(t + 0.5 * h), env.sample(t + h)];
-        let mut stage = 0;
-        let f = |_t: f64, x: &[f64; 9]| {
-            let e = &samples[[0, 1, 1, 2][stage]];
-            stage += 1;
+        // sampled once (the stage times `rk4` passes are these same expressions).
+        let (start, mid, end) = (env.sample(t), env.sample(t + 0.5 * h), env.sample(t + h));
+        let f = |ts: f64, x: &[f64; 9]| {
+            let e = if ts == t {
+                &start
+            } else if ts == t + h {
+                &end
+            } else {
+                &mid
+            };
             self.derivative(&State::from_array(*x), input, e, contact)
                 .to_array()
         };

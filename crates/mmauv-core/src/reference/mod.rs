@@ -24,6 +24,18 @@ pub struct RefSample {
     pub q_ddot: [f64; 2],
 }
 
+impl RefSample {
+    /// The sample from `[value, rate, acceleration]` of `x_d` and of `y_d`.
+    #[inline]
+    pub fn from_axes(x: [f64; 3], y: [f64; 3]) -> Self {
+        RefSample {
+            q: [x[0], y[0]],
+            q_dot: [x[1], y[1]],
+            q_ddot: [x[2], y[2]],
+        }
+    }
+}
+
 /// A desired trajectory.
 pub trait Reference {
     /// The reference at time `t`, s.

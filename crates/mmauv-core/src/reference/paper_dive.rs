@@ -63,11 +63,7 @@ impl Reference for PaperDive {
         } else {
             [self.y0 - 2.0 * self.amplitude, 0.0, 0.0]
         };
-        RefSample {
-            q: [x[0], y[0]],
-            q_dot: [x[1], y[1]],
-            q_ddot: [x[2], y[2]],
-        }
+        RefSample::from_axes(x, y)
     }
 }
 

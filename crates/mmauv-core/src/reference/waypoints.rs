@@ -92,11 +92,7 @@ impl Reference for Waypoints<'_> {
     fn sample(&self, t: f64) -> RefSample {
         let x = self.axis(self.x, self.mx, t);
         let y = self.axis(self.y, self.my, t);
-        RefSample {
-            q: [x[0], y[0]],
-            q_dot: [x[1], y[1]],
-            q_ddot: [x[2], y[2]],
-        }
+        RefSample::from_axes(x, y)
     }
 }
 
