@@ -322,10 +322,11 @@ pub fn load(spec: &str, extra: &[Override]) -> Result<Loaded, CampaignError> {
         Some(p) => (p.toml.to_string(), p.name.to_string(), PathBuf::from(".")),
         None => {
             let path = PathBuf::from(spec);
-            let text = fs::read_to_string(&path).map_err(|source| CampaignError::Io {
-                path: path.clone(),
-                source,
-            })?;
+            let text =
+                crate::scenario::read_input_file(&path).map_err(|source| CampaignError::Io {
+                    path: path.clone(),
+                    source,
+                })?;
             let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
             (text, spec.to_string(), dir)
         }

@@ -398,6 +398,23 @@ pub fn parse(
         origin: origin.into(),
         message: e.to_string(),
     })?;
+    // Count the runs first: probing a sweep of too many runs would only waste time (every
+    // probe is a full scenario check).
+    let total = vary
+        .iter()
+        .filter_map(|v| match &v.dist {
+            Dist::Axis(values) => Some(values.len() as f64),
+            _ => None,
+        })
+        .product::<f64>()
+        * runs as f64;
+    if total > MAX_RUNS as f64 {
+        d.error(
+            "runs",
+            format!("the campaign has {total:.3e} runs; at most {MAX_RUNS:.0e}"),
+        );
+        return Err(invalid(d));
+    }
     for (i, v) in vary.iter().enumerate() {
         for value in v.probe_values() {
             let mut t = base_table.clone();
@@ -431,20 +448,6 @@ pub fn parse(
                 break;
             }
         }
-    }
-    let total = vary
-        .iter()
-        .filter_map(|v| match &v.dist {
-            Dist::Axis(values) => Some(values.len() as f64),
-            _ => None,
-        })
-        .product::<f64>()
-        * runs as f64;
-    if total > MAX_RUNS as f64 {
-        d.error(
-            "runs",
-            format!("the campaign has {total:.3e} runs; at most {MAX_RUNS:.0e}"),
-        );
     }
     if !d.errors.is_empty() {
         return Err(invalid(d));

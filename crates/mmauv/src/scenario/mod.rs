@@ -276,7 +276,7 @@ pub fn load(spec: &str, overrides: &[Override]) -> Result<Loaded, ScenarioError>
         ),
         None => {
             let path = PathBuf::from(spec);
-            let text = std::fs::read_to_string(&path).map_err(|source| ScenarioError::Io {
+            let text = read_input_file(&path).map_err(|source| ScenarioError::Io {
                 path: path.clone(),
                 source,
             })?;
@@ -285,6 +285,38 @@ pub fn load(spec: &str, overrides: &[Override]) -> Result<Loaded, ScenarioError>
         }
     };
     parse(&text, origin, &base, overrides)
+}
+
+/// The largest scenario, campaign or table file read, bytes.
+pub const MAX_INPUT_BYTES: u64 = 64 << 20;
+
+/// Reads an input file (scenario, campaign) as text, refusing what is not a regular file (a
+/// device such as `/dev/zero` or a pipe would be read without end) and files over
+/// [`MAX_INPUT_BYTES`].
+pub fn read_input_file(path: &Path) -> std::io::Result<String> {
+    check_input_file(path)?;
+    std::fs::read_to_string(path)
+}
+
+/// Fails unless `path` is a regular file of at most [`MAX_INPUT_BYTES`].
+pub fn check_input_file(path: &Path) -> std::io::Result<()> {
+    let meta = std::fs::metadata(path)?;
+    if !meta.is_file() {
+        return Err(std::io::Error::new(
+            std::io::ErrorKind::InvalidInput,
+            "not a regular file",
+        ));
+    }
+    if meta.len() > MAX_INPUT_BYTES {
+        return Err(std::io::Error::new(
+            std::io::ErrorKind::InvalidInput,
+            format!(
+                "{} bytes is larger than {MAX_INPUT_BYTES} bytes",
+                meta.len()
+            ),
+        ));
+    }
+    Ok(())
 }
 
 /// Parses scenario `text` from `origin`; relative CSV paths are taken from `base`.
@@ -361,9 +393,23 @@ fn covers(set: &str, problem: &str) -> bool {
             .is_some_and(|rest| rest.starts_with('.') || rest.starts_with('['))
 }
 
+/// The most parts a key path may have: the deepest scenario key (`disturbance.surge[0].phase`)
+/// has four. Deeper paths are refused before the recursive walk below, which would otherwise
+/// overflow the stack at some ten thousand parts.
+pub const MAX_PATH_PARTS: usize = 16;
+
 /// Puts an override's value into the tree, creating tables on the way.
 pub fn apply_override(root: &mut Table, o: &Override, d: &mut Diagnostics) {
-    if let Err(why) = set_in_table(root, &reader::split_path(&o.path), o.value.clone()) {
+    let parts = reader::split_path(&o.path);
+    let set = if parts.len() > MAX_PATH_PARTS {
+        Err(format!(
+            "a key path of {} parts is deeper than any scenario key (at most {MAX_PATH_PARTS})",
+            parts.len()
+        ))
+    } else {
+        set_in_table(root, &parts, o.value.clone())
+    };
+    if let Err(why) = set {
         d.errors.push(Problem {
             path: o.path.clone(),
             message: why,
@@ -866,10 +912,20 @@ fn validate(s: &Scenario, d: &mut Diagnostics) {
         ("current.x", &s.current.x),
         ("current.y", &s.current.y),
     ];
+    // Each path is drawn in full before the run (8 bytes a point): bound them together too.
+    let mut total_points = 0.0;
     for (name, terms) in channels {
         for (i, term) in terms.iter().enumerate() {
             if let Term::GaussMarkov(gm) = term {
                 let points = sim.duration / gm.dt;
+                let before = total_points;
+                total_points += points;
+                if before <= MAX_ROWS && total_points > MAX_ROWS && points <= MAX_ROWS {
+                    d.error(
+                        format!("{name}[{i}].dt"),
+                        format!("= {}: the Gauss-Markov terms have {total_points:.3e} grid points over the run together (8 bytes each); at most {MAX_ROWS:.0e}", gm.dt),
+                    );
+                }
                 if points > MAX_ROWS {
                     d.error(
                         format!("{name}[{i}].dt"),

@@ -474,7 +474,13 @@ pub fn suggestion<'c>(given: &str, candidates: &[&'c str]) -> Option<&'c str> {
     let limit = (given.chars().count() / 3).max(1);
     candidates
         .iter()
-        .map(|c| (strsim::levenshtein(given, c), strsim::jaro_winkler(given, c), *c))
+        .map(|c| {
+            (
+                strsim::levenshtein(given, c),
+                strsim::jaro_winkler(given, c),
+                *c,
+            )
+        })
         .filter(|(d, jw, _)| *d <= limit || *jw > 0.85)
         .min_by(|a, b| a.0.cmp(&b.0).then(b.1.total_cmp(&a.1)))
         .map(|(_, _, c)| c)
@@ -609,7 +615,14 @@ mod tests {
 
     #[test]
     fn suggestions_catch_common_typos_and_nothing_else() {
-        let keys = ["k_e", "k_z", "k_s", "delta", "settle_time", "control_period"];
+        let keys = [
+            "k_e",
+            "k_z",
+            "k_s",
+            "delta",
+            "settle_time",
+            "control_period",
+        ];
         assert_eq!(suggestion("kee", &keys), Some("k_e"));
         assert_eq!(suggestion("k_ee", &keys), Some("k_e"));
         assert_eq!(suggestion("detla", &keys), Some("delta"));

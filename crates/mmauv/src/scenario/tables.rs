@@ -98,6 +98,10 @@ fn read_csv(
     columns: [&str; 3],
 ) -> Option<(Vec<[f64; 3]>, Vec<u64>)> {
     let shown = file.display();
+    if let Err(e) = super::check_input_file(file) {
+        d.error(key_path, format!("cannot read {shown}: {e}"));
+        return None;
+    }
     let mut rdr = match csv::ReaderBuilder::new()
         .trim(csv::Trim::All)
         .comment(Some(b'#'))

@@ -440,3 +440,48 @@ fn random_terms_and_currents_are_read_and_resolved() {
     let p = problems("name = 'gm'\n[simulation]\nseed = -3\n", &[]);
     assert_eq!(p[0].path, "simulation.seed");
 }
+
+/// FINDINGS.md 1: a key path deeper than any scenario key is an error, not a stack overflow.
+#[test]
+fn a_very_deep_override_path_is_refused() {
+    let deep = format!("{}b=1", "a.".repeat(40_000));
+    let p = problems("name = 'x'\n", &[&deep]);
+    assert_eq!(p.len(), 1, "{p:?}");
+    assert!(
+        p[0].message.contains("deeper than any scenario key"),
+        "{}",
+        p[0]
+    );
+}
+
+/// FINDINGS.md 2: Gauss-Markov paths are bounded together, not only one by one.
+#[test]
+fn gauss_markov_paths_are_bounded_in_total() {
+    let term = "{ kind = 'gauss-markov', sigma = 1.0, tau = 1.0, dt = 1e-4 }";
+    let text = format!(
+        "name = 'x'\n[simulation]\nduration = 2000\n[disturbance]\nsurge = [{term}]\nheave = [{term}]\n"
+    );
+    let p = problems(&text, &[]);
+    assert_eq!(p.len(), 1, "{p:?}");
+    assert_eq!(p[0].path, "disturbance.heave[0].dt");
+    assert!(p[0].message.contains("together"), "{}", p[0]);
+    // One such term alone is accepted.
+    let one =
+        format!("name = 'x'\n[simulation]\nduration = 2000\n[disturbance]\nsurge = [{term}]\n");
+    assert!(parse_str(&one).is_ok());
+}
+
+/// FINDINGS.md 4: devices and other non-regular files are refused, not read without end.
+#[cfg(unix)]
+#[test]
+fn device_files_are_not_read() {
+    let p = problems(
+        "name = 'x'\n[trajectory]\nkind = 'waypoints'\npoints = '/dev/zero'\n",
+        &[],
+    );
+    assert!(p[0].message.contains("not a regular file"), "{}", p[0]);
+    let Err(ScenarioError::Io { source, .. }) = load("/dev/zero", &[]) else {
+        panic!("/dev/zero is not a scenario file")
+    };
+    assert_eq!(source.kind(), std::io::ErrorKind::InvalidInput);
+}

@@ -267,3 +267,15 @@ fn the_presets_load_and_have_the_advertised_sizes() {
         assert_eq!(c.total_runs(), runs, "{name}");
     }
 }
+
+/// FINDINGS.md 3: a sweep of too many runs is refused before any of its values is probed.
+#[test]
+fn a_huge_sweep_is_refused_at_once() {
+    let axis = "[[vary]]\nkey = \"controller.k_e\"\ngrid = { low = 1.0, high = 2.0, n = 100000 }\n";
+    let text = format!("name = \"g\"\nbase = \"paper-nominal\"\n{axis}{axis}{axis}");
+    let start = std::time::Instant::now();
+    let err = mmauv::campaign::spec::parse(&text, "g", std::path::Path::new("."), &[])
+        .expect_err("1e15 runs is too many");
+    assert!(err.to_string().contains("at most 1e8"), "{err}");
+    assert!(start.elapsed().as_secs_f64() < 1.0, "{:?}", start.elapsed());
+}

@@ -419,28 +419,47 @@ fn every_kind_of_bad_scenario_exits_2_and_names_its_key() {
         ("[moving_mass]\nlag = 0.01", "moving_mass.lag"),
         ("[moving_mass]\nslot_length = 0", "moving_mass.slot_length"),
         ("[thruster]\nf_min = 10\nf_max = 5", "thruster.f_min"),
-        ("[simulation]\ncontrol_period = 0.25", "simulation.control_period"),
+        (
+            "[simulation]\ncontrol_period = 0.25",
+            "simulation.control_period",
+        ),
         ("[simulation]\nduration = 1e13", "simulation.duration"),
         ("[simulation]\nstep = inf", "simulation.step"),
         ("[initial]\ns = 0.2", "initial.s"),
         ("[controller]\ndelta = [0.0, 0.0]", "controller.delta"),
         ("[controller]\nk_e = 'fast'", "controller.k_e"),
         ("[controller]\nkp = 1", "controller.kp"),
-        ("[trajectory]\nkind = 'waypoints'\npoints = [[0, 0, 0], [0, 1, 1]]", "trajectory.points"),
+        (
+            "[trajectory]\nkind = 'waypoints'\npoints = [[0, 0, 0], [0, 1, 1]]",
+            "trajectory.points",
+        ),
         ("[trajectory]\nkind = 'circle'", "trajectory.kind"),
-        ("[disturbance]\nsurge = [{ kind = 'sine', amplitude = 1, omega = 'x' }]", "disturbance.surge[0].omega"),
+        (
+            "[disturbance]\nsurge = [{ kind = 'sine', amplitude = 1, omega = 'x' }]",
+            "disturbance.surge[0].omega",
+        ),
         ("[current]\nz = []", "current.z"),
         ("nmae = 'typo'", "nmae"),
     ];
     let dir = tempfile::tempdir().unwrap();
     for (body, key) in cases {
-        std::fs::write(dir.path().join("bad.toml"), format!("name = 'bad'\n{body}\n")).unwrap();
-        for args in [&["check", "bad.toml"][..], &["run", "bad.toml", "--out", "o"]] {
+        std::fs::write(
+            dir.path().join("bad.toml"),
+            format!("name = 'bad'\n{body}\n"),
+        )
+        .unwrap();
+        for args in [
+            &["check", "bad.toml"][..],
+            &["run", "bad.toml", "--out", "o"],
+        ] {
             let cmd = args[0];
             let out = mmauv(args, dir.path());
             assert_eq!(out.status.code(), Some(2), "{cmd} `{body}`");
             let err = text(&out.stderr);
-            assert!(err.contains("bad.toml:") && err.contains(&format!(": {key}:")), "{cmd} `{body}`: {err}");
+            assert!(
+                err.contains("bad.toml:") && err.contains(&format!(": {key}:")),
+                "{cmd} `{body}`: {err}"
+            );
             assert!(!err.contains("panicked"), "{err}");
         }
         assert!(!dir.path().join("o").exists(), "`{body}` wrote output");
@@ -456,7 +475,11 @@ fn an_output_failure_leaves_no_partial_files() {
     std::fs::create_dir_all(run_dir.join("timeseries.csv")).unwrap();
     let out = mmauv(&["run", "--out", "o"], dir.path());
     assert_eq!(out.status.code(), Some(2));
-    assert!(text(&out.stderr).contains("timeseries.csv"), "{}", text(&out.stderr));
+    assert!(
+        text(&out.stderr).contains("timeseries.csv"),
+        "{}",
+        text(&out.stderr)
+    );
     let names: Vec<String> = std::fs::read_dir(&run_dir)
         .unwrap()
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
