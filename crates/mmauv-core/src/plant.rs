@@ -161,18 +161,8 @@ impl Plant {
         t: f64,
         h: f64,
     ) -> State {
-        // The environment at the three distinct stage times t, t + h/2 (twice), t + h, each
-        // sampled once (the stage times `rk4` passes are these same expressions).
-        let (start, mid, end) = (env.sample(t), env.sample(t + 0.5 * h), env.sample(t + h));
         let f = |ts: f64, x: &[f64; 9]| {
-            let e = if ts == t {
-                &start
-            } else if ts == t + h {
-                &end
-            } else {
-                &mid
-            };
-            self.derivative(&State::from_array(*x), input, e, contact)
+            self.derivative(&State::from_array(*x), input, &env.sample(ts), contact)
                 .to_array()
         };
         State::from_array(rk4(f, t, &st.to_array(), h))

@@ -339,8 +339,6 @@ impl Channel {
 struct ScenarioEnvironment {
     tau: [Channel; 3],
     current: [Channel; 2],
-    /// No term at all: the paper's nominal case, sampled for free.
-    calm: bool,
 }
 
 impl ScenarioEnvironment {
@@ -356,20 +354,13 @@ impl ScenarioEnvironment {
             Channel::new(&c.x, t, seed, 3),
             Channel::new(&c.y, t, seed, 4),
         ];
-        let calm = tau
-            .iter()
-            .chain(&current)
-            .all(|ch| ch.fixed.is_empty() && ch.random.is_empty());
-        ScenarioEnvironment { tau, current, calm }
+        ScenarioEnvironment { tau, current }
     }
 }
 
 impl Environment for ScenarioEnvironment {
     #[inline(always)]
     fn sample(&self, t: f64) -> EnvSample {
-        if self.calm {
-            return EnvSample::default();
-        }
         EnvSample {
             tau: [self.tau[0].at(t), self.tau[1].at(t), self.tau[2].at(t)],
             current: [self.current[0].at(t), self.current[1].at(t)],
