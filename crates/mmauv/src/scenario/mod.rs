@@ -848,7 +848,9 @@ pub const RK4_STABILITY_LIMIT: f64 = 2.785;
 /// A run longer than this many RK4 steps is refused.
 pub const MAX_STEPS: f64 = 1e9;
 /// A time series longer than this many rows is refused.
-pub const MAX_ROWS: f64 = 2e7;
+pub const MAX_ROWS: f64 = 5e6;
+/// Gauss-Markov grid points drawn for a run, in all its terms together (8 bytes each).
+pub const MAX_NOISE_POINTS: f64 = 2e7;
 
 /// Checks between fields; only called when every field is individually valid.
 fn validate(s: &Scenario, d: &mut Diagnostics) {
@@ -892,9 +894,10 @@ fn validate(s: &Scenario, d: &mut Diagnostics) {
         d.error(
             "simulation.duration",
             format!(
-                "= {}: {steps:.3e} RK4 steps and {rows:.3e} output rows is too large a run (about {:.1e} s of computing and {:.1e} GB of CSV); at most {MAX_STEPS:.0e} steps and {MAX_ROWS:.0e} rows",
+                "= {}: {steps:.3e} RK4 steps and {rows:.3e} output rows is too large a run (about {:.1e} s of computing, {:.1e} GB of memory and {:.1e} GB of CSV); at most {MAX_STEPS:.0e} steps and {MAX_ROWS:.0e} rows",
                 sim.duration,
                 steps * 2e-7,
+                rows * 330.0 / 1e9,
                 rows * 450.0 / 1e9
             ),
         );
@@ -920,16 +923,19 @@ fn validate(s: &Scenario, d: &mut Diagnostics) {
                 let points = sim.duration / gm.dt;
                 let before = total_points;
                 total_points += points;
-                if before <= MAX_ROWS && total_points > MAX_ROWS && points <= MAX_ROWS {
+                if before <= MAX_NOISE_POINTS
+                    && total_points > MAX_NOISE_POINTS
+                    && points <= MAX_NOISE_POINTS
+                {
                     d.error(
                         format!("{name}[{i}].dt"),
-                        format!("= {}: the Gauss-Markov terms have {total_points:.3e} grid points over the run together (8 bytes each); at most {MAX_ROWS:.0e}", gm.dt),
+                        format!("= {}: the Gauss-Markov terms have {total_points:.3e} grid points over the run together (8 bytes each); at most {MAX_NOISE_POINTS:.0e}", gm.dt),
                     );
                 }
-                if points > MAX_ROWS {
+                if points > MAX_NOISE_POINTS {
                     d.error(
                         format!("{name}[{i}].dt"),
-                        format!("= {}: {points:.3e} grid points over the run is too many; at most {MAX_ROWS:.0e}", gm.dt),
+                        format!("= {}: {points:.3e} grid points over the run is too many; at most {MAX_NOISE_POINTS:.0e}", gm.dt),
                     );
                 }
                 if gm.dt > gm.tau {
