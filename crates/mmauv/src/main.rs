@@ -348,12 +348,12 @@ fn run_campaign(args: CampaignArgs) -> Result<u8, Failure> {
         args.threads.unwrap_or_else(rayon::current_num_threads)
     );
     let started = std::time::Instant::now();
-    let ended = campaign::run(&loaded, &dir, &opts, stop_flag()).map_err(campaign_failure)?;
+    let ended = campaign::run(&loaded, &dir, &opts, stop_flag()).map_err(Failure::input)?;
     let secs = started.elapsed().as_secs_f64();
     match ended {
         Ended::Interrupted { done, total } => {
             eprintln!(
-                "interrupted after {done} of {total} runs; they are saved in {}/runs.jsonl. Continue with: mmauv campaign {} --out {} --resume",
+                "interrupted after {done} of {total} runs; they are saved in {}/runs.jsonl. Continue with the same command and options plus --resume: mmauv campaign {} --out {} --resume",
                 dir.display(),
                 args.campaign,
                 dir.display()
@@ -378,8 +378,9 @@ fn run_campaign(args: CampaignArgs) -> Result<u8, Failure> {
         } => {
             println!("{ran} runs in {secs:.1} s");
             print_aggregate(c, &a);
+            let plots = if opts.plots { " and plots" } else { "" };
             println!(
-                "wrote {}/: runs.csv aggregate.json runs.jsonl and plots",
+                "wrote {}/: runs.csv aggregate.json runs.jsonl{plots}",
                 dir.display()
             );
             Ok(0)
@@ -387,14 +388,10 @@ fn run_campaign(args: CampaignArgs) -> Result<u8, Failure> {
     }
 }
 
-fn campaign_failure(e: campaign::CampaignFailure) -> Failure {
-    Failure::input(e)
-}
-
 fn merge(dirs: &[PathBuf], out: Option<PathBuf>, plots: bool) -> Result<u8, Failure> {
-    let (loaded, _) = campaign::load_dir(&dirs[0]).map_err(campaign_failure)?;
+    let (loaded, _) = campaign::load_dir(&dirs[0]).map_err(Failure::input)?;
     let out = out.unwrap_or_else(|| PathBuf::from("out").join(&loaded.campaign.name));
-    let a = campaign::merge(dirs, &out, plots).map_err(campaign_failure)?;
+    let a = campaign::merge(dirs, &out, plots).map_err(Failure::input)?;
     print_aggregate(&loaded.campaign, &a);
     println!("wrote {}/", out.display());
     Ok(0)
