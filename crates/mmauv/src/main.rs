@@ -297,6 +297,8 @@ fn parse_shard(text: &str) -> Result<[u64; 2], Failure> {
 
 fn stop_flag() -> &'static AtomicBool {
     static STOP: AtomicBool = AtomicBool::new(false);
+    // Without a handler (it cannot be installed twice) Ctrl-C simply ends the process; the
+    // journal holds every finished run either way.
     let _ = ctrlc::set_handler(|| {
         if STOP.swap(true, Ordering::SeqCst) {
             std::process::exit(130);

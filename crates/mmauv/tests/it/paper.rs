@@ -70,7 +70,8 @@ fn paper_thrust_stays_within_its_limits() {
         assert!(
             ts.samples
                 .iter()
-                .all(|x| (0.0..=500.0).contains(&x.applied.thrust))
+                // The controller's demand itself, before the thruster clamps it.
+                .all(|x| (0.0..=500.0).contains(&x.command.thrust))
         );
         assert_eq!(summary.frac_f_saturated, Some(0.0), "{name}");
         assert!(summary.f_max.unwrap() < 2.0, "{name}");
