@@ -1,4 +1,4 @@
-//! What the plant meets and the controller never sees (Remark 3, READING-NOTES 6): the
+//! What the plant meets and the controller never sees (Remark 3, `docs/model.md` §6): the
 //! disturbance `tau_d` of eq. (2) and the water current.
 //!
 //! [`Environment`] is the interface the plant reads at every Runge-Kutta stage;

@@ -1,24 +1,29 @@
 //! The math of an autonomous underwater vehicle steered by an internal moving mass and a rear
 //! thruster, after "Tracking Control of Autonomous Underwater Vehicles with Internal Moving Mass"
-//! (the paper), read as fixed by `READING-NOTES.md`.
+//! (the paper). `docs/model.md` in the repository writes the model down equation by equation,
+//! with the paper's numbers and how each garbled equation of the printed text is read.
 //!
 //! This crate is what could run on a vehicle computer: `#![no_std]`, no allocation, no I/O.
 //!
 //! - [`State`]: the nine plant states `x, y, theta, u, v, r, s, s_dot, w1`.
 //! - [`ModelParams`] -> [`Model`]: the vehicle's parameters and the quantities derived from them
 //!   once (inverses), with the coupled heave/pitch accelerations of eqs. (2)-(4).
-//! - [`Plant`]: the plant right-hand side (kinematics (1), dynamics (2) with interaction forces
-//!   (4), point mass (19), servo lag (21)), thrust saturation and the slot's end stops, advanced
-//!   by one RK4 step ([`rk4`]).
+//! - [`Dynamics`]: a vehicle model, the derivative of the state for held inputs;
+//!   [`PaperModel`] is the paper's (kinematics (1), dynamics (2) with interaction forces (4),
+//!   point mass (19), servo lag (21)).
+//! - [`Plant`]: a `Dynamics` with its actuators and the slot's end stops, advanced by one RK4
+//!   step ([`rk4`]) with impacts located inside the step ([`mod@plant`]).
 //! - [`Reference`]: desired trajectories `q_d(t)` with two derivatives ([`mod@reference`]).
-//! - [`Controller`]: sampled controllers; [`Backstepping`] implements Sections 2 and 3 of the paper,
-//!   [`OpenLoop`] plays prescribed inputs.
+//! - [`Controller`]: sampled controllers ([`mod@control`]); [`Backstepping`] implements Section 2
+//!   of the paper on the point-mass servo of Section 3 ([`PointMassServo`]), [`OpenLoop`] plays
+//!   prescribed inputs.
 //! - [`Environment`]: what the plant meets and the controller never sees: the disturbance
 //!   `tau_d` and the water current ([`disturbance`]).
 //!
-//! A closed loop is: sample the state, ask the controller for a [`Command`], saturate it, hold it
-//! over the control period and advance the plant with [`Plant::step`] (READING-NOTES 8). The
-//! `mmauv` crate builds simulations, scenarios and outputs on top of this.
+//! A closed loop is: sample the state, ask the controller for a [`Command`], let the actuators
+//! apply it ([`Plant::apply`]), hold it over the control period and advance the plant with
+//! [`Plant::step`] (`docs/model.md` §7). The `mmauv` crate builds simulations, scenarios and
+//! outputs on top of this.
 //!
 //! All quantities are SI: m, s, kg, N, N m, rad.
 //!
@@ -27,11 +32,18 @@
 //! ```
 //! use mmauv_core::control::AlphaDotMode;
 //! use mmauv_core::reference::PaperDive;
-//! use mmauv_core::{Backstepping, BacksteppingGains, Controller, Model, ModelParams, Reference, State};
+//! use mmauv_core::{
+//!     Backstepping, BacksteppingGains, Controller, Model, ModelParams, Reference, ServoGains, State,
+//! };
 //!
 //! let model = Model::new(ModelParams::default()); // the controller's copy of the parameters
-//! let mut controller =
-//!     Backstepping::new(model, BacksteppingGains::paper_nominal(), AlphaDotMode::Analytic).unwrap();
+//! let mut controller = Backstepping::new(
+//!     model,
+//!     BacksteppingGains::paper_nominal(),
+//!     ServoGains::paper_nominal(),
+//!     AlphaDotMode::Analytic,
+//! )
+//! .unwrap();
 //! let reference = PaperDive::default();
 //! let t = 12.3;
 //! let measured = State { x: 0.05, y: -0.1, ..State::default() }; // from the navigation filter
@@ -52,10 +64,11 @@ pub mod rk4;
 pub mod state;
 
 pub use control::{
-    Backstepping, BacksteppingGains, Command, Controller, OpenLoop, TrackingSignals, saturate,
+    Backstepping, BacksteppingGains, Command, Controller, Offset, OpenLoop, PointMassServo,
+    ServoGains, Signal, saturate,
 };
 pub use disturbance::{Disturbance, DisturbanceTerm, EnvSample, Environment};
 pub use params::{Model, ModelError, ModelParams, MovingMassParams, ThrusterLimits, VehicleParams};
-pub use plant::{EndStops, Plant, PlantInput, SlotContact, StepReport};
+pub use plant::{Dynamics, EndStops, PaperModel, Plant, PlantInput, SlotContact, StepReport};
 pub use reference::{RefSample, Reference};
 pub use state::State;

@@ -2,11 +2,11 @@
 //!
 //! [`ModelParams`] is what a user writes down; [`Model`] adds the quantities derived from it
 //! once (inverses of constant masses) and evaluates the coupled heave/pitch accelerations that
-//! both the plant and the controller need (READING-NOTES 3 and 6).
+//! both the plant and the controller need (`docs/model.md` §4, §6).
 
 /// Hull parameters of eq. (2), with the paper's values of Section 4 as [`Default`].
 ///
-/// Damping is `X_u u + X_uu |u| u` (READING-NOTES 2), and likewise for heave and pitch; all
+/// Damping is `X_u u + X_uu |u| u` (`docs/model.md` §3), and likewise for heave and pitch; all
 /// coefficients are positive for a dissipative hull.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct VehicleParams {
@@ -201,7 +201,7 @@ impl Model {
     }
 
     /// The symmetric heave/pitch mass matrix `[[m22, m s], [m s, m33 + m s^2]]` that couples
-    /// `v_dot` and `r_dot` through `w2` and `w3` (eqs. (2), (4); READING-NOTES 3).
+    /// `v_dot` and `r_dot` through `w2` and `w3` (eqs. (2), (4); `docs/model.md` §4).
     pub fn heave_pitch_mass_matrix(&self, s: f64) -> [[f64; 2]; 2] {
         let v = self.vehicle();
         let ms = self.mass() * s;

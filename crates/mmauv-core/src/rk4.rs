@@ -1,4 +1,4 @@
-//! The classic fourth-order Runge-Kutta step (the paper's Simulink solver, READING-NOTES 8).
+//! The classic fourth-order Runge-Kutta step (the paper's Simulink solver, `docs/model.md` §7).
 
 /// One classic RK4 step of `x' = f(t, x)` from `(t, x)` with step `h`.
 ///

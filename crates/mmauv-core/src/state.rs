@@ -1,4 +1,4 @@
-//! The plant state (READING-NOTES 3).
+//! The plant state (`docs/model.md` §4).
 
 /// The nine states of the vehicle and its moving mass, in the paper's notation.
 ///
@@ -62,6 +62,16 @@ impl State {
     pub fn is_finite(&self) -> bool {
         self.to_array().iter().all(|v| v.is_finite())
     }
+
+    /// The tracking error in the body frame, `e_q = R^T(theta) (q - q_d)` (Section 2), m, for
+    /// the desired position `q_d = [x_d, y_d]`.
+    #[inline]
+    pub fn body_error(&self, q_d: [f64; 2]) -> [f64; 2] {
+        let (sn, cs) = crate::math::sin_cos(self.theta);
+        let ex = self.x - q_d[0];
+        let ey = self.y - q_d[1];
+        [cs * ex + sn * ey, -sn * ex + cs * ey]
+    }
 }
 
 #[cfg(test)]
@@ -75,6 +85,18 @@ mod tests {
         assert_eq!(st.to_array(), a);
         assert_eq!((st.theta, st.r, st.w1), (3.0, 6.0, 9.0));
         assert_eq!(State::NAMES[7], "s_dot");
+    }
+
+    #[test]
+    fn the_body_error_rotates_the_inertial_error_into_the_body_frame() {
+        // Nose up by 90 degrees: the body x axis points up, so an error straight up is all surge.
+        let st = State {
+            y: 1.0,
+            theta: core::f64::consts::FRAC_PI_2,
+            ..State::default()
+        };
+        let [e1, e2] = st.body_error([0.0, 0.0]);
+        assert!((e1 - 1.0).abs() < 1e-15 && e2.abs() < 1e-15, "{e1} {e2}");
     }
 
     #[test]

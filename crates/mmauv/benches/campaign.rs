@@ -41,9 +41,8 @@ fn campaigns(c: &mut Criterion) {
                     resume: false,
                     force: false,
                     plots: false,
-                    progress: false,
                 };
-                mmauv::campaign::run(&loaded, dir.path(), &opts, &AtomicBool::new(false))
+                mmauv::campaign::run(&loaded, dir.path(), &opts, &AtomicBool::new(false), &())
                     .expect("runs")
             })
         },

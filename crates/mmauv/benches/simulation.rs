@@ -5,14 +5,16 @@
 use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
+use mmauv::buffer::PlotBuffer;
+use mmauv::columns::TimeSeries;
 use mmauv::core::control::AlphaDotMode;
 use mmauv::core::reference::PaperDive;
 use mmauv::core::{
-    Backstepping, BacksteppingGains, Controller, EnvSample, Model, ModelParams, Plant, PlantInput,
-    Reference, SlotContact, State, ThrusterLimits,
+    Backstepping, BacksteppingGains, Controller, EnvSample, Model, ModelParams, PaperModel, Plant,
+    PlantInput, Reference, ServoGains, SlotContact, State, ThrusterLimits,
 };
 use mmauv::metrics::Metrics;
-use mmauv::output::{TimeSeries, write_csv};
+use mmauv::output::CsvWriter;
 use mmauv::scenario::{self, Scenario};
 use mmauv::sim;
 
@@ -35,9 +37,9 @@ fn typical() -> State {
     }
 }
 
-fn plant() -> Plant {
+fn plant() -> Plant<PaperModel> {
     Plant {
-        model: Model::new(ModelParams::default()),
+        dynamics: PaperModel::new(Model::new(ModelParams::default())),
         thruster: ThrusterLimits::default(),
         end_stops: None,
     }
@@ -47,6 +49,7 @@ fn controller() -> Backstepping {
     Backstepping::new(
         Model::new(ModelParams::default()),
         BacksteppingGains::paper_nominal(),
+        ServoGains::paper_nominal(),
         AlphaDotMode::Analytic,
     )
     .expect("gains")
@@ -110,7 +113,7 @@ fn runs(c: &mut Criterion) {
     });
     g.bench_function("nominal, full recording to memory", |b| {
         b.iter(|| {
-            let mut rec = (TimeSeries::with_capacity(10_001), Metrics::new(&nominal));
+            let mut rec = (TimeSeries::default(), Metrics::new(&nominal));
             sim::simulate(black_box(&nominal), &mut rec).expect("runs");
             rec
         })
@@ -120,20 +123,20 @@ fn runs(c: &mut Criterion) {
 
 fn outputs(c: &mut Criterion) {
     let nominal = preset("paper-nominal");
-    let mut series = TimeSeries::with_capacity(10_001);
-    sim::simulate(&nominal, &mut series).expect("runs");
+    let mut buffer = PlotBuffer::default();
+    sim::simulate(&nominal, &mut buffer).expect("runs");
     let dir = tempfile::tempdir().expect("temp dir");
     let mut g = c.benchmark_group("outputs of a 10,001-sample run");
     g.sample_size(10);
-    g.bench_function("timeseries.csv to memory", |b| {
+    g.bench_function("run with timeseries.csv streamed to memory", |b| {
         b.iter(|| {
-            let mut out = Vec::with_capacity(4 << 20);
-            write_csv(&mut out, &series).expect("writes");
-            out
+            let mut csv = CsvWriter::new(Vec::with_capacity(4 << 20));
+            sim::simulate(black_box(&nominal), &mut csv).expect("runs");
+            csv.finish().expect("writes")
         })
     });
     g.bench_function("four plots, PNG and SVG", |b| {
-        b.iter(|| mmauv::plot::run_plots(dir.path(), &nominal, &series).expect("plots"))
+        b.iter(|| mmauv::plot::run_plots(dir.path(), &nominal, &buffer).expect("plots"))
     });
     g.bench_function(
         "mmauv run paper-nominal (simulation, CSV, JSON, plots)",

@@ -1,6 +1,8 @@
 //! Performance metrics of a run, accumulated sample by sample (no time series kept), and the
 //! `summary.json` they make.
 
+use std::collections::BTreeMap;
+
 use serde::Serialize;
 
 use crate::scenario::Scenario;
@@ -14,22 +16,20 @@ struct ErrorStats {
     max_ey: f64,
     sum_ex2: f64,
     sum_ey2: f64,
-    /// Body-frame errors, over samples with tracking signals only.
+    /// Body-frame errors.
     max_e1: Option<f64>,
     max_e2: Option<f64>,
 }
 
 impl ErrorStats {
-    fn add(&mut self, ex: f64, ey: f64, e_q: Option<[f64; 2]>) {
+    fn add(&mut self, ex: f64, ey: f64, [e1, e2]: [f64; 2]) {
         self.n += 1;
         self.max_ex = self.max_ex.max(ex.abs());
         self.max_ey = self.max_ey.max(ey.abs());
         self.sum_ex2 += ex * ex;
         self.sum_ey2 += ey * ey;
-        if let Some([e1, e2]) = e_q {
-            self.max_e1 = Some(self.max_e1.unwrap_or(0.0).max(e1.abs()));
-            self.max_e2 = Some(self.max_e2.unwrap_or(0.0).max(e2.abs()));
-        }
+        self.max_e1 = Some(self.max_e1.unwrap_or(0.0).max(e1.abs()));
+        self.max_e2 = Some(self.max_e2.unwrap_or(0.0).max(e2.abs()));
     }
 
     fn some(&self, x: f64) -> Option<f64> {
@@ -57,9 +57,8 @@ pub struct Metrics {
     f_hi: f64,
     samples: u64,
     f_saturated: u64,
-    tracking_samples: u64,
+    offset_samples: u64,
     s_saturated: u64,
-    a_guarded: u64,
 }
 
 impl Metrics {
@@ -77,9 +76,8 @@ impl Metrics {
             f_hi: f64::NEG_INFINITY,
             samples: 0,
             f_saturated: 0,
-            tracking_samples: 0,
+            offset_samples: 0,
             s_saturated: 0,
-            a_guarded: 0,
         }
     }
 
@@ -87,7 +85,7 @@ impl Metrics {
     pub fn summary(&self, outcome: &Outcome) -> Summary {
         let (a, s) = (&self.all, &self.settled);
         let n = self.samples.max(1) as f64;
-        let tracking = (self.tracking_samples > 0).then_some(self.tracking_samples as f64);
+        let offsets = (self.offset_samples > 0).then_some(self.offset_samples as f64);
         Summary {
             status: if outcome.divergence.is_some() {
                 Status::Diverged
@@ -121,10 +119,16 @@ impl Metrics {
             f_min: finite(self.f_lo),
             f_max: finite(self.f_hi),
             frac_f_saturated: (self.samples > 0).then(|| self.f_saturated as f64 / n),
-            frac_s_saturated: tracking.map(|t| self.s_saturated as f64 / t),
+            frac_s_saturated: offsets.map(|t| self.s_saturated as f64 / t),
             end_stop_contacts: outcome.stops.contacts,
             time_at_stop: outcome.stops.time_at_stop,
-            a_guard_samples: tracking.map(|_| self.a_guarded),
+            counters: outcome
+                .counters
+                .iter()
+                .map(|(name, n)| (name.to_string(), *n))
+                .collect(),
+            mmauv_version: env!("CARGO_PKG_VERSION").to_string(),
+            scenario_sha256: None,
         }
     }
 }
@@ -137,11 +141,9 @@ impl Recorder for Metrics {
     #[inline]
     fn record(&mut self, sample: &Sample) {
         let [ex, ey] = sample.inertial_error();
-        let tracking = sample.command.tracking;
-        let e_q = tracking.map(|tr| tr.e_q);
-        self.all.add(ex, ey, e_q);
+        self.all.add(ex, ey, sample.e_q);
         if sample.t > self.settle_time {
-            self.settled.add(ex, ey, e_q);
+            self.settled.add(ex, ey, sample.e_q);
         }
         self.last_error = [ex, ey];
         if ex.abs() <= self.band && ey.abs() <= self.band {
@@ -157,13 +159,10 @@ impl Recorder for Metrics {
         if f != sample.command.thrust {
             self.f_saturated += 1;
         }
-        if let Some(tr) = tracking {
-            self.tracking_samples += 1;
-            if tr.s_c != tr.s_raw {
+        if let Some(offset) = sample.command.offset {
+            self.offset_samples += 1;
+            if offset.saturated() {
                 self.s_saturated += 1;
-            }
-            if tr.a_guarded {
-                self.a_guarded += 1;
             }
         }
     }
@@ -180,7 +179,8 @@ pub enum Status {
 }
 
 /// `summary.json`: one run's figures. Units: m, s, N; `null` where a metric does not apply (no
-/// samples after `settle_time`, or an open-loop run without tracking signals).
+/// samples after `settle_time`, or a controller without a commanded offset). The controller's
+/// counters follow the run's metrics, then what identifies the run.
 #[derive(Clone, Debug, PartialEq, Serialize, serde::Deserialize)]
 pub struct Summary {
     /// `ok` or `diverged`.
@@ -233,19 +233,29 @@ pub struct Summary {
     pub f_max: Option<f64>,
     /// Fraction of samples whose thrust demand was outside the thruster's limits.
     pub frac_f_saturated: Option<f64>,
-    /// Fraction of samples whose offset demand of eq. (14) was outside the slot.
+    /// Fraction of samples whose offset demand was outside the slot (over the samples with a
+    /// commanded offset).
     pub frac_s_saturated: Option<f64>,
     /// Impacts of the mass on an end of the slot.
     pub end_stop_contacts: u64,
     /// Time the mass rested at an end of the slot, s.
     pub time_at_stop: f64,
-    /// Samples at which the guard on `A` acted.
-    pub a_guard_samples: Option<u64>,
+    /// The controller's counters by name (backstepping: `a_guard_samples`, the samples at
+    /// which the guard on `A` acted).
+    #[serde(flatten)]
+    pub counters: BTreeMap<String, u64>,
+    /// The mmauv version that made the run.
+    pub mmauv_version: String,
+    /// SHA-256 of the resolved scenario (`scenario.toml`), hexadecimal: set where a run is
+    /// written ([`crate::run_to_dir`]); `null` from [`Metrics::summary`] alone.
+    pub scenario_sha256: Option<String>,
 }
 
 impl Summary {
-    /// Names of the numeric metrics, as in `summary.json`.
-    pub const METRICS: [&'static str; 26] = [
+    /// Names of the numeric metrics every run has, as in `summary.json`, in the order of a
+    /// campaign's `runs.csv` (where the controller's counters come between these and
+    /// [`Summary::TAIL`]).
+    pub const METRICS: [&'static str; 23] = [
         "t_end",
         "max_abs_ex",
         "max_abs_ey",
@@ -269,12 +279,13 @@ impl Summary {
         "frac_s_saturated",
         "end_stop_contacts",
         "time_at_stop",
-        "a_guard_samples",
-        "samples",
-        "diverged_at",
     ];
 
-    /// The metric called `name` (one of [`Summary::METRICS`]), `None` when it does not apply.
+    /// The last numeric metrics of `runs.csv`, after the controller's counters.
+    pub const TAIL: [&'static str; 2] = ["samples", "diverged_at"];
+
+    /// The metric called `name` (one of [`Summary::METRICS`], [`Summary::TAIL`] or a counter),
+    /// `None` when it does not apply.
     pub fn metric(&self, name: &str) -> Option<f64> {
         Some(match name {
             "t_end" => self.t_end,
@@ -302,8 +313,7 @@ impl Summary {
             "frac_s_saturated" => return self.frac_s_saturated,
             "end_stop_contacts" => self.end_stop_contacts as f64,
             "time_at_stop" => self.time_at_stop,
-            "a_guard_samples" => return self.a_guard_samples.map(|n| n as f64),
-            _ => return None,
+            counter => return self.counters.get(counter).map(|n| *n as f64),
         })
     }
 }

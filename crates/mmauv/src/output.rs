@@ -1,168 +1,184 @@
 //! What a run leaves on disk: `timeseries.csv`, `summary.json`, `scenario.toml` and the plots,
 //! each written atomically (to a temporary name in the same folder, then renamed into place).
 //!
-//! `summary.json` is removed first and written last, so its presence means the files beside it
-//! are complete and belong to the same run.
+//! `timeseries.csv` is streamed row by row as the run goes ([`CsvWriter`]), so memory does not
+//! grow with the run's length. `summary.json` is removed first and written last, so its presence
+//! means the files beside it are complete and belong to the same run.
 
 use std::fs;
 use std::io::{self, BufWriter, Write};
 use std::path::{Path, PathBuf};
 
-use crate::metrics::Summary;
-use crate::scenario::Scenario;
-use crate::sim::{Recorder, Sample};
+use crate::columns::{Column, columns};
+use crate::sim::{Recorder, RunInfo, Sample};
 
-/// Every sample of a run, kept in memory.
-#[derive(Clone, Debug, Default)]
-pub struct TimeSeries {
-    /// The samples in time order.
-    pub samples: Vec<Sample>,
+/// Streams a run's samples as CSV: a header of the [`columns`] names, then one row per sample,
+/// shortest round-trip decimal floats, empty fields where a column does not apply.
+///
+/// A write error stops the writing; [`CsvWriter::finish`] reports it.
+#[derive(Debug)]
+pub struct CsvWriter<W: Write> {
+    out: BufWriter<W>,
+    columns: Vec<Column>,
+    line: Vec<u8>,
+    error: Option<io::Error>,
 }
 
-impl TimeSeries {
-    /// An empty series with room for `n` samples.
-    pub fn with_capacity(n: usize) -> Self {
-        TimeSeries {
-            samples: Vec::with_capacity(n),
+impl<W: Write> CsvWriter<W> {
+    /// A writer into `out`; the header is written when the run starts.
+    pub fn new(out: W) -> Self {
+        CsvWriter {
+            out: BufWriter::with_capacity(1 << 16, out),
+            columns: Vec::new(),
+            line: Vec::with_capacity(512),
+            error: None,
+        }
+    }
+
+    /// Flushes and returns the destination, or the first write error.
+    pub fn finish(mut self) -> io::Result<W> {
+        if let Some(e) = self.error.take() {
+            return Err(e);
+        }
+        self.out
+            .into_inner()
+            .map_err(io::IntoInnerError::into_error)
+    }
+
+    fn write_line(&mut self) {
+        if self.error.is_none()
+            && let Err(e) = self.out.write_all(&self.line)
+        {
+            self.error = Some(e);
         }
     }
 }
 
-impl Recorder for TimeSeries {
-    #[inline]
+/// Appends a CSV field: the shortest decimal that reads back as `v`, `NaN`, `inf`, `-inf`, or
+/// nothing for `None`.
+fn put(line: &mut Vec<u8>, buf: &mut ryu::Buffer, v: Option<f64>) {
+    if !line.is_empty() {
+        line.push(b',');
+    }
+    if let Some(v) = v {
+        if v.is_finite() {
+            line.extend_from_slice(buf.format_finite(v).as_bytes());
+        } else {
+            line.extend_from_slice(if v.is_nan() {
+                b"NaN"
+            } else if v > 0.0 {
+                b"inf"
+            } else {
+                b"-inf"
+            });
+        }
+    }
+}
+
+impl<W: Write> Recorder for CsvWriter<W> {
+    fn start(&mut self, run: &RunInfo) {
+        self.columns = columns(run.signals);
+        self.line.clear();
+        let names: Vec<&str> = self.columns.iter().map(|c| c.name).collect();
+        self.line.extend_from_slice(names.join(",").as_bytes());
+        self.line.push(b'\n');
+        self.write_line();
+    }
+
+    fn wants_signals(&self) -> bool {
+        true
+    }
+
     fn record(&mut self, sample: &Sample) {
-        self.samples.push(*sample);
+        let mut buf = ryu::Buffer::new();
+        self.line.clear();
+        for c in &self.columns {
+            put(&mut self.line, &mut buf, c.value(sample));
+        }
+        self.line.push(b'\n');
+        self.write_line();
     }
 }
 
-/// The columns of `timeseries.csv`; the first twenty are the contract of the issue tracker and
-/// the README, the rest are the controller's other internal signals.
-pub const COLUMNS: [&str; 30] = [
-    "t",
-    "x",
-    "y",
-    "theta",
-    "u",
-    "v",
-    "r",
-    "s",
-    "s_dot",
-    "w1",
-    "x_d",
-    "y_d",
-    "ex",
-    "ey",
-    "e1",
-    "e2",
-    "F",
-    "s_c",
-    "w1c",
-    "V3",
-    "F_cmd",
-    "s_raw",
-    "z2_1",
-    "z2_2",
-    "z3",
-    "alpha",
-    "alpha_dot",
-    "A",
-    "w1d",
-    "at_stop",
-];
-
-/// Writes `series` as CSV: one row per sample, shortest round-trip decimal floats, empty fields
-/// where a controller has no such signal.
-pub fn write_csv<W: Write>(out: W, series: &TimeSeries) -> io::Result<()> {
-    let mut w = BufWriter::with_capacity(1 << 16, out);
-    w.write_all(COLUMNS.join(",").as_bytes())?;
-    w.write_all(b"\n")?;
-    let mut buf = ryu::Buffer::new();
-    let mut line = Vec::with_capacity(512);
-    for s in &series.samples {
-        line.clear();
-        let [ex, ey] = s.inertial_error();
-        let tr = s.command.tracking;
-        let mut put = |line: &mut Vec<u8>, v: Option<f64>| {
-            if !line.is_empty() {
-                line.push(b',');
-            }
-            if let Some(v) = v {
-                if v.is_finite() {
-                    line.extend_from_slice(buf.format_finite(v).as_bytes());
-                } else {
-                    line.extend_from_slice(if v.is_nan() {
-                        b"NaN"
-                    } else if v > 0.0 {
-                        b"inf"
-                    } else {
-                        b"-inf"
-                    });
-                }
-            }
-        };
-        put(&mut line, Some(s.t));
-        for v in s.state.to_array() {
-            put(&mut line, Some(v));
-        }
-        for v in [s.reference.q[0], s.reference.q[1], ex, ey] {
-            put(&mut line, Some(v));
-        }
-        put(&mut line, tr.map(|t| t.e_q[0]));
-        put(&mut line, tr.map(|t| t.e_q[1]));
-        put(&mut line, Some(s.applied.thrust));
-        put(&mut line, tr.map(|t| t.s_c));
-        put(&mut line, Some(s.applied.w1c));
-        put(&mut line, tr.map(|t| t.v3));
-        put(&mut line, Some(s.command.thrust));
-        for v in [
-            tr.map(|t| t.s_raw),
-            tr.map(|t| t.z2[0]),
-            tr.map(|t| t.z2[1]),
-            tr.map(|t| t.z3),
-            tr.map(|t| t.alpha),
-            tr.map(|t| t.alpha_dot),
-            tr.map(|t| t.a),
-            tr.map(|t| t.w1d),
-        ] {
-            put(&mut line, v);
-        }
-        let at_stop = match s.contact {
-            mmauv_core::SlotContact::Free => 0.0,
-            mmauv_core::SlotContact::Upper => 1.0,
-            mmauv_core::SlotContact::Lower => -1.0,
-        };
-        put(&mut line, Some(at_stop));
-        line.push(b'\n');
-        w.write_all(&line)?;
-    }
-    w.flush()
+/// A file being written under a temporary name in its folder (`.NAME.tmp-PID`), renamed into
+/// place by [`AtomicFile::commit`]. Dropped without a commit, the temporary file is removed.
+#[derive(Debug)]
+pub struct AtomicFile {
+    path: PathBuf,
+    tmp: PathBuf,
+    file: Option<fs::File>,
 }
 
-/// Writes `bytes` to `path` atomically: a temporary file in the same folder, flushed to disk,
-/// then renamed over `path`. On error the temporary file is removed.
-pub fn write_atomic(
-    path: &Path,
-    write: impl FnOnce(&mut fs::File) -> io::Result<()>,
-) -> io::Result<()> {
-    let dir = path
-        .parent()
-        .filter(|p| !p.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
+/// The temporary name `path` is written under before it is renamed into place.
+pub fn temporary_name(path: &Path) -> PathBuf {
     let name = path
         .file_name()
         .map(|n| n.to_string_lossy())
         .unwrap_or_default();
-    let tmp = dir.join(format!(".{name}.tmp-{}", std::process::id()));
-    let result = (|| {
-        let mut f = fs::File::create(&tmp)?;
-        write(&mut f)?;
-        f.sync_all()?;
-        fs::rename(&tmp, path)
-    })();
-    if result.is_err() {
-        let _ = fs::remove_file(&tmp);
+    path.with_file_name(format!(".{name}.tmp-{}", std::process::id()))
+}
+
+impl AtomicFile {
+    /// Starts writing `path`.
+    pub fn create(path: &Path) -> io::Result<Self> {
+        let tmp = temporary_name(path);
+        let file = fs::File::create(&tmp)?;
+        Ok(AtomicFile {
+            path: path.to_path_buf(),
+            tmp,
+            file: Some(file),
+        })
     }
-    result
+
+    /// The file being written.
+    pub fn file(&mut self) -> &mut fs::File {
+        self.file
+            .as_mut()
+            .expect("an uncommitted atomic file is open")
+    }
+
+    /// Flushes the file to disk and renames it into place. On error the temporary file is
+    /// removed.
+    pub fn commit(mut self) -> io::Result<()> {
+        let file = self.file.take();
+        let result = file
+            .map_or(Ok(()), |f| f.sync_all())
+            .and_then(|_| fs::rename(&self.tmp, &self.path));
+        if result.is_err() {
+            let _ = fs::remove_file(&self.tmp);
+        }
+        result
+    }
+}
+
+impl Write for AtomicFile {
+    fn write(&mut self, buf: &[u8]) -> io::Result<usize> {
+        self.file().write(buf)
+    }
+
+    fn flush(&mut self) -> io::Result<()> {
+        self.file().flush()
+    }
+}
+
+impl Drop for AtomicFile {
+    fn drop(&mut self) {
+        if self.file.is_some() {
+            self.file = None;
+            let _ = fs::remove_file(&self.tmp);
+        }
+    }
+}
+
+/// Writes `path` atomically: a temporary file in the same folder, flushed to disk, then renamed
+/// over `path`. On error the temporary file is removed.
+pub fn write_atomic(
+    path: &Path,
+    write: impl FnOnce(&mut fs::File) -> io::Result<()>,
+) -> io::Result<()> {
+    let mut f = AtomicFile::create(path)?;
+    write(f.file())?;
+    f.commit()
 }
 
 /// Why the outputs could not be written.
@@ -175,7 +191,8 @@ pub struct OutputError {
     pub source: io::Error,
 }
 
-fn at(path: &Path) -> impl FnOnce(io::Error) -> OutputError + '_ {
+/// The [`OutputError`] of `path`.
+pub fn at(path: &Path) -> impl FnOnce(io::Error) -> OutputError + '_ {
     move |source| OutputError {
         path: path.to_path_buf(),
         source,
@@ -190,35 +207,10 @@ pub fn prepare_dir(dir: &Path) -> Result<(), OutputError> {
     fs::remove_file(&probe).map_err(at(dir))
 }
 
-/// Writes a run's files into `dir` (which [`prepare_dir`] made) and returns their paths.
-pub fn write_run(
-    dir: &Path,
-    scenario: &Scenario,
-    series: &TimeSeries,
-    summary: &Summary,
-    plots: bool,
-) -> Result<Vec<PathBuf>, OutputError> {
-    let summary_path = dir.join("summary.json");
-    match fs::remove_file(&summary_path) {
-        Err(e) if e.kind() != io::ErrorKind::NotFound => return Err(at(&summary_path)(e)),
-        _ => {}
+/// Removes `path` if it exists.
+pub fn remove_if_present(path: &Path) -> Result<(), OutputError> {
+    match fs::remove_file(path) {
+        Err(e) if e.kind() != io::ErrorKind::NotFound => Err(at(path)(e)),
+        _ => Ok(()),
     }
-    let mut written = Vec::new();
-    let csv = dir.join("timeseries.csv");
-    write_atomic(&csv, |f| write_csv(f, series)).map_err(at(&csv))?;
-    written.push(csv);
-    let toml = dir.join("scenario.toml");
-    write_atomic(&toml, |f| f.write_all(scenario.to_toml().as_bytes())).map_err(at(&toml))?;
-    written.push(toml);
-    if plots {
-        written.extend(crate::plot::run_plots(dir, scenario, series)?);
-    }
-    let json = serde_json::to_string_pretty(summary).map_err(|e| at(&summary_path)(e.into()))?;
-    write_atomic(&summary_path, |f| {
-        f.write_all(json.as_bytes())?;
-        f.write_all(b"\n")
-    })
-    .map_err(at(&summary_path))?;
-    written.push(summary_path);
-    Ok(written)
 }

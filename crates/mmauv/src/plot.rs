@@ -12,7 +12,8 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::{FontStyle, register_font};
 
-use crate::output::{OutputError, TimeSeries, write_atomic};
+use crate::buffer::{Channel, PlotBuffer};
+use crate::output::{OutputError, write_atomic};
 use crate::scenario::Scenario;
 
 /// Okabe-Ito colours, distinguishable with the common colour-vision deficiencies.
@@ -207,7 +208,7 @@ fn tick(v: &f64) -> String {
 
 /// A tick label for a `log10` axis: the value itself, to three significant digits.
 fn log_tick(v: &f64) -> String {
-    let x = 10f64.powf(*v);
+    let x = libm::pow(10.0, *v);
     let digits = (2 - x.log10().floor() as i32).max(0) as usize;
     tick(&format!("{x:.digits$}").parse().unwrap_or(x))
 }
@@ -400,17 +401,14 @@ pub fn save(fig: &Figure, dir: &Path, stem: &str) -> Result<Vec<PathBuf>, Output
 
 use image::ImageEncoder;
 
-/// The four plots of a run: `trajectory`, `errors`, `mass`, `thrust`.
+/// The four plots of a run: `trajectory`, `errors`, `mass`, `thrust`, drawn from the bounded
+/// buffer of the run's samples.
 pub fn run_plots(
     dir: &Path,
     scenario: &Scenario,
-    series: &TimeSeries,
+    buffer: &PlotBuffer,
 ) -> Result<Vec<PathBuf>, OutputError> {
-    let s = &series.samples;
     let name = &scenario.name;
-    let t =
-        |f: &dyn Fn(&crate::sim::Sample) -> f64| s.iter().map(|x| (x.t, f(x))).collect::<Vec<_>>();
-    let tracking = s.first().is_some_and(|x| x.command.tracking.is_some());
     let time = "t (s)".to_string();
     let mut written = Vec::new();
 
@@ -421,18 +419,8 @@ pub fn run_plots(
             x_label: "x (m)".into(),
             y_label: "y (m), up".into(),
             series: vec![
-                Series::dashed(
-                    "desired q_d",
-                    GREY,
-                    s.iter()
-                        .map(|x| (x.reference.q[0], x.reference.q[1]))
-                        .collect(),
-                ),
-                Series::line(
-                    "vehicle q",
-                    BLUE,
-                    s.iter().map(|x| (x.state.x, x.state.y)).collect(),
-                ),
+                Series::dashed("desired q_d", GREY, buffer.desired_path()),
+                Series::line("vehicle q", BLUE, buffer.path()),
             ],
             equal_aspect: true,
             ..Panel::default()
@@ -440,29 +428,26 @@ pub fn run_plots(
     };
     written.extend(save(&trajectory, dir, "trajectory")?);
 
-    let mut panels = vec![Panel {
-        x_label: time.clone(),
-        y_label: "inertial error (m)".into(),
-        series: vec![
-            Series::line("x - x_d", BLUE, t(&|x| x.inertial_error()[0])),
-            Series::line("y - y_d", VERMILLION, t(&|x| x.inertial_error()[1])),
-        ],
-        ..Panel::default()
-    }];
-    if tracking {
-        let e = |i: usize| {
-            move |x: &crate::sim::Sample| x.command.tracking.map_or(f64::NAN, |tr| tr.e_q[i])
-        };
-        panels.push(Panel {
+    let panels = vec![
+        Panel {
+            x_label: time.clone(),
+            y_label: "inertial error (m)".into(),
+            series: vec![
+                Series::line("x - x_d", BLUE, buffer.points(Channel::Ex)),
+                Series::line("y - y_d", VERMILLION, buffer.points(Channel::Ey)),
+            ],
+            ..Panel::default()
+        },
+        Panel {
             x_label: time.clone(),
             y_label: "body-frame error (m)".into(),
             series: vec![
-                Series::line("e1 (surge)", GREEN, t(&e(0))),
-                Series::line("e2 (heave)", PURPLE, t(&e(1))),
+                Series::line("e1 (surge)", GREEN, buffer.points(Channel::E1)),
+                Series::line("e2 (heave)", PURPLE, buffer.points(Channel::E2)),
             ],
             ..Panel::default()
-        });
-    }
+        },
+    ];
     let errors = Figure {
         title: format!("{name}: tracking errors"),
         size: (1400, 900),
@@ -471,12 +456,12 @@ pub fn run_plots(
     written.extend(save(&errors, dir, "errors")?);
 
     let half = 0.5 * scenario.model.moving_mass.slot_length;
-    let mut mass_series = vec![Series::line("s", BLUE, t(&|x| x.state.s))];
-    if tracking {
+    let mut mass_series = vec![Series::line("s", BLUE, buffer.points(Channel::S))];
+    if buffer.has_offset() {
         mass_series.push(Series::dashed(
             "s_c (commanded)",
             ORANGE,
-            t(&|x| x.command.tracking.map_or(f64::NAN, |tr| tr.s_c)),
+            buffer.points(Channel::Sc),
         ));
     }
     let mass = Figure {
@@ -496,7 +481,7 @@ pub fn run_plots(
     written.extend(save(&mass, dir, "mass")?);
 
     let th = scenario.thruster;
-    let f_series = || Series::line("F (applied)", BLUE, t(&|x| x.applied.thrust));
+    let f_series = || Series::line("F (applied)", BLUE, buffer.points(Channel::F));
     let thrust = Figure {
         title: format!("{name}: thrust"),
         size: (1400, 900),

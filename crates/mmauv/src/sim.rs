@@ -1,43 +1,49 @@
-//! Simulation runs: a [`Scenario`] turned into a closed loop of `mmauv-core` parts and run.
+//! Simulation runs: a [`Scenario`] turned into a closed loop of `mmauv-core` parts.
 //!
-//! The loop (READING-NOTES 8): at each control sample `t_k = k n h` (`n` RK4 steps of `h` per
-//! control period; times are computed as `index * h`, never accumulated), sample the reference,
-//! ask the controller for a command, saturate the thrust, hand everything to the [`Recorder`],
-//! then advance the plant `n` RK4 steps with the command held. The last sample, at `t =
-//! duration`, is recorded with the command the controller would give there.
+//! [`Simulation`] is the steppable closed loop (`docs/model.md` §7): at each control sample
+//! `t_k = k n h` (`n` RK4 steps of `h` per control period; times are computed as `index * h`,
+//! never accumulated) the reference is sampled, the controller asked for a [`Command`] (or a
+//! command given from outside: a controller written elsewhere, or Python), the sample handed to
+//! a [`Recorder`], and the plant advanced `n` RK4 steps with the command held
+//! ([`Simulation::advance`]). [`Simulation::run`] is that loop to the end; the last sample, at
+//! `t = duration`, is recorded with the command the controller would give there.
 //!
-//! After every step the state is checked ([`Limits`]); a non-finite or impossible state stops
-//! the run with a [`Divergence`] naming the time and the state, and what was recorded until
+//! After every RK4 step the state is checked ([`Limits`]); a non-finite or impossible state
+//! stops the run with a [`Divergence`] naming the time and the state, and what was recorded until
 //! then is kept.
 
-use mmauv_core::control::InputSchedule;
-use mmauv_core::reference::{Line, PaperDive, Sine, Waypoints, natural_spline_second_derivatives};
 use mmauv_core::{
-    Backstepping, Command, Controller, DisturbanceTerm, EndStops, EnvSample, Environment, Model,
-    OpenLoop, Plant, PlantInput, RefSample, Reference, SlotContact, State,
+    Command, Controller, PlantInput, RefSample, Reference, Signal, SlotContact, State,
 };
 
-use crate::noise::{self, Path};
-use crate::scenario::{ControllerSpec, OpenLoopSpec, Scenario, Term, Trajectory};
+use crate::environment::ScenarioEnvironment;
+use crate::plants::Stepper;
+use crate::scenario::Scenario;
 
 /// Everything known at one control sample.
 #[derive(Clone, Copy, Debug)]
-pub struct Sample {
+pub struct Sample<'a> {
     /// Time, s.
     pub t: f64,
     /// Measured state.
     pub state: State,
     /// Reference at `t`.
     pub reference: RefSample,
-    /// The controller's command (thrust before saturation).
+    /// Body-frame tracking error `e_q = R^T (q - q_d)`, m.
+    pub e_q: [f64; 2],
+    /// The command (thrust before saturation).
     pub command: Command,
     /// What the actuators apply over the coming period (thrust saturated).
     pub applied: PlantInput,
     /// Slot contact at `t`.
     pub contact: SlotContact,
+    /// The controller's signals ([`RunInfo::signals`]) at this sample when the recorder asked
+    /// for them ([`Recorder::wants_signals`]), NaN when the command did not come from the
+    /// scenario's controller; empty otherwise.
+    pub signals: &'a [f64],
 }
 
-impl Sample {
+impl Sample<'_> {
     /// Inertial tracking errors `q - q_d`, m.
     #[inline]
     pub fn inertial_error(&self) -> [f64; 2] {
@@ -48,8 +54,26 @@ impl Sample {
     }
 }
 
+/// What a run will record, told to a [`Recorder`] before its first sample.
+#[derive(Clone, Copy, Debug)]
+pub struct RunInfo<'a> {
+    /// The controller's signals, in the order of [`Sample::signals`].
+    pub signals: &'a [Signal],
+    /// The samples the run has when it reaches its end.
+    pub samples: usize,
+}
+
 /// Receives every control sample of a run. `()` records nothing and costs nothing.
 pub trait Recorder {
+    /// Called once before the first sample.
+    fn start(&mut self, _run: &RunInfo) {}
+
+    /// True when samples must carry the controller's signals (they are read from the
+    /// controller only then).
+    fn wants_signals(&self) -> bool {
+        false
+    }
+
     /// Called once per control sample, in time order.
     fn record(&mut self, sample: &Sample);
 }
@@ -60,6 +84,16 @@ impl Recorder for () {
 }
 
 impl<A: Recorder, B: Recorder> Recorder for (A, B) {
+    fn start(&mut self, run: &RunInfo) {
+        self.0.start(run);
+        self.1.start(run);
+    }
+
+    #[inline(always)]
+    fn wants_signals(&self) -> bool {
+        self.0.wants_signals() || self.1.wants_signals()
+    }
+
     #[inline(always)]
     fn record(&mut self, sample: &Sample) {
         self.0.record(sample);
@@ -67,7 +101,57 @@ impl<A: Recorder, B: Recorder> Recorder for (A, B) {
     }
 }
 
+impl<A: Recorder, B: Recorder, C: Recorder> Recorder for (A, B, C) {
+    fn start(&mut self, run: &RunInfo) {
+        self.0.start(run);
+        self.1.start(run);
+        self.2.start(run);
+    }
+
+    #[inline(always)]
+    fn wants_signals(&self) -> bool {
+        self.0.wants_signals() || self.1.wants_signals() || self.2.wants_signals()
+    }
+
+    #[inline(always)]
+    fn record(&mut self, sample: &Sample) {
+        self.0.record(sample);
+        self.1.record(sample);
+        self.2.record(sample);
+    }
+}
+
+/// `None` records nothing (a recorder that is optional at run time).
+impl<R: Recorder> Recorder for Option<R> {
+    fn start(&mut self, run: &RunInfo) {
+        if let Some(r) = self {
+            r.start(run);
+        }
+    }
+
+    #[inline(always)]
+    fn wants_signals(&self) -> bool {
+        self.as_ref().is_some_and(R::wants_signals)
+    }
+
+    #[inline(always)]
+    fn record(&mut self, sample: &Sample) {
+        if let Some(r) = self {
+            r.record(sample);
+        }
+    }
+}
+
 impl<R: Recorder + ?Sized> Recorder for &mut R {
+    fn start(&mut self, run: &RunInfo) {
+        (**self).start(run);
+    }
+
+    #[inline(always)]
+    fn wants_signals(&self) -> bool {
+        (**self).wants_signals()
+    }
+
     #[inline(always)]
     fn record(&mut self, sample: &Sample) {
         (**self).record(sample);
@@ -158,6 +242,8 @@ impl std::fmt::Display for Divergence {
     }
 }
 
+impl std::error::Error for Divergence {}
+
 /// What the plant's end stops did over a run.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct StopStats {
@@ -178,75 +264,8 @@ pub struct Outcome {
     pub samples: usize,
     /// End-stop statistics.
     pub stops: StopStats,
-}
-
-/// Storage for a waypoint spline's second derivatives.
-struct SplineData {
-    t: Vec<f64>,
-    x: Vec<f64>,
-    y: Vec<f64>,
-    mx: Vec<f64>,
-    my: Vec<f64>,
-}
-
-impl SplineData {
-    fn new(rows: &[[f64; 3]]) -> Self {
-        let column = |i: usize| rows.iter().map(|r| r[i]).collect::<Vec<_>>();
-        let (t, x, y) = (column(0), column(1), column(2));
-        let mut mx = vec![0.0; t.len()];
-        let mut my = vec![0.0; t.len()];
-        let mut scratch = vec![0.0; t.len()];
-        natural_spline_second_derivatives(&t, &x, &mut mx, &mut scratch);
-        natural_spline_second_derivatives(&t, &y, &mut my, &mut scratch);
-        SplineData { t, x, y, mx, my }
-    }
-
-    fn spline(&self) -> Waypoints<'_> {
-        Waypoints {
-            t: &self.t,
-            x: &self.x,
-            y: &self.y,
-            mx: &self.mx,
-            my: &self.my,
-        }
-    }
-}
-
-/// The scenario's reference, one variant per trajectory kind.
-enum AnyReference<'a> {
-    PaperDive(PaperDive),
-    Line(Line),
-    Sine(Sine),
-    Waypoints(Waypoints<'a>),
-}
-
-impl Reference for AnyReference<'_> {
-    #[inline]
-    fn sample(&self, t: f64) -> RefSample {
-        match self {
-            AnyReference::PaperDive(r) => r.sample(t),
-            AnyReference::Line(r) => r.sample(t),
-            AnyReference::Sine(r) => r.sample(t),
-            AnyReference::Waypoints(r) => r.sample(t),
-        }
-    }
-}
-
-/// The scenario's controller, one variant per controller kind.
-#[allow(clippy::large_enum_variant)] // one per run, on the stack; a box would only add an indirection
-enum AnyController<'a> {
-    Backstepping(Backstepping),
-    OpenLoop(OpenLoop<'a>),
-}
-
-impl Controller for AnyController<'_> {
-    #[inline]
-    fn command(&mut self, t: f64, state: &State, reference: &RefSample) -> Command {
-        match self {
-            AnyController::Backstepping(c) => c.command(t, state, reference),
-            AnyController::OpenLoop(c) => c.command(t, state, reference),
-        }
-    }
+    /// The controller's counters ([`Controller::counters`]) at the end.
+    pub counters: Vec<(&'static str, u64)>,
 }
 
 /// Why a scenario could not be turned into a closed loop (validation prevents all of these).
@@ -257,180 +276,237 @@ pub enum SetupError {
     Gains(#[from] mmauv_core::control::GainError),
 }
 
-/// Runs `scenario` to its end or to divergence, feeding every sample to `recorder`.
-pub fn simulate<R: Recorder>(scenario: &Scenario, recorder: &mut R) -> Result<Outcome, SetupError> {
-    let plant = Plant {
-        model: Model::new(scenario.model),
-        thruster: scenario.thruster,
-        end_stops: scenario.end_stops.then_some(EndStops {
-            restitution: scenario.restitution,
-        }),
-    };
-    let spline = match &scenario.trajectory {
-        Trajectory::Waypoints(rows) => Some(SplineData::new(rows)),
-        _ => None,
-    };
-    let reference = match (&scenario.trajectory, &spline) {
-        (Trajectory::PaperDive(r), _) => AnyReference::PaperDive(*r),
-        (Trajectory::Line(r), _) => AnyReference::Line(*r),
-        (Trajectory::Sine(r), _) => AnyReference::Sine(*r),
-        (Trajectory::Waypoints(_), Some(data)) => AnyReference::Waypoints(data.spline()),
-        (Trajectory::Waypoints(_), None) => unreachable!("spline data is built for waypoints"),
-    };
-    let mut controller = match &scenario.controller {
-        ControllerSpec::Backstepping(b) => AnyController::Backstepping(Backstepping::new(
-            Model::new(scenario.model.perturbed(&b.model_error)),
-            b.gains,
-            b.alpha_dot,
-        )?),
-        ControllerSpec::OpenLoop(OpenLoopSpec::Constant { thrust, w1c }) => {
-            AnyController::OpenLoop(OpenLoop {
-                schedule: InputSchedule::Constant {
-                    thrust: *thrust,
-                    w1c: *w1c,
-                },
-            })
+/// A scenario's closed loop, advanced one control period at a time.
+pub struct Simulation {
+    plant: Box<dyn Stepper>,
+    controller: Box<dyn Controller + Send>,
+    reference: Box<dyn Reference + Send>,
+    env: ScenarioEnvironment,
+    limits: Limits,
+    h: f64,
+    substeps: usize,
+    periods: usize,
+    /// Index of the current control sample.
+    k: usize,
+    /// The reference at the current sample.
+    current: RefSample,
+    state: State,
+    contact: SlotContact,
+    stops: StopStats,
+    divergence: Option<Divergence>,
+    samples: usize,
+    t_end: f64,
+    signals: Vec<f64>,
+}
+
+impl std::fmt::Debug for Simulation {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Simulation")
+            .field("t", &self.t())
+            .field("state", &self.state)
+            .field("contact", &self.contact)
+            .field("divergence", &self.divergence)
+            .finish_non_exhaustive()
+    }
+}
+
+impl Simulation {
+    /// The closed loop of `scenario` with its own controller, at `t = 0`.
+    pub fn new(scenario: &Scenario) -> Result<Self, SetupError> {
+        let controller = scenario.controller.build(scenario)?;
+        Ok(Simulation::with_controller(scenario, controller))
+    }
+
+    /// The closed loop of `scenario` with another `controller` (a law written outside the
+    /// scenario files), at `t = 0`.
+    pub fn with_controller(scenario: &Scenario, controller: Box<dyn Controller + Send>) -> Self {
+        let sim = &scenario.simulation;
+        let reference = scenario.trajectory.build();
+        let current = reference.sample(0.0);
+        Simulation {
+            plant: scenario.plant.build(scenario),
+            signals: vec![f64::NAN; controller.signals().len()],
+            controller,
+            reference,
+            env: ScenarioEnvironment::new(scenario),
+            limits: Limits::default(),
+            h: sim.step,
+            substeps: sim.substeps(),
+            periods: sim.periods(),
+            k: 0,
+            current,
+            state: scenario.initial,
+            contact: SlotContact::Free,
+            stops: StopStats::default(),
+            divergence: None,
+            samples: 0,
+            t_end: 0.0,
         }
-        ControllerSpec::OpenLoop(OpenLoopSpec::Table(rows)) => AnyController::OpenLoop(OpenLoop {
-            schedule: InputSchedule::Table(rows),
-        }),
-    };
-    let env = ScenarioEnvironment::new(scenario);
-    Ok(run_loop(
-        &plant,
-        &mut controller,
-        &reference,
-        &env,
-        scenario,
-        recorder,
-    ))
-}
+    }
 
-/// One channel of the scenario's environment: deterministic terms and drawn noise paths.
-struct Channel {
-    fixed: Vec<DisturbanceTerm>,
-    random: Vec<Path>,
-}
+    /// Time of the current sample, s.
+    #[inline]
+    pub fn t(&self) -> f64 {
+        (self.k * self.substeps) as f64 * self.h
+    }
 
-impl Channel {
-    fn new(terms: &[Term], duration: f64, seed: u64, channel: u64) -> Self {
-        let mut fixed = Vec::new();
-        let mut random = Vec::new();
-        for (i, term) in terms.iter().enumerate() {
-            match term {
-                Term::Fixed(t) => fixed.push(*t),
-                Term::GaussMarkov(g) => random.push(g.draw(
-                    duration,
-                    noise::mix(noise::mix(seed) ^ (channel << 32) ^ i as u64),
-                )),
+    /// Index of the current control sample (0 at the start, [`Simulation::periods`] at the end).
+    pub fn index(&self) -> usize {
+        self.k
+    }
+
+    /// Control periods in the run.
+    pub fn periods(&self) -> usize {
+        self.periods
+    }
+
+    /// The state at the current sample.
+    pub fn state(&self) -> &State {
+        &self.state
+    }
+
+    /// Where the mass is with respect to the ends of its slot.
+    pub fn contact(&self) -> SlotContact {
+        self.contact
+    }
+
+    /// The reference at the current sample.
+    pub fn reference(&self) -> &RefSample {
+        &self.current
+    }
+
+    /// True at the last sample, or after a divergence: nothing more to advance.
+    pub fn finished(&self) -> bool {
+        self.k >= self.periods || self.divergence.is_some()
+    }
+
+    /// The divergence that stopped the run, if one did.
+    pub fn divergence(&self) -> Option<&Divergence> {
+        self.divergence.as_ref()
+    }
+
+    /// The controller's signals (the names of [`Sample::signals`]).
+    pub fn signals(&self) -> &'static [Signal] {
+        self.controller.signals()
+    }
+
+    /// What the actuators apply for `command`.
+    pub fn apply(&self, command: &Command) -> PlantInput {
+        self.plant.apply(command)
+    }
+
+    /// The scenario's controller's command at the current sample.
+    pub fn command(&mut self) -> Command {
+        self.controller
+            .command(self.t(), &self.state, &self.current)
+    }
+
+    /// Hands the current sample with `command` to `recorder`. `from_controller` says whether the
+    /// command is the scenario controller's (its signals are recorded) or came from outside
+    /// (they are NaN).
+    pub fn record<R: Recorder + ?Sized>(
+        &mut self,
+        command: &Command,
+        from_controller: bool,
+        recorder: &mut R,
+    ) {
+        let signals: &[f64] = if recorder.wants_signals() {
+            if from_controller {
+                self.controller.read_signals(&mut self.signals);
+            } else {
+                self.signals.fill(f64::NAN);
             }
-        }
-        Channel { fixed, random }
-    }
-
-    #[inline(always)]
-    fn at(&self, t: f64) -> f64 {
-        let fixed: f64 = self.fixed.iter().map(|term| term.value(t)).sum();
-        fixed + self.random.iter().map(|p| p.at(t)).sum::<f64>()
-    }
-}
-
-/// The scenario's disturbance and current (what the controller never sees).
-struct ScenarioEnvironment {
-    tau: [Channel; 3],
-    current: [Channel; 2],
-}
-
-impl ScenarioEnvironment {
-    fn new(s: &Scenario) -> Self {
-        let (d, c) = (&s.disturbance, &s.current);
-        let (t, seed) = (s.simulation.duration, s.simulation.seed);
-        let tau = [
-            Channel::new(&d.surge, t, seed, 0),
-            Channel::new(&d.heave, t, seed, 1),
-            Channel::new(&d.pitch, t, seed, 2),
-        ];
-        let current = [
-            Channel::new(&c.x, t, seed, 3),
-            Channel::new(&c.y, t, seed, 4),
-        ];
-        ScenarioEnvironment { tau, current }
-    }
-}
-
-impl Environment for ScenarioEnvironment {
-    #[inline(always)]
-    fn sample(&self, t: f64) -> EnvSample {
-        EnvSample {
-            tau: [self.tau[0].at(t), self.tau[1].at(t), self.tau[2].at(t)],
-            current: [self.current[0].at(t), self.current[1].at(t)],
-        }
-    }
-}
-
-/// The closed loop of READING-NOTES 8.
-fn run_loop<C: Controller, F: Reference, E: Environment, R: Recorder>(
-    plant: &Plant,
-    controller: &mut C,
-    reference: &F,
-    env: &E,
-    scenario: &Scenario,
-    recorder: &mut R,
-) -> Outcome {
-    let sim = &scenario.simulation;
-    let h = sim.step;
-    let substeps = sim.substeps();
-    let periods = sim.periods();
-    let limits = Limits::default();
-    let slot_length = scenario.model.moving_mass.slot_length;
-    let mut state = scenario.initial;
-    let mut contact = SlotContact::Free;
-    let mut stops = StopStats::default();
-    let mut t_end = 0.0;
-    for k in 0..=periods {
-        let first_step = k * substeps;
-        let t = first_step as f64 * h;
-        let rf = reference.sample(t);
-        let command = controller.command(t, &state, &rf);
-        let applied = PlantInput {
-            thrust: plant.saturate_thrust(command.thrust),
-            w1c: command.w1c,
+            &self.signals
+        } else {
+            &[]
         };
+        let t = self.t();
         recorder.record(&Sample {
             t,
-            state,
-            reference: rf,
-            command,
-            applied,
-            contact,
+            state: self.state,
+            reference: self.current,
+            e_q: self.state.body_error(self.current.q),
+            command: *command,
+            applied: self.plant.apply(command),
+            contact: self.contact,
+            signals,
         });
-        t_end = t;
-        if k == periods {
-            break;
+        self.samples += 1;
+        self.t_end = t;
+    }
+
+    /// Advances one control period holding `command` (as the actuators apply it). On a
+    /// divergence the state is the first bad one, and the simulation is finished.
+    pub fn advance(&mut self, command: &Command) -> Result<(), Divergence> {
+        if let Some(d) = &self.divergence {
+            return Err(d.clone());
         }
-        for j in 0..substeps {
-            let step = first_step + j;
-            let report = plant.step(&mut state, &mut contact, &applied, env, step as f64 * h, h);
-            stops.contacts += u64::from(report.contacts);
-            stops.time_at_stop += report.time_at_stop;
-            if let Some(reason) = limits.violation(&state, slot_length) {
-                return Outcome {
-                    divergence: Some(Divergence {
-                        t: (step + 1) as f64 * h,
-                        state,
-                        reason,
-                    }),
-                    t_end,
-                    samples: k + 1,
-                    stops,
-                };
+        if self.k >= self.periods {
+            return Ok(());
+        }
+        let applied = self.plant.apply(command);
+        let done = self.plant.advance(
+            &mut self.state,
+            &mut self.contact,
+            &applied,
+            &self.env,
+            self.k * self.substeps,
+            self.substeps,
+            self.h,
+            &self.limits,
+        );
+        self.stops.contacts += done.contacts;
+        self.stops.time_at_stop += done.time_at_stop;
+        if let Some((step, reason)) = done.diverged {
+            let d = Divergence {
+                t: step as f64 * self.h,
+                state: self.state,
+                reason,
+            };
+            self.divergence = Some(d.clone());
+            return Err(d);
+        }
+        self.k += 1;
+        self.current = self.reference.sample(self.t());
+        Ok(())
+    }
+
+    /// Runs to the end (or to divergence) with the scenario's controller, feeding every sample
+    /// to `recorder`.
+    pub fn run<R: Recorder + ?Sized>(mut self, recorder: &mut R) -> Outcome {
+        recorder.start(&RunInfo {
+            signals: self.controller.signals(),
+            samples: self.periods + 1,
+        });
+        loop {
+            let command = self.command();
+            self.record(&command, true, recorder);
+            if self.k >= self.periods || self.advance(&command).is_err() {
+                break;
             }
         }
+        self.outcome()
     }
-    Outcome {
-        divergence: None,
-        t_end,
-        samples: periods + 1,
-        stops,
+
+    /// How the run stands: its divergence, last sample, end stops and the controller's counters.
+    pub fn outcome(&self) -> Outcome {
+        let names = self.controller.counters();
+        let mut counts = vec![0; names.len()];
+        self.controller.read_counters(&mut counts);
+        Outcome {
+            divergence: self.divergence.clone(),
+            t_end: self.t_end,
+            samples: self.samples,
+            stops: self.stops,
+            counters: names.iter().map(|c| c.name).zip(counts).collect(),
+        }
     }
+}
+
+/// Runs `scenario` to its end or to divergence, feeding every sample to `recorder`.
+pub fn simulate<R: Recorder + ?Sized>(
+    scenario: &Scenario,
+    recorder: &mut R,
+) -> Result<Outcome, SetupError> {
+    Ok(Simulation::new(scenario)?.run(recorder))
 }

@@ -1,26 +1,26 @@
-//! The backstepping tracking controller (Section 2) with the point-mass positioning controller
-//! (Section 3), as fixed by READING-NOTES 4-7.
+//! The backstepping tracking controller (Section 2) on the point-mass positioning law of
+//! Section 3 ([`PointMassServo`]), as read in `docs/model.md` §5-§6.
 //!
 //! At each sample, from the measured state and the reference `q_d, q_d_dot, q_d_ddot`:
 //!
 //! 1. The controller's own model (its copy of the parameters, possibly wrong, and no knowledge
 //!    of `tau_d`) gives `v_dot, r_dot` from the 2x2 solve, hence `w2` (eq. (4)) and
-//!    `A = m(g cos(theta) + v_dot + u r)`; `A` is guarded away from zero (READING-NOTES 6).
+//!    `A = m(g cos(theta) + v_dot + u r)`; `A` is guarded away from zero (`docs/model.md` §6).
 //! 2. `e_q = R^T(q - q_d)`, `z1 = nu + k_e M^-1 e_q`, `z2 = z1 - delta`,
 //!    `h = -D(nu) nu + w + k_e(nu - R^T q_d_dot)` (eq. (9)) and
-//!    `sigma = B^-1 (-h - M^-1 e_q - k_z M^-1 z2)` (READING-NOTES 4); `F = [1, 0] sigma`
+//!    `sigma = B^-1 (-h - M^-1 e_q - k_z M^-1 z2)` (`docs/model.md` §6); `F = [1, 0] sigma`
 //!    (eq. (11)), `alpha = [0, 1] sigma`, `z3 = r - alpha`.
-//! 3. `alpha_dot` analytically by the chain rule (READING-NOTES 5), then `s` of eq. (14),
+//! 3. `alpha_dot` analytically by the chain rule (`docs/model.md` §6), then `s` of eq. (14),
 //!    saturated to the slot: `s_c`.
 //! 4. The point-mass servo command `w1c = w1 + T w1d_dot - k_w T (w1 - w1d)` with `w1d` of
-//!    eq. (20) (Section 3, READING-NOTES 7).
+//!    eq. (20) (Section 3, [`PointMassServo`]).
 
-use crate::control::{Command, Controller, TrackingSignals, saturate};
+use crate::control::{Command, Controller, Offset, PointMassServo, ServoGains, Signal, saturate};
 use crate::math::sin_cos;
 use crate::{Model, RefSample, State};
 
-/// Gains of the tracking and point-mass controllers (the paper's values of Section 4 in
-/// brackets: nominal / robustness).
+/// Gains of the tracking controller of Section 2 (the paper's values of Section 4 in brackets:
+/// nominal / robustness); the point-mass loop's are [`ServoGains`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct BacksteppingGains {
     /// `k_e`, kg/s: position error gain of the virtual velocity `nu^d = -k_e M^-1 e_q`; larger
@@ -31,14 +31,6 @@ pub struct BacksteppingGains {
     /// `k_s`, kg m^2/s: damping of the pitch-rate error `z3` in eq. (14) (30 / 100; typically
     /// 1-300).
     pub k_s: f64,
-    /// `k_d`, 1/s: derivative gain of the point-mass loop, eq. (20) (1; typically 0.5-5).
-    pub k_d: f64,
-    /// `k_p`, 1/s^2: proportional gain of the point-mass loop, eq. (20) (0.8; typically
-    /// 0.1-5). With `k_d`, the mass follows `s_c` as `z_s'' + k_d z_s' + k_p z_s = 0`.
-    pub k_p: f64,
-    /// `k_w`, 1/s: rate at which the servo force error decays, eq. (23) (10 / 15; typically
-    /// 1-100).
-    pub k_w: f64,
     /// `delta = [delta1, delta2]`, m/s: the set error vector of `z2 = z1 - delta`; `delta1` must
     /// be non-zero (`B` invertible) and negative for the loop to work ([-0.01, 0]).
     pub delta: [f64; 2],
@@ -55,9 +47,6 @@ impl BacksteppingGains {
             k_e: 30.0,
             k_z: 30.0,
             k_s: 30.0,
-            k_d: 1.0,
-            k_p: 0.8,
-            k_w: 10.0,
             delta: [-0.01, 0.0],
             a_min: 0.981,
         }
@@ -67,7 +56,7 @@ impl BacksteppingGains {
 /// How `alpha_dot` in eq. (14) is obtained.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum AlphaDotMode {
-    /// The exact time derivative along the controller's model (READING-NOTES 5).
+    /// The exact time derivative along the controller's model (`docs/model.md` §6).
     #[default]
     Analytic,
     /// The backward difference of `alpha` between samples (zero at the first sample), as a
@@ -78,7 +67,7 @@ pub enum AlphaDotMode {
 /// Why a set of gains cannot make a controller.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum GainError {
-    /// `delta1 = 0` makes `B` singular (READING-NOTES 4).
+    /// `delta1 = 0` makes `B` singular (`docs/model.md` §6).
     SingularB,
     /// A gain is not a finite number.
     NotFinite(&'static str),
@@ -101,11 +90,102 @@ impl core::fmt::Display for GainError {
 #[cfg(feature = "std")]
 impl std::error::Error for GainError {}
 
-/// The tracking controller of Sections 2 and 3.
+/// The internal signals of the tracking controller at one sample (Sections 2 and 3).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct TrackingSignals {
+    /// Body-frame tracking error `e_q = R^T (q - q_d)`, m.
+    pub e_q: [f64; 2],
+    /// `z2 = nu + k_e M^-1 e_q - delta`, m/s.
+    pub z2: [f64; 2],
+    /// `z3 = r - alpha`, rad/s.
+    pub z3: f64,
+    /// Virtual pitch rate `alpha = [0, 1] sigma`, rad/s.
+    pub alpha: f64,
+    /// Its time derivative as used in eq. (14), rad/s^2.
+    pub alpha_dot: f64,
+    /// Lyapunov function `V3`.
+    pub v3: f64,
+    /// `A = m (g cos(theta) + v_dot + u r)` as used in eq. (14), after the guard, N.
+    pub a: f64,
+    /// True when the guard on `A` acted at this sample.
+    pub a_guarded: bool,
+    /// Thrust demand `F = [1, 0] sigma` of eq. (11), before saturation, N.
+    pub f_raw: f64,
+    /// Point-mass offset demand of eq. (14), before saturation, m.
+    pub s_raw: f64,
+    /// Commanded offset `s_c`, saturated to the slot, m.
+    pub s_c: f64,
+    /// Desired servo force `w1^d` of eq. (20), N.
+    pub w1d: f64,
+}
+
+/// The signals [`Backstepping`] publishes, in the order of its `timeseries.csv` columns.
+pub(super) const SIGNALS: [Signal; 10] = [
+    Signal {
+        name: "V3",
+        unit: "-",
+        description: "Lyapunov function V3 = e_q^T e_q / 2 + z2^T M^2 z2 / 2 + m33 z3^2 / 2 (Section 2; mixed units)",
+    },
+    Signal {
+        name: "F_cmd",
+        unit: "N",
+        description: "thrust demand F = [1, 0] sigma of eq. (11), before the thruster's limits",
+    },
+    Signal {
+        name: "s_raw",
+        unit: "m",
+        description: "point-mass offset demand of eq. (14), before the slot's limits",
+    },
+    Signal {
+        name: "z2_1",
+        unit: "m/s",
+        description: "surge component of z2 = nu + k_e M^-1 e_q - delta",
+    },
+    Signal {
+        name: "z2_2",
+        unit: "m/s",
+        description: "heave component of z2 = nu + k_e M^-1 e_q - delta",
+    },
+    Signal {
+        name: "z3",
+        unit: "rad/s",
+        description: "pitch-rate error z3 = r - alpha",
+    },
+    Signal {
+        name: "alpha",
+        unit: "rad/s",
+        description: "virtual pitch rate alpha = [0, 1] sigma",
+    },
+    Signal {
+        name: "alpha_dot",
+        unit: "rad/s^2",
+        description: "time derivative of alpha as used in eq. (14)",
+    },
+    Signal {
+        name: "A",
+        unit: "N",
+        description: "A = m (g cos(theta) + v_dot + u r) of eq. (14), after the guard",
+    },
+    Signal {
+        name: "w1d",
+        unit: "N",
+        description: "desired servo force w1^d of eq. (20)",
+    },
+];
+
+/// The counters [`Backstepping`] keeps.
+pub(super) const COUNTERS: [Signal; 1] = [Signal {
+    name: "a_guard_samples",
+    unit: "samples",
+    description: "samples at which the guard on |A| >= a_min of eq. (14) acted",
+}];
+
+/// The tracking controller of Section 2 on the point-mass servo of Section 3.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Backstepping {
     model: Model,
     gains: BacksteppingGains,
+    servo: PointMassServo,
     mode: AlphaDotMode,
     /// `-1 / (m11 delta1)`: the (2, 2) entry of `B^-1`.
     b_inv_22: f64,
@@ -113,6 +193,10 @@ pub struct Backstepping {
     m11_m22: f64,
     /// `(t, alpha)` of the previous sample, for [`AlphaDotMode::FiniteDifference`].
     previous: Option<(f64, f64)>,
+    /// The signals of the last command.
+    last: TrackingSignals,
+    /// Samples at which the guard on `A` acted.
+    guarded: u64,
 }
 
 /// Tracking errors and their frame quantities at one sample.
@@ -129,20 +213,26 @@ struct Errors {
 }
 
 impl Backstepping {
+    /// The signals it publishes ([`Controller::signals`]).
+    pub const SIGNALS: &'static [Signal] = &SIGNALS;
+    /// The counters it keeps ([`Controller::counters`]).
+    pub const COUNTERS: &'static [Signal] = &COUNTERS;
+
     /// A controller using `model` (its own copy of the parameters, see
-    /// `ModelParams::perturbed`) and `gains`.
+    /// `ModelParams::perturbed`), the tracking `gains` and the point-mass loop's `servo` gains.
     pub fn new(
         model: Model,
         gains: BacksteppingGains,
+        servo: ServoGains,
         mode: AlphaDotMode,
     ) -> Result<Self, GainError> {
         let named = [
             ("k_e", gains.k_e),
             ("k_z", gains.k_z),
             ("k_s", gains.k_s),
-            ("k_d", gains.k_d),
-            ("k_p", gains.k_p),
-            ("k_w", gains.k_w),
+            ("k_d", servo.k_d),
+            ("k_p", servo.k_p),
+            ("k_w", servo.k_w),
             ("delta[0]", gains.delta[0]),
             ("delta[1]", gains.delta[1]),
             ("a_min", gains.a_min),
@@ -157,16 +247,29 @@ impl Backstepping {
         Ok(Backstepping {
             model,
             gains,
+            servo: PointMassServo::new(model, servo),
             mode,
             b_inv_22: -1.0 / (p.m11 * gains.delta[0]),
             m11_m22: p.m11 * p.m22,
             previous: None,
+            last: TrackingSignals::default(),
+            guarded: 0,
         })
     }
 
-    /// The gains.
+    /// The tracking gains.
     pub fn gains(&self) -> &BacksteppingGains {
         &self.gains
+    }
+
+    /// The point-mass servo.
+    pub fn servo(&self) -> &PointMassServo {
+        &self.servo
+    }
+
+    /// The internal signals of the last command.
+    pub fn tracking(&self) -> &TrackingSignals {
+        &self.last
     }
 
     /// The controller's model.
@@ -201,7 +304,7 @@ impl Backstepping {
         let p = self.model.vehicle();
         let g = &self.gains;
         let (inv_m11, inv_m22) = (self.model.inv_m11, self.model.inv_m22);
-        // h of eq. (9), with D(nu) of READING-NOTES 2.
+        // h of eq. (9), with D(nu) of `docs/model.md` §3.
         let h = [
             -(p.x_u + p.x_uu * st.u.abs()) * st.u + w[0] + g.k_e * (st.u - err.gamma[0]),
             -(p.y_v + p.y_vv * st.v.abs()) * st.v + w[1] + g.k_e * (st.v - err.gamma[1]),
@@ -216,7 +319,7 @@ impl Backstepping {
         [c[0] - p.m22 * g.delta[1] * alpha, alpha]
     }
 
-    /// `sigma = [F, alpha]` of READING-NOTES 4 at `state` with the interaction forces
+    /// `sigma = [F, alpha]` of `docs/model.md` §6 at `state` with the interaction forces
     /// `w = [w1, w2]` (exposed for tests of its derivative).
     pub fn sigma(&self, state: &State, reference: &RefSample, w: [f64; 2]) -> [f64; 2] {
         self.sigma_from(state, &self.errors(state, reference), w)
@@ -224,7 +327,7 @@ impl Backstepping {
 
     /// `alpha_dot`: the time derivative of `alpha = [0, 1] sigma` by the chain rule through
     /// `e_q` (eq. (6)), `theta`, `v` and the reference, with `w` held constant and `v_dot` the
-    /// model's heave acceleration (READING-NOTES 5). `alpha` depends on `v` and not on `u`, so
+    /// model's heave acceleration (`docs/model.md` §6). `alpha` depends on `v` and not on `u`, so
     /// neither `F` nor `u_dot` enters.
     fn alpha_dot_from(&self, st: &State, err: &Errors, rf: &RefSample, v_dot: f64) -> f64 {
         let p = self.model.vehicle();
@@ -241,36 +344,13 @@ impl Backstepping {
         self.b_inv_22 * c2_dot
     }
 
-    /// `w1d_dot = m(k_d s_ddot + s_dot r^2 + 2 s r r_dot + k_p s_dot)`, the derivative of eq. (20)
-    /// with `s_ddot` of eq. (19) at the measured `w1`, `s_c` held (`s_c_dot = 0`) and `r_dot` of
-    /// the controller's model (READING-NOTES 7).
-    pub fn w1d_dot(&self, st: &State, r_dot: f64) -> f64 {
-        let g = &self.gains;
-        let r2 = st.r * st.r;
-        let s_ddot = st.s * r2 - st.w1 * self.model.inv_mass;
-        self.model.mass()
-            * (g.k_d * s_ddot + st.s_dot * r2 + 2.0 * st.s * st.r * r_dot + g.k_p * st.s_dot)
-    }
-
-    /// The servo command of Section 3 for a commanded offset `s_c`, with `r_dot` of the
-    /// controller's model: returns `(w1d, w1c)` with `w1d = m(k_d s_dot + s r^2 + k_p (s - s_c))`
-    /// (eq. (20)) and `w1c = w1 + T w1d_dot - k_w T (w1 - w1d)`.
-    pub fn point_mass_command(&self, st: &State, s_c: f64, r_dot: f64) -> (f64, f64) {
-        let g = &self.gains;
-        let lag = self.model.params.moving_mass.lag;
-        let w1d =
-            self.model.mass() * (g.k_d * st.s_dot + st.s * st.r * st.r + g.k_p * (st.s - s_c));
-        let w1c = st.w1 + lag * self.w1d_dot(st, r_dot) - g.k_w * lag * (st.w1 - w1d);
-        (w1d, w1c)
-    }
-
     /// The command and all internal signals at one sample.
     pub fn compute(&mut self, t: f64, st: &State, rf: &RefSample) -> Command {
         let p = *self.model.vehicle();
         let g = self.gains;
         let m = self.model.mass();
         let err = self.errors(st, rf);
-        // READING-NOTES 6: the controller's model, without tau_d.
+        // Remark 3 (`docs/model.md` §6): the controller's model, without tau_d.
         let (v_dot, r_dot) = self.model.heave_pitch_accel(st, err.cs, st.v, 0.0, 0.0);
         // Eq. (4) and Section 2: w2, and A of w3 = -s A + s w2.
         let w2 = -m * (2.0 * st.s_dot * st.r + st.s * r_dot);
@@ -298,27 +378,29 @@ impl Backstepping {
         let s_raw = (h1 - p.m33 * alpha_dot - cross + g.k_s * z3) / a;
         let half = self.model.half_slot;
         let s_c = saturate(s_raw, -half, half);
-        let (w1d, w1c) = self.point_mass_command(st, s_c, r_dot);
+        let servo = self.servo.command_with(st, s_c, r_dot);
         let v3 = 0.5 * (err.e_q[0] * err.e_q[0] + err.e_q[1] * err.e_q[1])
             + 0.5 * (sq(p.m11 * err.z2[0]) + sq(p.m22 * err.z2[1]))
             + 0.5 * p.m33 * z3 * z3;
+        self.guarded += u64::from(a_guarded);
+        self.last = TrackingSignals {
+            e_q: err.e_q,
+            z2: err.z2,
+            z3,
+            alpha,
+            alpha_dot,
+            v3,
+            a,
+            a_guarded,
+            f_raw,
+            s_raw,
+            s_c,
+            w1d: servo.w1d,
+        };
         Command {
             thrust: f_raw,
-            w1c,
-            tracking: Some(TrackingSignals {
-                e_q: err.e_q,
-                z2: err.z2,
-                z3,
-                alpha,
-                alpha_dot,
-                v3,
-                a,
-                a_guarded,
-                f_raw,
-                s_raw,
-                s_c,
-                w1d,
-            }),
+            w1c: servo.w1c,
+            offset: Some(Offset { demand: s_raw, s_c }),
         }
     }
 }
@@ -327,6 +409,35 @@ impl Controller for Backstepping {
     #[inline]
     fn command(&mut self, t: f64, state: &State, reference: &RefSample) -> Command {
         self.compute(t, state, reference)
+    }
+
+    fn signals(&self) -> &'static [Signal] {
+        &SIGNALS
+    }
+
+    fn read_signals(&self, out: &mut [f64]) {
+        let l = &self.last;
+        let values = [
+            l.v3,
+            l.f_raw,
+            l.s_raw,
+            l.z2[0],
+            l.z2[1],
+            l.z3,
+            l.alpha,
+            l.alpha_dot,
+            l.a,
+            l.w1d,
+        ];
+        out.copy_from_slice(&values);
+    }
+
+    fn counters(&self) -> &'static [Signal] {
+        &COUNTERS
+    }
+
+    fn read_counters(&self, out: &mut [u64]) {
+        out.copy_from_slice(&[self.guarded]);
     }
 }
 
@@ -340,7 +451,7 @@ mod tests {
     use super::*;
     use crate::math::cos;
     use crate::reference::{Line, Reference, Sine};
-    use crate::{ModelError, ModelParams, Plant, PlantInput, SlotContact, ThrusterLimits};
+    use crate::{ModelError, ModelParams};
     use proptest::prelude::*;
 
     /// A reference with non-zero velocity and acceleration in both axes' frame components.
@@ -360,7 +471,13 @@ mod tests {
 
     fn controller(error: &ModelError, gains: BacksteppingGains) -> Backstepping {
         let model = Model::new(ModelParams::default().perturbed(error));
-        Backstepping::new(model, gains, AlphaDotMode::Analytic).unwrap()
+        Backstepping::new(
+            model,
+            gains,
+            ServoGains::paper_nominal(),
+            AlphaDotMode::Analytic,
+        )
+        .unwrap()
     }
 
     fn gains(k: f64, delta2: f64) -> BacksteppingGains {
@@ -436,14 +553,14 @@ mod tests {
     }
 
     proptest! {
-        /// READING-NOTES 5: the analytic alpha_dot is the time derivative of alpha = [0, 1] sigma
+        /// `docs/model.md` §6: the analytic alpha_dot is the time derivative of alpha = [0, 1] sigma
         /// along the flow (w held), checked by a central difference with a moving reference.
         #[test]
         fn alpha_dot_matches_a_central_difference_along_the_flow((t, st, e, k, delta2) in scenario()) {
             let reference = wavy();
             let mut c = controller(&e, gains(k, delta2));
             let w = [st.w1, model_w2(&c, &st)];
-            let signals = c.compute(t, &st, &reference.sample(t)).tracking.unwrap();
+            let signals = { c.compute(t, &st, &reference.sample(t)); *c.tracking() };
             let flow = design_flow(&c, &st, w, signals.f_raw, 0.0);
             let eps = 1e-5;
             let alpha = |sign: f64| {
@@ -466,7 +583,7 @@ mod tests {
             let p = *c.model().vehicle();
             let w = [st.w1, model_w2(&c, &st)];
             let rf = reference.sample(t);
-            let sig = c.compute(t, &st, &rf).tracking.unwrap();
+            let sig = { c.compute(t, &st, &rf); *c.tracking() };
             // m33 r_dot = h1 - s A with s = s_raw (eq. (14)) and A, w3' = s w2 frozen.
             let h1 = (p.m11 - p.m22) * st.u * st.v - (p.n_r + p.n_rr * st.r.abs()) * st.r + st.s * w[1];
             let r_dot = (h1 - sig.s_raw * sig.a) / p.m33;
@@ -495,67 +612,6 @@ mod tests {
             prop_assert!((fd - expected).abs() <= 1e-5 * (1.0 + expected.abs()), "fd {fd} eq. (15) {expected}");
             prop_assert!((sig.v3 - v3(&st, t)).abs() <= 1e-9 * (1.0 + sig.v3));
         }
-
-        /// READING-NOTES 7: w1d_dot is the time derivative of w1d of eq. (20) along the plant's
-        /// own flow (exact model, no disturbance, s_c held).
-        #[test]
-        fn w1d_dot_matches_a_central_difference_along_the_plant((t, st, _e, k, delta2) in scenario(), w1c in -5.0..5.0f64) {
-            let c = controller(&ModelError::default(), gains(k, delta2));
-            let plant = Plant { model: *c.model(), thruster: ThrusterLimits::default(), end_stops: None };
-            let input = PlantInput { thrust: 3.0, w1c };
-            let flow = plant.derivative(&st, &input, &Default::default(), SlotContact::Free);
-            let s_c = 0.03;
-            let w1d = |x: &State| c.point_mass_command(x, s_c, 0.0).0;
-            let eps = 1e-6;
-            let fd = (w1d(&shifted(&st, &flow, eps)) - w1d(&shifted(&st, &flow, -eps))) / (2.0 * eps);
-            let analytic = c.w1d_dot(&st, flow.r);
-            prop_assert!((fd - analytic).abs() <= 1e-6 * (1.0 + analytic.abs()), "fd {fd} analytic {analytic} t {t}");
-        }
-    }
-
-    /// Section 3, eq. (23): with w1c as designed, the servo force error obeys w1e_dot = -k_w w1e
-    /// under the lag of eq. (21), exactly.
-    #[test]
-    fn the_servo_command_makes_the_force_error_decay_at_rate_k_w() {
-        let c = controller(&ModelError::default(), BacksteppingGains::paper_nominal());
-        let plant = Plant {
-            model: *c.model(),
-            thruster: ThrusterLimits::default(),
-            end_stops: None,
-        };
-        let st = State {
-            theta: 0.2,
-            u: 0.1,
-            v: -0.05,
-            r: 0.03,
-            s: 0.04,
-            s_dot: 0.01,
-            w1: 0.5,
-            ..State::default()
-        };
-        let s_c = -0.02;
-        let r_dot = plant
-            .derivative(
-                &st,
-                &PlantInput::default(),
-                &Default::default(),
-                SlotContact::Free,
-            )
-            .r;
-        let (w1d, w1c) = c.point_mass_command(&st, s_c, r_dot);
-        let flow = plant.derivative(
-            &st,
-            &PlantInput { thrust: 0.0, w1c },
-            &Default::default(),
-            SlotContact::Free,
-        );
-        let w1e_dot = flow.w1 - c.w1d_dot(&st, flow.r);
-        let k_w = c.gains().k_w;
-        assert!(
-            (w1e_dot + k_w * (st.w1 - w1d)).abs() < 1e-12,
-            "{w1e_dot} vs {}",
-            -k_w * (st.w1 - w1d)
-        );
     }
 
     #[test]
@@ -566,7 +622,12 @@ mod tests {
         };
         let model = Model::new(ModelParams::default());
         assert_eq!(
-            Backstepping::new(model, g, AlphaDotMode::Analytic),
+            Backstepping::new(
+                model,
+                g,
+                ServoGains::paper_nominal(),
+                AlphaDotMode::Analytic
+            ),
             Err(GainError::SingularB)
         );
         let g = BacksteppingGains {
@@ -574,12 +635,17 @@ mod tests {
             ..BacksteppingGains::paper_nominal()
         };
         assert_eq!(
-            Backstepping::new(model, g, AlphaDotMode::Analytic),
+            Backstepping::new(
+                model,
+                g,
+                ServoGains::paper_nominal(),
+                AlphaDotMode::Analytic
+            ),
             Err(GainError::NotFinite("k_s"))
         );
     }
 
-    /// READING-NOTES 6: pointing straight down, g cos(theta) vanishes and A = m(v_dot + u r) is
+    /// `docs/model.md` §6: pointing straight down, g cos(theta) vanishes and A = m(v_dot + u r) is
     /// near zero; the guard replaces it by a_min with A's sign and says so.
     #[test]
     fn the_guard_keeps_a_away_from_zero_with_its_sign() {
@@ -591,7 +657,10 @@ mod tests {
             r: 0.01,
             ..State::default()
         };
-        let sig = c.compute(0.0, &st, &rf).tracking.unwrap();
+        let sig = {
+            c.compute(0.0, &st, &rf);
+            *c.tracking()
+        };
         assert!(sig.a_guarded);
         assert_eq!(sig.a.abs(), 0.981);
         let st = State {
@@ -600,9 +669,15 @@ mod tests {
             r: -0.01,
             ..State::default()
         };
-        let sig = c.compute(0.0, &st, &rf).tracking.unwrap();
+        let sig = {
+            c.compute(0.0, &st, &rf);
+            *c.tracking()
+        };
         assert!(sig.a_guarded && sig.a == -0.981, "A = {}", sig.a);
-        let sig = c.compute(0.0, &State::default(), &rf).tracking.unwrap();
+        let sig = {
+            c.compute(0.0, &State::default(), &rf);
+            *c.tracking()
+        };
         assert!(!sig.a_guarded);
         assert!((sig.a - 9.81).abs() < 1e-12);
     }
@@ -615,7 +690,10 @@ mod tests {
             y: 5.0,
             ..State::default()
         };
-        let sig = c.compute(0.0, &st, &RefSample::default()).tracking.unwrap();
+        let sig = {
+            c.compute(0.0, &st, &RefSample::default());
+            *c.tracking()
+        };
         assert!(sig.s_raw.abs() > 0.1, "s_raw {}", sig.s_raw);
         assert_eq!(sig.s_c.abs(), 0.1);
         assert_eq!(sig.s_c.signum(), sig.s_raw.signum());
@@ -629,11 +707,55 @@ mod tests {
         let mut c = controller(&ModelError::default(), BacksteppingGains::paper_nominal());
         let rf = crate::reference::PaperDive::default().sample(0.0);
         let cmd = c.command(0.0, &State::default(), &rf);
-        let sig = cmd.tracking.unwrap();
+        let sig = *c.tracking();
         assert_eq!(sig.e_q, [-0.1, 0.2]);
         assert!(cmd.thrust > 0.0, "F = {}", cmd.thrust);
         assert!(sig.alpha < 0.0, "alpha = {}", sig.alpha);
         assert!(sig.z3 > 0.0);
+    }
+
+    /// The published signals are the internal ones, in the order of their names, and the
+    /// counter counts the samples at which the guard on A acted.
+    #[test]
+    fn signals_and_counters_are_published_by_name() {
+        let mut c = controller(&ModelError::default(), BacksteppingGains::paper_nominal());
+        let rf = crate::reference::PaperDive::default().sample(0.0);
+        let cmd = c.command(0.0, &State::default(), &rf);
+        let sig = *c.tracking();
+        let mut values = [0.0; 10];
+        c.read_signals(&mut values);
+        let names: [&str; 10] = core::array::from_fn(|i| c.signals()[i].name);
+        let expected = [
+            ("V3", sig.v3),
+            ("F_cmd", sig.f_raw),
+            ("s_raw", sig.s_raw),
+            ("z2_1", sig.z2[0]),
+            ("z2_2", sig.z2[1]),
+            ("z3", sig.z3),
+            ("alpha", sig.alpha),
+            ("alpha_dot", sig.alpha_dot),
+            ("A", sig.a),
+            ("w1d", sig.w1d),
+        ];
+        assert_eq!(names, expected.map(|e| e.0));
+        assert_eq!(values, expected.map(|e| e.1));
+        assert_eq!(cmd.thrust, sig.f_raw);
+        assert_eq!(
+            cmd.offset.map(|o| (o.demand, o.s_c)),
+            Some((sig.s_raw, sig.s_c))
+        );
+        let down = State {
+            theta: -core::f64::consts::FRAC_PI_2,
+            u: 0.01,
+            r: 0.01,
+            ..State::default()
+        };
+        c.command(0.1, &down, &rf);
+        c.command(0.2, &down, &rf);
+        let mut count = [0];
+        c.read_counters(&mut count);
+        assert_eq!(c.counters()[0].name, "a_guard_samples");
+        assert_eq!(count, [2]);
     }
 
     #[test]
@@ -642,15 +764,22 @@ mod tests {
         let mut c = Backstepping::new(
             model,
             BacksteppingGains::paper_nominal(),
+            ServoGains::paper_nominal(),
             AlphaDotMode::FiniteDifference,
         )
         .unwrap();
         let r = crate::reference::PaperDive::default();
         let st = State::default();
-        let a0 = c.compute(0.0, &st, &r.sample(0.0)).tracking.unwrap();
+        let a0 = {
+            c.compute(0.0, &st, &r.sample(0.0));
+            *c.tracking()
+        };
         assert_eq!(a0.alpha_dot, 0.0);
         let st1 = State { y: -0.01, ..st };
-        let a1 = c.compute(0.1, &st1, &r.sample(0.1)).tracking.unwrap();
+        let a1 = {
+            c.compute(0.1, &st1, &r.sample(0.1));
+            *c.tracking()
+        };
         assert!((a1.alpha_dot - (a1.alpha - a0.alpha) / 0.1).abs() < 1e-12);
     }
 }

@@ -1,18 +1,28 @@
-//! Sampled controllers.
+//! Sampled controllers and the parts they share.
 //!
 //! A [`Controller`] is asked for a [`Command`] once per control sample, from the measured state
 //! and the reference at that instant; the command is then held over the control period
-//! (READING-NOTES 8). It is never evaluated inside the plant's right-hand side.
+//! (`docs/model.md` §7). It is never evaluated inside the plant's right-hand side.
 //!
-//! - [`Backstepping`]: the tracking controller of Section 2 with the point-mass positioning
-//!   controller of Section 3.
+//! - [`Command`] is controller-neutral: the thrust demand, the servo command, and the commanded
+//!   point-mass offset for controllers that have one.
+//! - [`PointMassServo`]: the point-mass positioning law of Section 3 (eqs. (20)-(23)), the part
+//!   every controller that commands an offset `s_c` reuses.
+//! - [`Backstepping`]: the tracking controller of Section 2 on that servo.
 //! - [`OpenLoop`]: prescribed `F(t)` and `w1c(t)`, to validate the plant against recorded data.
+//!
+//! Each controller publishes its internal signals by name ([`Signal`], read with
+//! [`Controller::read_signals`]) and counts what it wants counted over a run
+//! ([`Controller::counters`]); time series, metrics and plots take them from there without
+//! knowing the controller.
 
 mod backstepping;
 mod open_loop;
+mod servo;
 
-pub use backstepping::{AlphaDotMode, Backstepping, BacksteppingGains, GainError};
+pub use backstepping::{AlphaDotMode, Backstepping, BacksteppingGains, GainError, TrackingSignals};
 pub use open_loop::{InputSchedule, OpenLoop};
+pub use servo::{PointMassServo, ServoCommand, ServoGains};
 
 use crate::{RefSample, State};
 
@@ -24,37 +34,37 @@ pub struct Command {
     pub thrust: f64,
     /// Servo command `w1c` of eq. (21), N.
     pub w1c: f64,
-    /// The controller's internal signals, for logging; `None` for controllers without them.
-    pub tracking: Option<TrackingSignals>,
+    /// The commanded point-mass offset, for controllers that command one.
+    pub offset: Option<Offset>,
 }
 
-/// The internal signals of the tracking controller at one sample (Sections 2 and 3).
+/// A commanded point-mass offset.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct TrackingSignals {
-    /// Body-frame tracking error `e_q = R^T (q - q_d)`, m.
-    pub e_q: [f64; 2],
-    /// `z2 = nu + k_e M^-1 e_q - delta`, m/s.
-    pub z2: [f64; 2],
-    /// `z3 = r - alpha`, rad/s.
-    pub z3: f64,
-    /// Virtual pitch rate `alpha = [0, 1] sigma`, rad/s.
-    pub alpha: f64,
-    /// Its time derivative as used in eq. (14), rad/s^2.
-    pub alpha_dot: f64,
-    /// Lyapunov function `V3`.
-    pub v3: f64,
-    /// `A = m (g cos(theta) + v_dot + u r)` as used in eq. (14), after the guard, N.
-    pub a: f64,
-    /// True when the guard on `A` acted at this sample.
-    pub a_guarded: bool,
-    /// Thrust demand `F = [1, 0] sigma` of eq. (11), before saturation, N.
-    pub f_raw: f64,
-    /// Point-mass offset demand of eq. (14), before saturation, m.
-    pub s_raw: f64,
-    /// Commanded offset `s_c`, saturated to the slot, m.
+pub struct Offset {
+    /// The offset the controller asked for before the slot's limits, m.
+    pub demand: f64,
+    /// The commanded offset `s_c`, saturated to the slot `[-l/2, l/2]` (Remark 1), m.
     pub s_c: f64,
-    /// Desired servo force `w1^d` of eq. (20), N.
-    pub w1d: f64,
+}
+
+impl Offset {
+    /// True when the demand was outside the slot.
+    #[inline]
+    pub fn saturated(&self) -> bool {
+        self.s_c != self.demand
+    }
+}
+
+/// A named quantity a controller publishes: a signal sampled at every command, or a counter
+/// over a run.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Signal {
+    /// Name, as in the `timeseries.csv` header or `summary.json`.
+    pub name: &'static str,
+    /// SI unit (`"-"` for pure numbers, `"samples"` for counts).
+    pub unit: &'static str,
+    /// What it is, with the equation it comes from.
+    pub description: &'static str,
 }
 
 /// A sampled controller.
@@ -62,6 +72,45 @@ pub trait Controller {
     /// The command for the control period starting at `t` (s), from the measured `state` and
     /// the reference sampled at `t`.
     fn command(&mut self, t: f64, state: &State, reference: &RefSample) -> Command;
+
+    /// The signals this controller publishes at each command, in the order
+    /// [`Controller::read_signals`] writes them.
+    fn signals(&self) -> &'static [Signal] {
+        &[]
+    }
+
+    /// Writes the values of [`Controller::signals`] at the last command into `out` (of the
+    /// same length). Called only when something records them, so that the values may be
+    /// derived here rather than in the hot path.
+    fn read_signals(&self, _out: &mut [f64]) {}
+
+    /// The counters this controller keeps over a run (for example of samples at which a guard
+    /// acted), in the order [`Controller::read_counters`] writes them.
+    fn counters(&self) -> &'static [Signal] {
+        &[]
+    }
+
+    /// Writes the counts of [`Controller::counters`] so far into `out` (of the same length).
+    fn read_counters(&self, _out: &mut [u64]) {}
+}
+
+impl<C: Controller + ?Sized> Controller for &mut C {
+    #[inline]
+    fn command(&mut self, t: f64, state: &State, reference: &RefSample) -> Command {
+        (**self).command(t, state, reference)
+    }
+    fn signals(&self) -> &'static [Signal] {
+        (**self).signals()
+    }
+    fn read_signals(&self, out: &mut [f64]) {
+        (**self).read_signals(out)
+    }
+    fn counters(&self) -> &'static [Signal] {
+        (**self).counters()
+    }
+    fn read_counters(&self, out: &mut [u64]) {
+        (**self).read_counters(out)
+    }
 }
 
 /// `sat(a)` of Remark 1: `a` clamped to `[lo, hi]`. A NaN stays NaN, so that a diverging
@@ -87,5 +136,19 @@ mod tests {
         assert_eq!(saturate(42.0, 0.0, 500.0), 42.0);
         assert_eq!(saturate(501.0, 0.0, 500.0), 500.0);
         assert!(saturate(f64::NAN, 0.0, 1.0).is_nan());
+    }
+
+    #[test]
+    fn an_offset_is_saturated_when_its_demand_was_outside_the_slot() {
+        let inside = Offset {
+            demand: 0.05,
+            s_c: 0.05,
+        };
+        let outside = Offset {
+            demand: 0.3,
+            s_c: 0.1,
+        };
+        assert!(!inside.saturated());
+        assert!(outside.saturated());
     }
 }

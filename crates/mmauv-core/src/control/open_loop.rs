@@ -1,6 +1,6 @@
 //! Prescribed inputs: how a user validates the plant model against recorded vehicle data.
 
-use crate::control::{Command, Controller};
+use crate::control::{Command, Controller, Signal};
 use crate::{RefSample, State};
 
 /// Where an open-loop controller takes its inputs from.
@@ -46,17 +46,47 @@ impl InputSchedule<'_> {
 pub struct OpenLoop<'a> {
     /// The inputs.
     pub schedule: InputSchedule<'a>,
+    /// The thrust demand of the last command, N.
+    last_thrust: f64,
 }
+
+impl<'a> OpenLoop<'a> {
+    /// The signals it publishes ([`Controller::signals`]).
+    pub const SIGNALS: &'static [Signal] = &SIGNALS;
+
+    /// Plays `schedule`.
+    pub fn new(schedule: InputSchedule<'a>) -> Self {
+        OpenLoop {
+            schedule,
+            last_thrust: f64::NAN,
+        }
+    }
+}
+
+const SIGNALS: [Signal; 1] = [Signal {
+    name: "F_cmd",
+    unit: "N",
+    description: "the scheduled thrust, before the thruster's limits",
+}];
 
 impl Controller for OpenLoop<'_> {
     #[inline]
     fn command(&mut self, t: f64, _state: &State, _reference: &RefSample) -> Command {
         let (thrust, w1c) = self.schedule.at(t);
+        self.last_thrust = thrust;
         Command {
             thrust,
             w1c,
-            tracking: None,
+            offset: None,
         }
+    }
+
+    fn signals(&self) -> &'static [Signal] {
+        &SIGNALS
+    }
+
+    fn read_signals(&self, out: &mut [f64]) {
+        out[0] = self.last_thrust;
     }
 }
 
@@ -86,15 +116,17 @@ mod tests {
     }
 
     #[test]
-    fn open_loop_commands_carry_no_tracking_signals() {
-        let mut c = OpenLoop {
-            schedule: InputSchedule::Constant {
-                thrust: 50.0,
-                w1c: 0.5,
-            },
-        };
+    fn open_loop_commands_carry_no_offset_and_publish_their_thrust() {
+        let mut c = OpenLoop::new(InputSchedule::Constant {
+            thrust: 50.0,
+            w1c: 0.5,
+        });
         let cmd = c.command(1.0, &State::default(), &RefSample::default());
         assert_eq!((cmd.thrust, cmd.w1c), (50.0, 0.5));
-        assert!(cmd.tracking.is_none());
+        assert!(cmd.offset.is_none());
+        let mut out = [0.0];
+        c.read_signals(&mut out);
+        assert_eq!(out, [50.0]);
+        assert_eq!(c.signals()[0].name, "F_cmd");
     }
 }

@@ -1,7 +1,7 @@
 //! Desired trajectories `q_d(t) = [x_d, y_d]` with their first two time derivatives, as the
-//! controller needs them (Section 2 uses `q_d_dot`; READING-NOTES 5 adds `q_d_ddot`).
+//! controller needs them (Section 2 uses `q_d_dot`; `docs/model.md` §6 adds `q_d_ddot`).
 //!
-//! - [`PaperDive`]: the path of Section 4 in the general form of READING-NOTES 1.
+//! - [`PaperDive`]: the path of Section 4 in the general form of `docs/model.md` §8.
 //! - [`Line`] and [`Sine`]: a straight line, and a depth oscillation around one.
 //! - [`Waypoints`]: a natural cubic spline through `(t, x, y)` points.
 

@@ -3,7 +3,7 @@
 use super::{RefSample, Reference};
 use crate::math::{cos, sin};
 
-/// Section 4's path in the general form of READING-NOTES 1: a constant-speed advance in `x`
+/// Section 4's path in the general form of `docs/model.md` §8: a constant-speed advance in `x`
 /// with a smooth dive of depth `2 a` in `y`:
 ///
 /// ```text
@@ -14,7 +14,7 @@ use crate::math::{cos, sin};
 /// ```
 ///
 /// The paper prints `2 cos(0.01 t) - 2.2` for the middle piece, which jumps by about 4 m at both
-/// ends; the shifted cosine is continuous with zero slope at the joints (READING-NOTES 1). Its
+/// ends; the shifted cosine is continuous with zero slope at the joints (`docs/model.md` §8). Its
 /// second derivative jumps by `a omega^2` at the joints.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PaperDive {

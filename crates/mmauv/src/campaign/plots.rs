@@ -447,7 +447,10 @@ fn heatmap_figure(
                 let f1 = (k + 1) as f64 / n as f64;
                 let v = |f: f64| {
                     if log {
-                        10f64.powf(lo.log10() + f * (hi.log10() - lo.log10()))
+                        libm::pow(
+                            10.0,
+                            libm::log10(lo) + f * (libm::log10(hi) - libm::log10(lo)),
+                        )
                     } else {
                         lo + f * (hi - lo)
                     }

@@ -172,18 +172,34 @@ pub const DEFAULT_METRICS: [&str; 4] = [
 /// Largest campaign accepted.
 pub const MAX_RUNS: u64 = 100_000_000;
 
+/// Every metric a campaign file can name: those of every run, and the counters of every
+/// controller kind.
+pub fn metric_names() -> Vec<&'static str> {
+    let mut names: Vec<&'static str> = Summary::METRICS.to_vec();
+    for kind in crate::controllers::kinds() {
+        for c in kind.counters() {
+            if !names.contains(&c.name) {
+                names.push(c.name);
+            }
+        }
+    }
+    names.extend(Summary::TAIL);
+    names
+}
+
 fn metric_name(d: &mut Diagnostics, path: &str, name: &str) -> Option<&'static str> {
-    match Summary::METRICS.iter().find(|m| **m == name) {
+    let names = metric_names();
+    match names.iter().find(|m| **m == name) {
         Some(m) => Some(m),
         None => {
-            let hint = reader::suggestion(name, &Summary::METRICS)
+            let hint = reader::suggestion(name, &names)
                 .map(|s| format!("did you mean `{s}`? "))
                 .unwrap_or_default();
             d.error(
                 path,
                 format!(
                     "= {name:?}: not a metric; {hint}metrics: {}",
-                    Summary::METRICS.join(", ")
+                    names.join(", ")
                 ),
             );
             None
@@ -595,7 +611,7 @@ fn read_vary(v: &mut Section, d: &mut Diagnostics) -> Option<Vary> {
                 .map(|i| {
                     let f = i as f64 / (n - 1) as f64;
                     let x = if log {
-                        low * (high / low).powf(f)
+                        low * libm::pow(high / low, f)
                     } else {
                         low + f * (high - low)
                     };

@@ -32,7 +32,7 @@ pub fn bin(e: f64) -> u16 {
             MISSING
         };
     }
-    let k = ((e / SCALE).asinh() / WIDTH)
+    let k = (libm::asinh(e / SCALE) / WIDTH)
         .round()
         .clamp(-HALF as f64, HALF as f64) as i64;
     (k + HALF) as u16
@@ -40,7 +40,7 @@ pub fn bin(e: f64) -> u16 {
 
 /// The error at the centre of bin `b`, m.
 pub fn bin_value(b: usize) -> f64 {
-    SCALE * ((b as f64 - HALF as f64) * WIDTH).sinh()
+    SCALE * libm::sinh((b as f64 - HALF as f64) * WIDTH)
 }
 
 /// The envelope times for a run of `duration` seconds.

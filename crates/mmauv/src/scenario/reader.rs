@@ -169,6 +169,7 @@ pub struct Section<'a> {
     path: String,
     table: Option<&'a Table>,
     known: Vec<&'static str>,
+    accepted_all: bool,
 }
 
 impl<'a> Section<'a> {
@@ -178,6 +179,7 @@ impl<'a> Section<'a> {
             path: String::new(),
             table: Some(table),
             known: Vec::new(),
+            accepted_all: false,
         }
     }
 
@@ -187,6 +189,7 @@ impl<'a> Section<'a> {
             path,
             table,
             known: Vec::new(),
+            accepted_all: false,
         }
     }
 
@@ -414,9 +417,17 @@ impl<'a> Section<'a> {
         }
     }
 
+    /// Marks every key of the table as known (when the table belongs to something that could
+    /// not be read, so that its keys are not also reported as unknown).
+    pub fn accept_all(&mut self) {
+        self.accepted_all = true;
+    }
+
     /// Reports every key of the table that nobody asked for.
     pub fn finish(self, d: &mut Diagnostics) {
-        let Some(table) = self.table else { return };
+        let Some(table) = self.table.filter(|_| !self.accepted_all) else {
+            return;
+        };
         for key in table.keys() {
             if self.known.contains(&key.as_str()) {
                 continue;

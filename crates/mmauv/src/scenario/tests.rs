@@ -1,4 +1,20 @@
+use std::path::Path;
+
+use mmauv_core::reference::Line;
+use mmauv_core::{BacksteppingGains, DisturbanceTerm, ModelError, ModelParams, State};
+use toml::Value;
+
 use super::*;
+use crate::controllers::backstepping::BacksteppingSpec;
+use crate::trajectories::waypoints::WaypointsSpec;
+
+/// The backstepping settings of `s`.
+fn backstepping(s: &Scenario) -> &BacksteppingSpec {
+    s.controller
+        .as_any()
+        .downcast_ref()
+        .expect("a backstepping controller")
+}
 
 fn preset(name: &str) -> Scenario {
     load(name, &[]).unwrap().scenario
@@ -28,17 +44,13 @@ fn presets_load_and_carry_the_papers_values() {
     assert_eq!(n.name, "paper-nominal");
     assert_eq!(n.model, ModelParams::default());
     assert!(n.end_stops);
-    let ControllerSpec::Backstepping(b) = &n.controller else {
-        panic!("backstepping")
-    };
+    let b = backstepping(&n);
     assert_eq!(b.gains, BacksteppingGains::paper_nominal());
     assert_eq!(b.model_error, ModelError::default());
     let r = preset("paper-robustness");
-    let ControllerSpec::Backstepping(b) = &r.controller else {
-        panic!("backstepping")
-    };
+    let b = backstepping(&r);
     assert_eq!(
-        (b.gains.k_e, b.gains.k_z, b.gains.k_s, b.gains.k_w),
+        (b.gains.k_e, b.gains.k_z, b.gains.k_s, b.servo.k_w),
         (100.0, 100.0, 100.0, 15.0)
     );
     assert_eq!(b.model_error.m11, 0.05);
@@ -52,8 +64,13 @@ fn a_minimal_file_takes_the_papers_defaults() {
     let n = preset("paper-nominal");
     assert_eq!(s.model, n.model);
     assert_eq!(s.simulation, n.simulation);
-    assert_eq!(s.trajectory, n.trajectory);
-    assert_eq!(s.controller, n.controller);
+    assert_eq!(s.trajectory.kind(), n.trajectory.kind());
+    let (a, b) = (s.trajectory.as_any(), n.trajectory.as_any());
+    assert_eq!(
+        a.downcast_ref::<mmauv_core::reference::PaperDive>(),
+        b.downcast_ref::<mmauv_core::reference::PaperDive>()
+    );
+    assert_eq!(backstepping(&s), backstepping(&n));
     assert_eq!(s.initial, State::default());
 }
 
@@ -103,9 +120,7 @@ fn overrides_set_values_inside_tables_and_arrays() {
     )
     .unwrap()
     .scenario;
-    let ControllerSpec::Backstepping(b) = &s.controller else {
-        panic!()
-    };
+    let b = backstepping(&s);
     assert_eq!(b.gains.k_e, 50.0);
     assert_eq!(b.gains.delta, [-0.02, 0.0]);
     assert!(!s.end_stops);
@@ -118,8 +133,8 @@ fn overrides_set_values_inside_tables_and_arrays() {
         })
     );
     assert_eq!(
-        s.trajectory,
-        Trajectory::Line(Line {
+        s.trajectory.as_any().downcast_ref::<Line>(),
+        Some(&Line {
             x0: 0.0,
             y0: 0.0,
             vx: 0.01,
@@ -373,8 +388,10 @@ fn csv_tables_are_read_relative_to_the_scenario_with_line_numbers_in_errors() {
     };
     let s = scenario("wp.csv").unwrap().scenario;
     assert_eq!(
-        s.trajectory,
-        Trajectory::Waypoints(vec![[0.0, 0.0, 0.0], [10.0, 1.0, -1.0], [20.0, 2.0, -1.5]])
+        s.trajectory.as_any().downcast_ref::<WaypointsSpec>(),
+        Some(&WaypointsSpec {
+            points: vec![[0.0, 0.0, 0.0], [10.0, 1.0, -1.0], [20.0, 2.0, -1.5]]
+        })
     );
     for (file, words) in [
         ("bad.csv", ["line 3", "column x"]),
@@ -484,4 +501,109 @@ fn device_files_are_not_read() {
         panic!("/dev/zero is not a scenario file")
     };
     assert_eq!(source.kind(), std::io::ErrorKind::InvalidInput);
+}
+
+/// Every parameter set to a value other than its default survives the trip through
+/// `scenario.toml`: the writer drops nothing (it destructures every struct, so a new field is a
+/// compile error there until it is written; this test catches a field written under the wrong
+/// key or read back wrong).
+#[test]
+fn every_field_set_away_from_its_default_round_trips() {
+    let text = r#"
+name = "everything"
+description = "all fields off their defaults"
+[simulation]
+duration = 50.0
+step = 0.05
+control_period = 0.2
+settle_time = 10.0
+seed = 7
+convergence_band = 0.2
+[vehicle]
+model = "paper"
+m11 = 200.0
+m22 = 250.0
+m33 = 70.0
+x_u = 60.0
+x_uu = 90.0
+y_v = 110.0
+y_vv = 210.0
+n_r = 40.0
+n_rr = 90.0
+g = 9.8
+[moving_mass]
+mass = 1.5
+slot_length = 0.3
+end_stops = false
+lag = 0.2
+restitution = 0.5
+[thruster]
+f_min = -10.0
+f_max = 400.0
+[initial]
+x = 0.1
+y = 0.2
+theta = 0.3
+u = 0.4
+v = 0.5
+r = 0.6
+s = 0.7
+s_dot = 0.8
+w1 = 0.9
+[trajectory]
+kind = "paper-dive"
+x0 = 0.2
+speed = 0.02
+y0 = -0.3
+amplitude = 1.5
+omega = 0.02
+t_start = 20.0
+[controller]
+kind = "backstepping"
+k_e = 31.0
+k_z = 32.0
+k_s = 33.0
+k_d = 1.1
+k_p = 0.9
+k_w = 9.0
+delta = [-0.02, 0.001]
+a_min = 0.5
+alpha_dot = "finite-difference"
+[controller.model_error]
+m11 = 0.01
+m22 = 0.02
+m33 = 0.03
+x_u = 0.04
+x_uu = 0.05
+y_v = 0.06
+y_vv = 0.07
+n_r = 0.08
+n_rr = 0.09
+g = 0.1
+mass = 0.11
+lag = 0.12
+[disturbance]
+surge = [{ kind = "constant", value = 0.1 }]
+heave = [{ kind = "sine", amplitude = 0.2, omega = 0.3, phase = 0.4 }]
+pitch = [{ kind = "gauss-markov", sigma = 0.5, tau = 6.0, dt = 0.7 }]
+[current]
+x = [{ kind = "constant", value = 0.01 }]
+y = [{ kind = "sine", amplitude = 0.02, omega = 0.03, phase = 0.04 }]
+"#;
+    let s = parse_str(text).unwrap().scenario;
+    let written = s.to_toml();
+    let given: toml::Table = toml::from_str(text).unwrap();
+    let back: toml::Table = toml::from_str(&written).unwrap();
+    // Compare as trees (maps compare regardless of key order): every key given is written back
+    // with its value, and nothing else is.
+    assert_eq!(back, given, "{written}");
+    assert_eq!(parse_str(&written).unwrap().scenario, s);
+    // And a scenario with the other kinds, off their defaults too.
+    let other = "name = 'other'\n[trajectory]\nkind = 'sine'\nx0 = 1.0\ny0 = 2.0\nvx = 0.1\nvy = 0.2\n\
+                 amplitude = 0.3\nomega = 0.4\nphase = 0.5\n[controller]\nkind = 'open-loop'\nF = 3.0\nw1c = 0.2\n";
+    let s = parse_str(other).unwrap().scenario;
+    let back: toml::Table = toml::from_str(&s.to_toml()).unwrap();
+    assert_eq!(back["trajectory"]["phase"].as_float(), Some(0.5));
+    assert_eq!(back["controller"]["w1c"].as_float(), Some(0.2));
+    assert_eq!(parse_str(&s.to_toml()).unwrap().scenario, s);
 }

@@ -43,7 +43,6 @@ fn opts(threads: usize, shard: [u64; 2]) -> Options {
         resume: false,
         force: false,
         plots: false,
-        progress: false,
     }
 }
 
@@ -61,13 +60,13 @@ fn results_are_identical_for_any_thread_count_and_sharding() {
     let stop = AtomicBool::new(false);
     let one = tmp.path().join("one");
     let two = tmp.path().join("two");
-    campaign::run(&c, &one, &opts(1, [0, 1]), &stop).unwrap();
-    campaign::run(&c, &two, &opts(2, [0, 1]), &stop).unwrap();
+    campaign::run(&c, &one, &opts(1, [0, 1]), &stop, &()).unwrap();
+    campaign::run(&c, &two, &opts(2, [0, 1]), &stop, &()).unwrap();
     let shards: Vec<_> = (0..3)
         .map(|i| tmp.path().join(format!("shard{i}")))
         .collect();
     for (i, dir) in shards.iter().enumerate() {
-        let ended = campaign::run(&c, dir, &opts(2, [i as u64, 3]), &stop).unwrap();
+        let ended = campaign::run(&c, dir, &opts(2, [i as u64, 3]), &stop, &()).unwrap();
         assert!(matches!(
             ended,
             Ended::Complete {
@@ -77,7 +76,7 @@ fn results_are_identical_for_any_thread_count_and_sharding() {
         ));
     }
     let merged = tmp.path().join("merged");
-    campaign::merge(&shards, &merged, false).unwrap();
+    campaign::merge(&shards, &merged, false, &()).unwrap();
     for f in OUTPUTS {
         let reference = read(&one, f);
         assert!(reference == read(&two, f), "{f}: 1 vs 2 threads");
@@ -114,11 +113,11 @@ fn an_interrupted_campaign_resumes_to_the_uninterrupted_result() {
     let c = load(RANDOM);
     let tmp = tempfile::tempdir().unwrap();
     let whole = tmp.path().join("whole");
-    campaign::run(&c, &whole, &opts(2, [0, 1]), &AtomicBool::new(false)).unwrap();
+    campaign::run(&c, &whole, &opts(2, [0, 1]), &AtomicBool::new(false), &()).unwrap();
 
     let cut = tmp.path().join("cut");
     // Stopped before it starts: nothing done, the folder is a campaign folder.
-    let ended = campaign::run(&c, &cut, &opts(2, [0, 1]), &AtomicBool::new(true)).unwrap();
+    let ended = campaign::run(&c, &cut, &opts(2, [0, 1]), &AtomicBool::new(true), &()).unwrap();
     assert_eq!(ended, Ended::Interrupted { done: 0, total: 24 });
     // Part of the journal, as a crash would leave it: ten whole lines and a torn one.
     let journal = read(&whole, "runs.jsonl");
@@ -134,13 +133,13 @@ fn an_interrupted_campaign_resumes_to_the_uninterrupted_result() {
     partial.extend_from_slice(&lines[1][..lines[1].len() / 2]);
     std::fs::write(cut.join("runs.jsonl"), &partial).unwrap();
 
-    let again = campaign::run(&c, &cut, &opts(2, [0, 1]), &AtomicBool::new(false));
+    let again = campaign::run(&c, &cut, &opts(2, [0, 1]), &AtomicBool::new(false), &());
     assert!(again.unwrap_err().to_string().contains("--resume"));
     let resume = Options {
         resume: true,
         ..opts(2, [0, 1])
     };
-    match campaign::run(&c, &cut, &resume, &AtomicBool::new(false)).unwrap() {
+    match campaign::run(&c, &cut, &resume, &AtomicBool::new(false), &()).unwrap() {
         Ended::Complete { ran, .. } => assert_eq!(ran, 14),
         other => panic!("{other:?}"),
     }
@@ -151,14 +150,14 @@ fn an_interrupted_campaign_resumes_to_the_uninterrupted_result() {
         );
     }
     // Resuming a complete campaign runs nothing and changes nothing.
-    match campaign::run(&c, &cut, &resume, &AtomicBool::new(false)).unwrap() {
+    match campaign::run(&c, &cut, &resume, &AtomicBool::new(false), &()).unwrap() {
         Ended::Complete { ran, .. } => assert_eq!(ran, 0),
         other => panic!("{other:?}"),
     }
     assert!(read(&whole, "runs.csv") == read(&cut, "runs.csv"));
     // Another campaign cannot resume this folder.
     let other = load(&RANDOM.replace("seed = 7", "seed = 9"));
-    let err = campaign::run(&other, &cut, &resume, &AtomicBool::new(false)).unwrap_err();
+    let err = campaign::run(&other, &cut, &resume, &AtomicBool::new(false), &()).unwrap_err();
     assert!(err.to_string().contains("different campaign"), "{err}");
 }
 
@@ -184,7 +183,14 @@ runs = 4
         .replace("[success]", "runs = 4\n[success]");
     let c = load(&text);
     let tmp = tempfile::tempdir().unwrap();
-    let ended = campaign::run(&c, tmp.path(), &opts(2, [0, 1]), &AtomicBool::new(false)).unwrap();
+    let ended = campaign::run(
+        &c,
+        tmp.path(),
+        &opts(2, [0, 1]),
+        &AtomicBool::new(false),
+        &(),
+    )
+    .unwrap();
     let Ended::Complete {
         aggregate: Some(a), ..
     } = ended
@@ -195,7 +201,7 @@ runs = 4
     assert!(a.diverged > 0, "{a:?}");
     assert!(a.invalid > 0, "{a:?}");
     assert_eq!(a.ok + a.diverged + a.invalid, 8);
-    let (records, _) = campaign::read_journal(&tmp.path().join("runs.jsonl")).unwrap();
+    let (records, _) = campaign::journal::read(&tmp.path().join("runs.jsonl")).unwrap();
     for r in records.values() {
         match r.status {
             RunStatus::Ok => assert!(r.reason.is_none()),

@@ -3,10 +3,10 @@
 //! Where a claim holds only in a weak sense, the test pins the real behaviour and says so; the
 //! README's "What the experiments show" section reports the same numbers.
 
+use crate::util::Row;
 use crate::util::{run, scenario};
-use mmauv::sim::Sample;
 
-fn after(samples: &[Sample], t: f64) -> impl Iterator<Item = &Sample> {
+fn after(samples: &[Row], t: f64) -> impl Iterator<Item = &Row> {
     samples.iter().filter(move |s| s.t > t)
 }
 
@@ -33,7 +33,7 @@ fn paper_nominal_errors_converge_to_a_neighbourhood_set_by_delta() {
     // The body-frame heave error stays small once settled.
     assert!(summary.max_abs_e2_settled.unwrap() < 0.01);
     let last = samples.last().unwrap();
-    let e1 = last.command.tracking.unwrap().e_q[0];
+    let e1 = last.e_q[0];
     let predicted = 215.0 * (-0.01 - last.state.u) / 30.0;
     assert!(
         (e1 - predicted).abs() < 0.03,
@@ -78,7 +78,7 @@ fn paper_thrust_stays_within_its_limits() {
     }
 }
 
-/// What the paper leaves out (READING-NOTES 10): its servo overshoots, so without end stops the
+/// What the paper leaves out (`docs/model.md` §10.1): its servo overshoots, so without end stops the
 /// mass leaves the slot (max |s| = 0.119 m nominal, 0.128 m robustness, against l/2 = 0.1 m).
 /// With the stops the mass never leaves [-l/2, l/2], and the errors hardly change.
 #[test]
@@ -154,9 +154,9 @@ fn paper_lyapunov_bound_of_eq_18_holds_but_is_loose() {
         .fold(0.0, f64::max);
     // ||M gamma|| <= m22 |q_d_dot| since gamma = R^T q_d_dot and m11 < m22.
     let zeta = (m11 * 0.01f64).powi(2) / (4.0 * k2) + (m22 * v_max).powi(2) / (4.0 * k3);
-    let v0 = ts.samples[0].command.tracking.unwrap().v3;
-    for x in &ts.samples {
-        let v3 = x.command.tracking.unwrap().v3;
+    let v0 = ts.signal(0, "V3");
+    for (k, x) in ts.samples.iter().enumerate() {
+        let v3 = ts.signal(k, "V3");
         let bound = v0 * (-lambda * x.t).exp() + zeta / lambda;
         assert!(v3 <= bound, "t = {}: V3 = {v3} > {bound}", x.t);
     }

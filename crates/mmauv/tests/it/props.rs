@@ -10,9 +10,10 @@
 
 use std::path::Path;
 
+use crate::util::Samples;
 use mmauv::campaign::{self, spec::CampaignError};
 use mmauv::metrics::Metrics;
-use mmauv::output::{TimeSeries, write_csv};
+use mmauv::output::CsvWriter;
 use mmauv::scenario::{self, Origin, Override, ScenarioError};
 use mmauv::sim;
 use proptest::prelude::*;
@@ -305,14 +306,14 @@ proptest! {
         if s.simulation.duration / s.simulation.step > MAX_STEPS {
             return Ok(());
         }
-        let mut rec = (TimeSeries::default(), Metrics::new(s));
+        let mut rec = (Samples::default(), Metrics::new(s), CsvWriter::new(Vec::new()));
         let outcome = sim::simulate(s, &mut rec);
         prop_assert!(outcome.is_ok(), "{sets:?}: {:?}", outcome.err());
         let outcome = outcome.unwrap();
         if let Some(d) = &outcome.divergence {
             prop_assert!(!d.reason.is_empty(), "a divergence without a reason");
         }
-        let (series, metrics) = rec;
+        let (series, metrics, csv) = rec;
         prop_assert_eq!(series.samples.len(), outcome.samples);
         if s.end_stops {
             let half = 0.5 * s.model.moving_mass.slot_length;
@@ -327,8 +328,7 @@ proptest! {
         }
         // What `mmauv run` does next with the samples must not panic either.
         let _ = metrics.summary(&outcome);
-        let mut csv = Vec::new();
-        prop_assert!(write_csv(&mut csv, &series).is_ok());
+        prop_assert!(csv.finish().is_ok());
     }
 }
 

@@ -4,7 +4,7 @@
 //! also with `--set moving_mass.end_stops=false`) at the commit that added this file; the
 //! `end_stops=false` runs agree with the independent Python implementation in `validation/`
 //! (`python3 validation/compare.py`) to 4e-15 m in position, so the pins are the paper's model
-//! as READING-NOTES reads it, not just our own output. Floats are compared to 1e-9 relative:
+//! as `docs/model.md` reads it, not just our own output. Floats are compared to 1e-9 relative:
 //! tighter than any modelling change, looser than a change of compiler or libm build.
 
 use crate::util::{run, scenario};

@@ -1,15 +1,11 @@
 //! Runs through the library: determinism, divergence, other trajectories and controllers.
 
-use crate::util::{run, scenario};
+use crate::util::{csv, run, scenario};
 use mmauv::metrics::Status;
-use mmauv::output::write_csv;
 use mmauv::sim;
 
 fn csv_bytes(set: &[&str]) -> Vec<u8> {
-    let (ts, _, _) = run(&scenario("paper-robustness", set));
-    let mut out = Vec::new();
-    write_csv(&mut out, &ts).unwrap();
-    out
+    csv(&scenario("paper-robustness", set))
 }
 
 #[test]
@@ -63,7 +59,7 @@ fn open_loop_constant_inputs_are_saturated_by_the_thruster() {
     assert!(
         ts.samples
             .iter()
-            .all(|x| x.applied.thrust == 500.0 && x.command.tracking.is_none())
+            .all(|x| x.applied.thrust == 500.0 && x.command.offset.is_none())
     );
     assert_eq!(summary.frac_f_saturated, Some(1.0));
     assert_eq!(summary.frac_s_saturated, None);

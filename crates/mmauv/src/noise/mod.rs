@@ -9,11 +9,16 @@
 //! halving `simulation.step` integrates the same disturbance more finely.
 //!
 //! Each path's random numbers come from a ChaCha8 generator seeded by `simulation.seed` and the
-//! term's place (channel and index), so a run is reproducible from its scenario alone.
+//! term's place (channel and index), so a run is reproducible from its scenario alone. The normal
+//! draws are [`standard_normal`] (`rand_distr`'s ziggurat with `libm`'s `exp` and `ln`) and
+//! `phi` is `libm`'s `exp`, so paths are bit-identical on every platform.
+
+mod ziggurat;
+
+pub use ziggurat::standard_normal;
 
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use rand_distr::{Distribution, StandardNormal};
 
 /// A Gauss-Markov term's parameters.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -46,14 +51,13 @@ impl GaussMarkov {
     pub fn draw(&self, duration: f64, seed: u64) -> Path {
         let n = (duration / self.dt).ceil() as usize + 2;
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
-        let phi = (-self.dt / self.tau).exp();
+        let phi = libm::exp(-self.dt / self.tau);
         let kick = self.sigma * (1.0 - phi * phi).sqrt();
         let mut values = Vec::with_capacity(n);
-        let normal = |rng: &mut ChaCha8Rng| -> f64 { StandardNormal.sample(rng) };
-        let mut x = self.sigma * normal(&mut rng);
+        let mut x = self.sigma * standard_normal(&mut rng);
         for _ in 0..n {
             values.push(x);
-            x = phi * x + kick * normal(&mut rng);
+            x = phi * x + kick * standard_normal(&mut rng);
         }
         Path {
             dt: self.dt,

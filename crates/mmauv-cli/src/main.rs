@@ -1,7 +1,9 @@
-//! The `mmauv` command line: parse, call the library, write, pick the exit code.
+//! The `mmauv` command line: parse, call the library, print, pick the exit code. Everything it
+//! does is the `mmauv` library's; this crate adds clap, the progress bar, Ctrl-C and the exit
+//! codes.
 //!
 //! Exit codes: 0 success, 1 a simulation diverged (its outputs are written and say so),
-//! 2 bad input (scenario, options, output location).
+//! 2 bad input (scenario, options, output location), 130 interrupted.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -9,7 +11,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 
 use clap::{Parser, Subcommand};
 
-use mmauv::campaign::{self, Aggregate, Ended};
+use mmauv::campaign::{self, Aggregate, Ended, Progress};
 use mmauv::metrics::Summary;
 use mmauv::scenario::{self, Override, presets};
 
@@ -255,11 +257,20 @@ fn print_summary(name: &str, settle: f64, s: &Summary) {
         pct(s.frac_f_saturated),
         pct(s.frac_s_saturated)
     );
+    let counters: Vec<String> = s
+        .counters
+        .iter()
+        .map(|(name, n)| format!("{name} {n}"))
+        .collect();
     println!(
-        "  end-stop contacts {}, time at a stop {:.1} s; A guard acted at {} samples",
+        "  end-stop contacts {}, time at a stop {:.1} s{}",
         s.end_stop_contacts,
         s.time_at_stop,
-        s.a_guard_samples.map_or("-".to_string(), |n| n.to_string())
+        if counters.is_empty() {
+            String::new()
+        } else {
+            format!("; {}", counters.join(", "))
+        }
     );
 }
 
@@ -334,7 +345,6 @@ fn run_campaign(args: CampaignArgs) -> Result<u8, Failure> {
         resume: args.resume,
         force: args.force,
         plots: !args.no_plots,
-        progress: true,
     };
     let total = c.total_runs();
     let mine = (0..total).filter(|i| i % shard[1] == shard[0]).count();
@@ -350,7 +360,8 @@ fn run_campaign(args: CampaignArgs) -> Result<u8, Failure> {
         args.threads.unwrap_or_else(rayon::current_num_threads)
     );
     let started = std::time::Instant::now();
-    let ended = campaign::run(&loaded, &dir, &opts, stop_flag()).map_err(Failure::input)?;
+    let ended = campaign::run(&loaded, &dir, &opts, stop_flag(), &Bar::default())
+        .map_err(Failure::input)?;
     let secs = started.elapsed().as_secs_f64();
     match ended {
         Ended::Interrupted { done, total } => {
@@ -393,7 +404,7 @@ fn run_campaign(args: CampaignArgs) -> Result<u8, Failure> {
 fn merge(dirs: &[PathBuf], out: Option<PathBuf>, plots: bool) -> Result<u8, Failure> {
     let (loaded, _) = campaign::load_dir(&dirs[0]).map_err(Failure::input)?;
     let out = out.unwrap_or_else(|| PathBuf::from("out").join(&loaded.campaign.name));
-    let a = campaign::merge(dirs, &out, plots).map_err(Failure::input)?;
+    let a = campaign::merge(dirs, &out, plots, &Bar::default()).map_err(Failure::input)?;
     print_aggregate(&loaded.campaign, &a);
     println!("wrote {}/", out.display());
     Ok(0)
@@ -446,5 +457,48 @@ fn print_aggregate(c: &campaign::Campaign, a: &Aggregate) {
             f(w.value),
             w.folder
         );
+    }
+}
+
+/// The progress bar of a campaign, on stderr when it is a terminal; warnings printed above it.
+#[derive(Default)]
+struct Bar {
+    bar: std::sync::OnceLock<indicatif::ProgressBar>,
+}
+
+impl Progress for Bar {
+    fn start(&self, total: u64) {
+        use std::io::IsTerminal;
+        let target = if std::io::stderr().is_terminal() {
+            indicatif::ProgressDrawTarget::stderr()
+        } else {
+            indicatif::ProgressDrawTarget::hidden()
+        };
+        let bar = indicatif::ProgressBar::with_draw_target(Some(total), target);
+        if let Ok(style) = indicatif::ProgressStyle::with_template(
+            "{elapsed_precise} [{wide_bar}] {pos}/{len} runs, {per_sec}, {eta} left",
+        ) {
+            bar.set_style(style.progress_chars("=> "));
+        }
+        let _ = self.bar.set(bar);
+    }
+
+    fn advance(&self, n: u64) {
+        if let Some(bar) = self.bar.get() {
+            bar.inc(n);
+        }
+    }
+
+    fn finish(&self) {
+        if let Some(bar) = self.bar.get() {
+            bar.finish_and_clear();
+        }
+    }
+
+    fn warning(&self, message: &str) {
+        match self.bar.get() {
+            Some(bar) => bar.suspend(|| eprintln!("warning: {message}")),
+            None => eprintln!("warning: {message}"),
+        }
     }
 }

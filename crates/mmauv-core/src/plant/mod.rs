@@ -1,14 +1,19 @@
-//! The plant: the vehicle with its moving mass, its thruster and the ends of the slot.
+//! The plant: a vehicle's dynamics, its actuators and the ends of its slot, advanced by one RK4
+//! step at a time.
 //!
-//! [`Plant::derivative`] is the right-hand side of kinematics (1), dynamics (2) with the
-//! interaction forces (4), the point mass (19) and the servo lag (21) (READING-NOTES 3).
-//! [`Plant::step`] advances it by one classic RK4 step with the inputs held, locating any
-//! contact of the mass with an end of the slot inside the step.
+//! The seam between model and integrator:
+//! - [`Dynamics`] is a vehicle model: the derivative of the [`State`] for held inputs, in free
+//!   flight of the mass or resting against an end of its slot. [`PaperModel`] (the paper's
+//!   eqs. (1), (2), (4), (19), (21)) implements it.
+//! - [`Plant`] holds a `Dynamics` with the actuator limits (thrust saturation, Remark 1) and the
+//!   slot's [`EndStops`], and [`Plant::step`] is the integrator, written once for every model:
+//!   one classic RK4 step ([`crate::rk4`]) with the inputs held, locating any contact of the
+//!   mass with an end of the slot inside the step.
 //!
 //! # End stops
-//! The paper's model lets `s` run anywhere; a real mass stops at `s = +-l/2` (READING-NOTES 10).
-//! With [`EndStops`] the plant is hybrid:
-//! - *Free*: the equations above.
+//! The paper's model lets `s` run anywhere; a real mass stops at `s = +-l/2` (`docs/model.md`
+//! §10). With [`EndStops`] the plant is hybrid:
+//! - *Free*: the model's equations.
 //! - *Impact*: when a step would carry `s` past an end, the crossing time is located inside the
 //!   step (Illinois regula falsi on the RK4 solution as a function of the step length, to
 //!   1e-13 m), the state is advanced to it, `s` is set to the end exactly and the slot velocity
@@ -16,24 +21,28 @@
 //!   rebound slower than [`EndStops::REST_SPEED`], or more than [`EndStops::MAX_BOUNCES`] impacts
 //!   in one step, ends in contact. The rest of the step is integrated in the new mode. A mass
 //!   released from one end and thrown against the other within a step is handled the same way.
-//! - *Contact*: the mass rests at the end while the free slot acceleration `s r^2 - w1/m` pushes
-//!   it outward: `s_ddot = 0`, and the stop's reaction closes the force path, so that the hull
-//!   feels `-m(s_ddot - s r^2) = m s r^2` in surge instead of `w1`. The mass leaves the stop as
-//!   soon as the free acceleration points inward.
+//! - *Contact*: the mass rests at the end while the free slot acceleration pushes it outward;
+//!   how the stop's reaction enters the hull's equations is the model's business
+//!   ([`Dynamics::derivative`] with a [`SlotContact`] other than `Free`). The mass leaves the
+//!   stop as soon as the free acceleration points inward.
 //!
-//! Without end stops the plant is the paper's model exactly.
+//! Without end stops the plant is the model exactly.
 
-use crate::math::sin_cos;
+mod paper;
+
+pub use paper::PaperModel;
+
+use crate::control::Command;
 use crate::rk4::rk4;
-use crate::{EnvSample, Environment, Model, State, ThrusterLimits};
+use crate::{EnvSample, Environment, State, ThrusterLimits};
 
-/// The inputs held over a step (zero-order hold, READING-NOTES 8).
+/// The inputs held over a step (zero-order hold, `docs/model.md` §7).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct PlantInput {
     /// Thrust `F` applied by the thruster, N (already within the thruster's limits; see
-    /// [`Plant::saturate_thrust`]).
+    /// [`Plant::apply`]).
     pub thrust: f64,
-    /// Servo command `w1c` of eq. (21), N.
+    /// Servo command `w1c` of eq. (21) as the servo receives it, N.
     pub w1c: f64,
 }
 
@@ -47,6 +56,39 @@ pub enum SlotContact {
     Upper,
     /// Resting against the end at `s = -l/2`.
     Lower,
+}
+
+impl SlotContact {
+    /// `+1` at the upper end, `-1` at the lower end, `0` when free (the `at_stop` column).
+    pub fn sign(self) -> f64 {
+        match self {
+            SlotContact::Free => 0.0,
+            SlotContact::Upper => 1.0,
+            SlotContact::Lower => -1.0,
+        }
+    }
+}
+
+/// A vehicle model: how the state changes for held inputs.
+///
+/// Implementations are evaluated at every RK4 stage, so they should be cheap and inlinable.
+pub trait Dynamics {
+    /// The time derivative of `st` under the held `input` and environment `env`.
+    ///
+    /// With `contact` `Upper` or `Lower` the mass touches that end of the slot: while the free
+    /// slot acceleration pushes it outward the stop holds it (`s_dot` and its derivative are
+    /// zero and the stop's reaction enters the hull's equations); otherwise the derivative is
+    /// the free one and the mass leaves the stop.
+    fn derivative(
+        &self,
+        st: &State,
+        input: &PlantInput,
+        env: &EnvSample,
+        contact: SlotContact,
+    ) -> State;
+
+    /// Half the slot length `l/2`, m: where the ends are.
+    fn half_slot(&self) -> f64;
 }
 
 /// The physical ends of the slot.
@@ -75,14 +117,14 @@ pub struct StepReport {
     pub time_at_stop: f64,
 }
 
-/// The vehicle, its thruster and its slot.
+/// A vehicle: its dynamics `D`, its actuators and its slot.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Plant {
-    /// The true parameters.
-    pub model: Model,
+pub struct Plant<D> {
+    /// The true dynamics.
+    pub dynamics: D,
     /// Thrust limits.
     pub thruster: ThrusterLimits,
-    /// The ends of the slot; `None` is the paper's unconstrained model.
+    /// The ends of the slot; `None` is the paper's unconstrained slot.
     pub end_stops: Option<EndStops>,
 }
 
@@ -93,7 +135,7 @@ const MAX_EVENTS_PER_STEP: usize = 4 * EndStops::MAX_BOUNCES as usize;
 /// Iteration limit of the impact search.
 const IMPACT_MAX_ITER: usize = 100;
 
-impl Plant {
+impl<D: Dynamics> Plant<D> {
     /// The thrust the thruster delivers for a command `f`: `sat(f)` on `[f_min, f_max]`
     /// (Remark 1).
     #[inline(always)]
@@ -101,8 +143,17 @@ impl Plant {
         crate::saturate(f, self.thruster.f_min, self.thruster.f_max)
     }
 
-    /// The time derivative of the state (eqs. (1), (2), (4), (19), (21)) under held `input`,
-    /// environment `env` and slot `contact`.
+    /// What the actuators apply for a controller's `command`.
+    #[inline(always)]
+    pub fn apply(&self, command: &Command) -> PlantInput {
+        PlantInput {
+            thrust: self.saturate_thrust(command.thrust),
+            w1c: command.w1c,
+        }
+    }
+
+    /// The time derivative of the state under held `input`, environment `env` and slot
+    /// `contact` (the model's [`Dynamics::derivative`]).
     #[inline(always)]
     pub fn derivative(
         &self,
@@ -111,43 +162,7 @@ impl Plant {
         env: &EnvSample,
         contact: SlotContact,
     ) -> State {
-        let model = &self.model;
-        let p = model.vehicle();
-        let m = model.mass();
-        let (sn, cs) = sin_cos(st.theta);
-        // Velocity relative to the water (the current is inertial; damping sees the relative
-        // velocity). With no current this is (u, v) exactly.
-        let [cx, cy] = env.current;
-        let u_rel = st.u - (cs * cx + sn * cy);
-        let v_rel = st.v - (cs * cy - sn * cx);
-        let (v_dot, r_dot) = model.heave_pitch_accel(st, cs, v_rel, env.tau[1], env.tau[2]);
-        // Eq. (19): s_ddot = s r^2 - w1/m, unless a stop holds the mass.
-        let sr2 = st.s * st.r * st.r;
-        let s_ddot_free = sr2 - st.w1 * model.inv_mass;
-        let (s_ddot, surge_interaction) = match contact {
-            SlotContact::Upper if s_ddot_free > 0.0 => (0.0, m * sr2),
-            SlotContact::Lower if s_ddot_free < 0.0 => (0.0, m * sr2),
-            _ => (s_ddot_free, st.w1),
-        };
-        // Eq. (2), surge row.
-        let u_dot = (p.m22 * st.v * st.r - (p.x_u + p.x_uu * u_rel.abs()) * u_rel
-            + input.thrust
-            + surge_interaction
-            + env.tau[0])
-            * model.inv_m11;
-        State {
-            // Eq. (1).
-            x: cs * st.u - sn * st.v,
-            y: sn * st.u + cs * st.v,
-            theta: st.r,
-            u: u_dot,
-            v: v_dot,
-            r: r_dot,
-            s: st.s_dot,
-            s_dot: s_ddot,
-            // Eq. (21): T w1_dot + w1 = w1c.
-            w1: (input.w1c - st.w1) * model.inv_lag,
-        }
+        self.dynamics.derivative(st, input, env, contact)
     }
 
     /// One RK4 step of length `h` from time `t` in a fixed contact mode, ignoring the stops.
@@ -162,7 +177,8 @@ impl Plant {
         h: f64,
     ) -> State {
         let f = |ts: f64, x: &[f64; 9]| {
-            self.derivative(&State::from_array(*x), input, &env.sample(ts), contact)
+            self.dynamics
+                .derivative(&State::from_array(*x), input, &env.sample(ts), contact)
                 .to_array()
         };
         State::from_array(rk4(f, t, &st.to_array(), h))
@@ -185,7 +201,7 @@ impl Plant {
             *st = self.rk4_step(st, SlotContact::Free, input, env, t, h);
             return report;
         };
-        let half = self.model.half_slot;
+        let half = self.dynamics.half_slot();
         let (mut t0, mut remaining) = (t, h);
         for _ in 0..MAX_EVENTS_PER_STEP {
             let next = self.rk4_step(st, *contact, input, env, t0, remaining);
@@ -257,7 +273,7 @@ impl Plant {
         t: f64,
         h: f64,
     ) -> f64 {
-        let half = self.model.half_slot;
+        let half = self.dynamics.half_slot();
         let g = |tau: f64| side * self.rk4_step(st, contact, input, env, t, tau).s - half;
         let (mut a, mut fa) = (0.0, side * st.s - half);
         if fa >= 0.0 {
@@ -293,87 +309,14 @@ impl Plant {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::{ModelParams, VehicleParams};
+    use crate::{Model, ModelParams};
 
-    fn plant(end_stops: Option<EndStops>) -> Plant {
+    fn plant(end_stops: Option<EndStops>) -> Plant<PaperModel> {
         Plant {
-            model: Model::new(ModelParams::default()),
+            dynamics: PaperModel::new(Model::new(ModelParams::default())),
             thruster: ThrusterLimits::default(),
             end_stops,
         }
-    }
-
-    #[test]
-    fn kinematics_rotate_body_velocity_into_the_inertial_frame() {
-        let p = plant(None);
-        let st = State {
-            theta: core::f64::consts::FRAC_PI_2,
-            u: 1.0,
-            v: 0.5,
-            r: 0.2,
-            ..State::default()
-        };
-        let d = p.derivative(
-            &st,
-            &PlantInput::default(),
-            &EnvSample::default(),
-            SlotContact::Free,
-        );
-        // Pointing straight up: surge is +y, heave is -x.
-        assert!((d.x + 0.5).abs() < 1e-15);
-        assert!((d.y - 1.0).abs() < 1e-15);
-        assert_eq!(d.theta, 0.2);
-    }
-
-    #[test]
-    fn surge_row_of_eq_2_with_thrust_servo_force_and_disturbance() {
-        let p = plant(None);
-        let st = State {
-            u: -0.3,
-            v: 0.2,
-            r: 0.1,
-            w1: 2.0,
-            ..State::default()
-        };
-        let env = EnvSample {
-            tau: [0.5, 0.0, 0.0],
-            current: [0.0; 2],
-        };
-        let input = PlantInput {
-            thrust: 40.0,
-            w1c: 3.0,
-        };
-        let d = p.derivative(&st, &input, &env, SlotContact::Free);
-        let v = VehicleParams::default();
-        let expected =
-            (v.m22 * 0.2 * 0.1 - v.x_u * -0.3 - v.x_uu * 0.3 * -0.3 + 40.0 + 2.0 + 0.5) / v.m11;
-        assert!((d.u - expected).abs() < 1e-15);
-        // Eq. (21): w1_dot = (w1c - w1) / T.
-        assert!((d.w1 - (3.0 - 2.0) / 0.1).abs() < 1e-12);
-        // Eq. (19): s_ddot = s r^2 - w1 / m.
-        assert_eq!(d.s_dot, -2.0);
-    }
-
-    #[test]
-    fn damping_acts_on_the_velocity_relative_to_the_current() {
-        let p = plant(None);
-        // Moving with a current of the same velocity: no damping in surge or heave.
-        let st = State {
-            theta: 0.4,
-            u: 0.3,
-            v: -0.1,
-            ..State::default()
-        };
-        let (sn, cs) = sin_cos(st.theta);
-        let current = [cs * st.u - sn * st.v, sn * st.u + cs * st.v];
-        let env = EnvSample {
-            tau: [0.0; 3],
-            current,
-        };
-        let d = p.derivative(&st, &PlantInput::default(), &env, SlotContact::Free);
-        assert!(d.u.abs() < 1e-15, "u_dot {}", d.u);
-        // Heave still feels the Coriolis term -m11 u r = 0 here and gravity via s = 0: nothing.
-        assert!(d.v.abs() < 1e-15, "v_dot {}", d.v);
     }
 
     #[test]
@@ -512,133 +455,5 @@ mod tests {
         with.step(&mut a, &mut ca, &input, &(), 0.0, 0.1);
         without.step(&mut b, &mut cb, &input, &(), 0.0, 0.1);
         assert_eq!(a, b);
-    }
-
-    /// Kinetic energy of the hull `1/2 (m11 u^2 + m22 v^2 + m33 r^2)`: the total energy when the
-    /// mass sits at the centre at rest.
-    fn hull_energy(p: &VehicleParams, st: &State) -> f64 {
-        0.5 * (p.m11 * st.u * st.u + p.m22 * st.v * st.v + p.m33 * st.r * st.r)
-    }
-
-    proptest::proptest! {
-        /// The heave/pitch mass matrix is symmetric positive definite for any offset, whenever
-        /// the heave mass exceeds the point mass it contains.
-        #[test]
-        fn the_heave_pitch_mass_matrix_is_positive_definite(
-            s in -10.0..10.0f64, m in 0.001..200.0f64, m33 in 1.0..500.0f64
-        ) {
-            let mut params = ModelParams::default();
-            params.moving_mass.mass = m;
-            params.vehicle.m33 = m33;
-            let a = Model::new(params).heave_pitch_mass_matrix(s);
-            proptest::prop_assert_eq!(a[0][1], a[1][0]);
-            proptest::prop_assert!(a[0][0] > 0.0);
-            proptest::prop_assert!(a[0][0] * a[1][1] - a[0][1] * a[1][0] > 0.0);
-        }
-
-        /// With thrust, servo, disturbance and current off and the mass at rest at the centre,
-        /// the Coriolis and Munk terms of eq. (2) exchange energy without creating any, and the
-        /// hull energy falls at exactly the damping power.
-        #[test]
-        fn energy_falls_at_the_damping_power_with_all_inputs_off(
-            theta in -3.0..3.0f64, u in -2.0..2.0f64, v in -2.0..2.0f64, r in -1.0..1.0f64
-        ) {
-            let p = plant(None);
-            let v_p = *p.model.vehicle();
-            let st = State { theta, u, v, r, ..State::default() };
-            let d = p.derivative(&st, &PlantInput::default(), &EnvSample::default(), SlotContact::Free);
-            let power = v_p.m11 * u * d.u + v_p.m22 * v * d.v + v_p.m33 * r * d.r;
-            let damping = (v_p.x_u + v_p.x_uu * u.abs()) * u * u
-                + (v_p.y_v + v_p.y_vv * v.abs()) * v * v
-                + (v_p.n_r + v_p.n_rr * r.abs()) * r * r;
-            proptest::prop_assert!((power + damping).abs() <= 1e-12 * (1.0 + damping));
-            proptest::prop_assert!(power <= 0.0);
-            proptest::prop_assert_eq!((d.s, d.s_dot, d.w1), (0.0, 0.0, 0.0));
-        }
-
-        /// The same along RK4 trajectories: the energy never rises from one step to the next.
-        #[test]
-        fn energy_never_rises_along_an_unforced_run(
-            u in -1.0..1.0f64, v in -1.0..1.0f64, r in -0.5..0.5f64
-        ) {
-            let p = plant(None);
-            let mut st = State { u, v, r, ..State::default() };
-            let mut contact = SlotContact::Free;
-            let mut e = hull_energy(p.model.vehicle(), &st);
-            for i in 0..2000 {
-                p.step(&mut st, &mut contact, &PlantInput::default(), &(), i as f64 * 0.1, 0.1);
-                let next = hull_energy(p.model.vehicle(), &st);
-                proptest::prop_assert!(next <= e * (1.0 + 1e-14), "step {i}: {e} -> {next}");
-                e = next;
-            }
-            proptest::prop_assert!(e < 1e-3 * (0.5 * 215.0 * u * u + 0.5 * 265.0 * v * v + 40.0 * r * r) + 1e-12);
-        }
-    }
-
-    /// What the paper leaves out: with the mass off the centre the model of eqs. (2), (4) and
-    /// (19) is not passive. Take the energy of hull and mass,
-    /// `E = 1/2 m11 u^2 + 1/2 [v r] A(s) [v r]^T + 1/2 m s_dot^2 + m g s sin(theta)`
-    /// with `A(s)` the heave/pitch mass matrix; along the unforced model (`F = w1 = tau = 0`,
-    /// no damping) its rate is `-m s_dot v r - m s u r^2 + m g s_dot sin(theta)`, because eq.
-    /// (19) leaves the hull's acceleration `u_dot - v r` and gravity along the slot out of the
-    /// mass's own equation. For `s u < 0` the energy grows with no input at all.
-    #[test]
-    fn paper_model_is_not_passive_with_the_mass_off_centre() {
-        let mut params = ModelParams::default();
-        let v = &mut params.vehicle;
-        (v.x_u, v.x_uu, v.y_v, v.y_vv, v.n_r, v.n_rr) = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
-        let p = Plant {
-            model: Model::new(params),
-            thruster: ThrusterLimits::default(),
-            end_stops: None,
-        };
-        let (m, g) = (1.0, 9.81);
-        let energy_rate = |st: &State| {
-            let d = p.derivative(
-                st,
-                &PlantInput::default(),
-                &EnvSample::default(),
-                SlotContact::Free,
-            );
-            let a = p.model.heave_pitch_mass_matrix(st.s);
-            let da = [
-                [0.0, m * st.s_dot],
-                [m * st.s_dot, 2.0 * m * st.s * st.s_dot],
-            ];
-            let (vr, vr_dot) = ([st.v, st.r], [d.v, d.r]);
-            let quad = |mat: [[f64; 2]; 2], x: [f64; 2], y: [f64; 2]| {
-                x[0] * (mat[0][0] * y[0] + mat[0][1] * y[1])
-                    + x[1] * (mat[1][0] * y[0] + mat[1][1] * y[1])
-            };
-            215.0 * st.u * d.u
-                + quad(a, vr, vr_dot)
-                + 0.5 * quad(da, vr, vr)
-                + m * st.s_dot * d.s_dot
-                + m * g
-                    * (st.s_dot * crate::math::sin(st.theta)
-                        + st.s * crate::math::cos(st.theta) * st.r)
-        };
-        let st = State {
-            theta: 0.3,
-            u: 0.5,
-            v: 0.2,
-            r: 0.4,
-            s: -0.05,
-            s_dot: 0.02,
-            ..State::default()
-        };
-        let predicted = -m * st.s_dot * st.v * st.r - m * st.s * st.u * st.r * st.r
-            + m * g * st.s_dot * crate::math::sin(st.theta);
-        let rate = energy_rate(&st);
-        assert!(
-            (rate - predicted).abs() < 1e-12,
-            "dE/dt {rate} vs {predicted}"
-        );
-        let resting = State { s_dot: 0.0, ..st };
-        assert!(
-            energy_rate(&resting) > 0.0,
-            "energy grows with no input: {}",
-            energy_rate(&resting)
-        );
     }
 }

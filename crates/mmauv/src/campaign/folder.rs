@@ -1,0 +1,223 @@
+//! A campaign folder: what identifies it (`campaign.toml`, `base.toml`, `state.json`), loading
+//! a campaign from a preset, a file or a folder, and preparing a folder to run into.
+
+use std::fs;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+use toml::Value;
+
+use super::spec::{self, Campaign, CampaignError};
+use super::{CampaignFailure, io_at};
+use crate::output::write_atomic;
+use crate::scenario::Override;
+use crate::scenario::presets::Preset;
+
+/// What identifies a campaign folder.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct State {
+    /// mmauv's version.
+    pub version: String,
+    /// FNV-1a of the version, `campaign.toml` and `base.toml`.
+    pub fingerprint: String,
+    /// Runs in the whole campaign.
+    pub total_runs: u64,
+    /// `[I, N]`: this folder holds the runs with `i % N == I`.
+    pub shard: [u64; 2],
+}
+
+fn fnv1a(parts: &[&[u8]]) -> String {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for part in parts {
+        for &b in *part {
+            h ^= u64::from(b);
+            h = h.wrapping_mul(0x0100_0000_01b3);
+        }
+        h = (h ^ 0xff).wrapping_mul(0x0100_0000_01b3);
+    }
+    format!("{h:016x}")
+}
+
+/// A campaign loaded for running: the campaign and the texts that identify it.
+#[derive(Clone, Debug)]
+pub struct Loaded {
+    /// The campaign.
+    pub campaign: Campaign,
+    /// The campaign file's text.
+    pub text: String,
+    /// The resolved base scenario.
+    pub base_toml: String,
+}
+
+impl Loaded {
+    /// The state of a folder holding shard `shard` of this campaign.
+    pub fn state(&self, shard: [u64; 2]) -> State {
+        let version = env!("CARGO_PKG_VERSION").to_string();
+        State {
+            fingerprint: fnv1a(&[
+                version.as_bytes(),
+                self.text.as_bytes(),
+                self.base_toml.as_bytes(),
+            ]),
+            version,
+            total_runs: self.campaign.total_runs(),
+            shard,
+        }
+    }
+}
+
+/// Campaign presets: TOML files in `campaigns/`, embedded.
+pub const PRESETS: &[Preset] = &[
+    Preset {
+        name: "paper-robustness-mc",
+        summary: "campaign: Figs. 5-7 with +-5% model errors and random disturbance phases, 1000 runs",
+        toml: include_str!("../../../../campaigns/paper-robustness-mc.toml"),
+    },
+    Preset {
+        name: "paper-region-of-attraction",
+        summary: "campaign: Remark 1's region of initial errors that converge, a grid over x(0), y(0), theta(0)",
+        toml: include_str!("../../../../campaigns/paper-region-of-attraction.toml"),
+    },
+    Preset {
+        name: "paper-gain-sweep",
+        summary: "campaign: tracking error and actuator use against k_e = k_z = k_s",
+        toml: include_str!("../../../../campaigns/paper-gain-sweep.toml"),
+    },
+];
+
+/// Loads a campaign preset or file; `extra` overrides the base scenario.
+pub fn load(spec: &str, extra: &[Override]) -> Result<Loaded, CampaignError> {
+    let (text, origin, dir) = match PRESETS.iter().find(|p| p.name == spec) {
+        Some(p) => (p.toml.to_string(), p.name.to_string(), PathBuf::from(".")),
+        None => {
+            let path = PathBuf::from(spec);
+            let text =
+                crate::scenario::read_input_file(&path).map_err(|source| CampaignError::Io {
+                    path: path.clone(),
+                    source,
+                })?;
+            let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
+            (text, spec.to_string(), dir)
+        }
+    };
+    let campaign = spec::parse(&text, &origin, &dir, extra)?;
+    let base_toml = campaign.base.to_toml();
+    Ok(Loaded {
+        campaign,
+        text,
+        base_toml,
+    })
+}
+
+/// Loads the campaign of a folder written by [`run`] (its `campaign.toml` with `base.toml`).
+pub fn load_dir(dir: &Path) -> Result<(Loaded, State), CampaignFailure> {
+    let read = |name: &str| {
+        fs::read_to_string(dir.join(name)).map_err(|e| {
+            CampaignFailure::Input(format!(
+                "{} is not a campaign folder: cannot read {name}: {e}",
+                dir.display()
+            ))
+        })
+    };
+    let (text, base_toml, state) = (
+        read("campaign.toml")?,
+        read("base.toml")?,
+        read("state.json")?,
+    );
+    let state: State = serde_json::from_str(&state).map_err(|e| {
+        CampaignFailure::Input(format!(
+            "{}: state.json: {e}",
+            dir.join("state.json").display()
+        ))
+    })?;
+    let mut table: toml::Table = toml::from_str(&text).map_err(|e| {
+        CampaignFailure::Input(format!("{}: {e}", dir.join("campaign.toml").display()))
+    })?;
+    let base: toml::Table = toml::from_str(&base_toml)
+        .map_err(|e| CampaignFailure::Input(format!("{}: {e}", dir.join("base.toml").display())))?;
+    table.insert("base".into(), Value::Table(base));
+    table.remove("set");
+    let inline = toml::to_string(&table).map_err(|e| {
+        CampaignFailure::Input(format!("{}: {e}", dir.join("campaign.toml").display()))
+    })?;
+    let origin = dir.join("campaign.toml").display().to_string();
+    let campaign = spec::parse(&inline, &origin, dir, &[])
+        .map_err(|e| CampaignFailure::Input(e.to_string()))?;
+    let loaded = Loaded {
+        campaign,
+        text,
+        base_toml,
+    };
+    if loaded.state(state.shard).fingerprint != state.fingerprint {
+        return Err(CampaignFailure::Input(format!(
+            "{}: the campaign files do not match their fingerprint (edited, or written by another mmauv version)",
+            dir.display()
+        )));
+    }
+    Ok((loaded, state))
+}
+
+/// Checks that `dir` may take the campaign (or shard) of `state`, and writes the files that
+/// identify it. A folder holding a campaign needs `resume` (the same campaign) or `force`
+/// (which removes its results).
+pub(super) fn prepare(
+    loaded: &Loaded,
+    state: &State,
+    dir: &Path,
+    resume: bool,
+    force: bool,
+) -> Result<(), CampaignFailure> {
+    let journal_path = dir.join("runs.jsonl");
+    let state_path = dir.join("state.json");
+    if state_path.exists() && !force {
+        let existing: Option<State> = fs::read_to_string(&state_path)
+            .ok()
+            .and_then(|s| serde_json::from_str(&s).ok());
+        if !resume {
+            return Err(CampaignFailure::Input(format!(
+                "{} already holds a campaign: add --resume to continue it, --force to start it again, or choose another --out",
+                dir.display()
+            )));
+        }
+        if existing.as_ref() != Some(state) {
+            return Err(CampaignFailure::Input(format!(
+                "{} holds a different campaign (or shard) than the one given: cannot resume it",
+                dir.display()
+            )));
+        }
+    }
+    if !state_path.exists() && journal_path.exists() && !force {
+        return Err(CampaignFailure::Input(format!(
+            "{} holds a runs.jsonl without its state.json: not a folder this campaign can continue; use --force to start again or choose another --out",
+            dir.display()
+        )));
+    }
+    fs::create_dir_all(dir).map_err(io_at(dir))?;
+    if force {
+        for name in ["runs.jsonl", "runs.csv", "aggregate.json", "state.json"] {
+            let _ = fs::remove_file(dir.join(name));
+        }
+        let _ = fs::remove_dir_all(dir.join("worst"));
+    }
+    write_identity(loaded, state, dir)
+}
+
+/// Writes `campaign.toml`, `base.toml` and `state.json` into `dir`.
+pub(super) fn write_identity(
+    loaded: &Loaded,
+    state: &State,
+    dir: &Path,
+) -> Result<(), CampaignFailure> {
+    let state_json = serde_json::to_string_pretty(state)
+        .map_err(|e| io_at(&dir.join("state.json"))(e.into()))?;
+    for (name, text) in [
+        ("campaign.toml", loaded.text.as_str()),
+        ("base.toml", loaded.base_toml.as_str()),
+        ("state.json", state_json.as_str()),
+    ] {
+        let path = dir.join(name);
+        write_atomic(&path, |f| f.write_all(text.as_bytes())).map_err(io_at(&path))?;
+    }
+    Ok(())
+}

@@ -1,0 +1,157 @@
+//! The journal `runs.jsonl`: one [`RunRecord`] per line, appended as runs finish, streamed when
+//! read. A line torn by a crash while it was written is skipped (and that run done again); the
+//! first line of an index wins.
+
+use std::collections::{BTreeMap, HashSet};
+use std::fs::File;
+use std::io::{self, BufRead, BufReader, Write};
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use super::{CampaignFailure, io_at};
+use crate::metrics::Summary;
+
+/// How a run of a campaign ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum RunStatus {
+    /// Reached its end.
+    Ok,
+    /// Diverged (see `reason`).
+    Diverged,
+    /// Its drawn values made an invalid scenario (see `reason`).
+    Invalid,
+}
+
+/// One finished run, as a line of `runs.jsonl`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct RunRecord {
+    /// Run index.
+    pub i: u64,
+    /// The values of the varied keys, in the order of the `[[vary]]` entries.
+    pub values: Vec<serde_json::Value>,
+    /// How it ended.
+    pub status: RunStatus,
+    /// Why it diverged or was invalid.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub reason: Option<String>,
+    /// Every metric of [`Summary::METRICS`] then [`Summary::TAIL`], in that order.
+    pub metrics: Vec<Option<f64>>,
+    /// The controller's counters by name.
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub counters: BTreeMap<String, u64>,
+    /// Envelope bins ([`super::stats::EnvelopeRecorder`]).
+    pub env: Vec<u16>,
+}
+
+impl RunRecord {
+    /// The metric called `name`: one of every run's, or a counter of its controller.
+    pub fn metric(&self, name: &str) -> Option<f64> {
+        match Summary::METRICS
+            .iter()
+            .chain(&Summary::TAIL)
+            .position(|m| *m == name)
+        {
+            Some(k) => self.metrics.get(k).copied().flatten(),
+            None => self.counters.get(name).map(|n| *n as f64),
+        }
+    }
+
+    /// The metrics of `summary` in the record's order.
+    pub fn metrics_of(summary: Option<&Summary>) -> Vec<Option<f64>> {
+        Summary::METRICS
+            .iter()
+            .chain(&Summary::TAIL)
+            .map(|m| summary.and_then(|s| s.metric(m)))
+            .collect()
+    }
+
+    /// The line of the journal: the record as JSON and a newline.
+    pub fn to_line(&self) -> Result<Vec<u8>, serde_json::Error> {
+        let mut line = serde_json::to_vec(self)?;
+        line.push(b'\n');
+        Ok(line)
+    }
+}
+
+/// Visits each record of a journal once, streaming: the first line of an index wins, and lines
+/// that do not parse (a line torn by a crash while it was written) are skipped and counted.
+/// `visit` gets the record and its raw line. Returns the number of lines skipped.
+pub fn scan(
+    path: &Path,
+    mut visit: impl FnMut(RunRecord, &[u8]) -> Result<(), CampaignFailure>,
+) -> Result<usize, CampaignFailure> {
+    let file = match File::open(path) {
+        Ok(f) => f,
+        Err(e) if e.kind() == io::ErrorKind::NotFound => return Ok(0),
+        Err(source) => {
+            return Err(CampaignFailure::Read {
+                path: path.to_path_buf(),
+                source,
+            });
+        }
+    };
+    let mut seen = HashSet::new();
+    let mut skipped = 0;
+    for line in BufReader::new(file).split(b'\n') {
+        let line = line.map_err(|source| CampaignFailure::Read {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        if line.is_empty() {
+            continue;
+        }
+        match serde_json::from_slice::<RunRecord>(&line) {
+            Ok(r) if seen.insert(r.i) => visit(r, &line)?,
+            Ok(_) | Err(_) => skipped += 1,
+        }
+    }
+    Ok(skipped)
+}
+
+/// Reads a whole journal into memory (for tools and tests; campaigns stream it).
+pub fn read(path: &Path) -> Result<(BTreeMap<u64, RunRecord>, usize), CampaignFailure> {
+    let mut records = BTreeMap::new();
+    let skipped = scan(path, |r, _| {
+        records.insert(r.i, r);
+        Ok(())
+    })?;
+    Ok((records, skipped))
+}
+
+/// Copies the records of the journals `from` that `keep` accepts into a new journal at `to`
+/// (written atomically), each index once, without torn lines. Returns the indices copied and,
+/// per journal, the lines skipped.
+pub fn copy(
+    from: &[PathBuf],
+    to: &Path,
+    mut keep: impl FnMut(u64) -> bool,
+) -> Result<(HashSet<u64>, Vec<usize>), CampaignFailure> {
+    let mut copied = HashSet::new();
+    let mut skipped = Vec::with_capacity(from.len());
+    let mut failure = None;
+    crate::output::write_atomic(to, |f| {
+        let mut w = io::BufWriter::new(f);
+        for path in from {
+            let scanned = scan(path, |r, line| {
+                if keep(r.i) && copied.insert(r.i) {
+                    w.write_all(line)
+                        .and_then(|_| w.write_all(b"\n"))
+                        .map_err(io_at(to))?;
+                }
+                Ok(())
+            });
+            match scanned {
+                Ok(n) => skipped.push(n),
+                Err(e) => {
+                    failure = Some(e);
+                    return Err(io::Error::other("reading a journal failed"));
+                }
+            }
+        }
+        w.flush()
+    })
+    .map_err(|e| failure.take().unwrap_or_else(|| io_at(to)(e)))?;
+    Ok((copied, skipped))
+}

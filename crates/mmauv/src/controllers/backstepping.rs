@@ -1,0 +1,175 @@
+//! `controller.kind = "backstepping"`: the tracking controller of Section 2 on the point-mass
+//! servo of Section 3 ([`mmauv_core::Backstepping`]), with its own, possibly wrong, copy of the
+//! vehicle's parameters.
+
+use std::any::Any;
+use std::sync::Arc;
+
+use mmauv_core::control::AlphaDotMode;
+use mmauv_core::{
+    Backstepping, BacksteppingGains, Controller, Model, ModelError, ModelParams, ServoGains, Signal,
+};
+use toml::{Table, Value};
+
+use super::{ControllerKind, ControllerSpec, model_error, servo};
+use crate::scenario::reader::{Diagnostics, Rule, Section};
+use crate::scenario::write::float;
+use crate::scenario::{ReadContext, Scenario};
+use crate::sim::SetupError;
+
+/// The backstepping controller's settings.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BacksteppingSpec {
+    /// Tracking gains.
+    pub gains: BacksteppingGains,
+    /// The point-mass servo's gains.
+    pub servo: ServoGains,
+    /// Relative errors of the controller's copy of the parameters.
+    pub model_error: ModelError,
+    /// How `alpha_dot` is computed.
+    pub alpha_dot: AlphaDotMode,
+}
+
+/// The kind.
+pub struct Kind;
+
+/// The kind, for [`super::KINDS`].
+pub const KIND: Kind = Kind;
+
+const ALPHA_DOT: [&str; 2] = ["analytic", "finite-difference"];
+
+impl ControllerKind for Kind {
+    fn name(&self) -> &'static str {
+        "backstepping"
+    }
+
+    fn description(&self) -> &'static str {
+        "the paper's backstepping tracking controller (Section 2) on the point-mass servo (Section 3)"
+    }
+
+    fn counters(&self) -> &'static [Signal] {
+        Backstepping::COUNTERS
+    }
+
+    fn read(
+        &self,
+        sec: &mut Section,
+        cx: &ReadContext,
+        d: &mut Diagnostics,
+    ) -> Arc<dyn ControllerSpec> {
+        let g = BacksteppingGains::paper_nominal();
+        let gain = |sec: &mut Section, d: &mut Diagnostics, key, default, what| {
+            sec.num(d, key, Some(default), Rule::Positive, what)
+        };
+        // 0.1 m g, rounded to ten significant digits so that the resolved file shows
+        // 0.981 rather than 0.9810000000000001.
+        let mg = cx.model.moving_mass.mass * cx.model.vehicle.g;
+        let tenth_mg = format!("{:.9e}", mg / 10.0).parse().unwrap_or(mg / 10.0);
+        let k_e = gain(sec, d, "k_e", g.k_e, "a gain, kg/s");
+        let k_z = gain(sec, d, "k_z", g.k_z, "a gain, kg^2/s");
+        let k_s = gain(sec, d, "k_s", g.k_s, "a gain, kg m^2/s");
+        let servo = servo::read(sec, d, ServoGains::paper_nominal());
+        let delta = sec.numbers(
+            d,
+            "delta",
+            Some(g.delta),
+            Rule::Finite,
+            "[delta1, delta2], m/s",
+        );
+        let a_min = gain(
+            sec,
+            d,
+            "a_min",
+            if tenth_mg > 0.0 { tenth_mg } else { g.a_min },
+            "the least |A| in eq. (14), N",
+        );
+        let alpha_dot = match sec.choice(d, "alpha_dot", Some("analytic"), &ALPHA_DOT) {
+            Some("finite-difference") => AlphaDotMode::FiniteDifference,
+            _ => AlphaDotMode::Analytic,
+        };
+        let model_error = model_error::read(sec, d);
+        Arc::new(BacksteppingSpec {
+            gains: BacksteppingGains {
+                k_e,
+                k_z,
+                k_s,
+                delta,
+                a_min,
+            },
+            servo,
+            model_error,
+            alpha_dot,
+        })
+    }
+}
+
+impl ControllerSpec for BacksteppingSpec {
+    fn kind(&self) -> &'static str {
+        KIND.name()
+    }
+
+    fn check(&self, s: &Scenario, d: &mut Diagnostics) {
+        let delta1 = self.gains.delta[0];
+        if delta1 == 0.0 {
+            d.error(
+                "controller.delta",
+                "= [0, ...]: delta[0] = 0 makes B singular (docs/model.md §6); the paper uses [-0.01, 0.0]",
+            );
+        } else if delta1 > 0.0 {
+            d.warn(
+                "controller.delta",
+                format!("delta[0] = {delta1} > 0: the closed loop is known to fail for positive delta1 (docs/model.md §6); the paper uses -0.01"),
+            );
+        }
+        servo::check(s, d, &self.servo, self.model_error.lag);
+    }
+
+    fn write(&self, t: &mut Table) {
+        let BacksteppingSpec {
+            gains:
+                BacksteppingGains {
+                    k_e,
+                    k_z,
+                    k_s,
+                    delta,
+                    a_min,
+                },
+            servo: servo_gains,
+            model_error: error,
+            alpha_dot,
+        } = self;
+        t.insert("k_e".into(), float(*k_e));
+        t.insert("k_z".into(), float(*k_z));
+        t.insert("k_s".into(), float(*k_s));
+        servo::write(t, servo_gains);
+        t.insert(
+            "delta".into(),
+            Value::Array(delta.iter().copied().map(float).collect()),
+        );
+        t.insert("a_min".into(), float(*a_min));
+        let mode = match alpha_dot {
+            AlphaDotMode::Analytic => ALPHA_DOT[0],
+            AlphaDotMode::FiniteDifference => ALPHA_DOT[1],
+        };
+        t.insert("alpha_dot".into(), Value::from(mode));
+        model_error::write(t, error);
+    }
+
+    fn build(&self, s: &Scenario) -> Result<Box<dyn Controller + Send>, SetupError> {
+        let model = Model::new(s.model.perturbed(&self.model_error));
+        Ok(Box::new(Backstepping::new(
+            model,
+            self.gains,
+            self.servo,
+            self.alpha_dot,
+        )?))
+    }
+
+    fn model(&self, s: &Scenario) -> Option<ModelParams> {
+        Some(s.model.perturbed(&self.model_error))
+    }
+
+    fn as_any(&self) -> &dyn Any {
+        self
+    }
+}

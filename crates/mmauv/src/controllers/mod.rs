@@ -1,0 +1,100 @@
+//! Controller kinds: what `controller.kind` can name, one home per kind.
+//!
+//! Each kind's module holds everything about it above the control law (which lives in
+//! `mmauv-core`): its spec (the typed `[controller]` table), its reader, its checks, its writer
+//! back to TOML and its builder of the core controller. Adding a kind is its own module plus one
+//! line in [`KINDS`] (ARCHITECTURE.md walks through it).
+//!
+//! - [`backstepping`]: Sections 2 and 3 of the paper (the default).
+//! - [`open_loop`]: prescribed inputs.
+//!
+//! [`servo`] and [`model_error`] read and write the parts that several kinds share: the
+//! point-mass servo's gains and the controller's model errors.
+
+pub mod backstepping;
+pub mod model_error;
+pub mod open_loop;
+pub mod servo;
+#[cfg(test)]
+mod test_hold;
+
+use std::any::Any;
+use std::fmt::Debug;
+use std::sync::Arc;
+
+use mmauv_core::{Controller, ModelParams, Signal};
+use toml::Table;
+
+use crate::scenario::reader::{Diagnostics, Section};
+use crate::scenario::{ReadContext, Scenario};
+use crate::sim::SetupError;
+
+/// A controller kind, as scenario files name it.
+pub trait ControllerKind: Sync {
+    /// The `controller.kind` name.
+    fn name(&self) -> &'static str;
+    /// One line on what it is.
+    fn description(&self) -> &'static str;
+    /// True for feedback controllers (the ones `mmauv compare` compares).
+    fn closed_loop(&self) -> bool {
+        true
+    }
+    /// The counters its controllers keep ([`Controller::counters`]), for campaign files that
+    /// name them.
+    fn counters(&self) -> &'static [Signal] {
+        &[]
+    }
+    /// Reads the `[controller]` table (its `kind` is read already). Invalid values are recorded
+    /// in `d`; the spec returned then holds placeholders and is never run.
+    fn read(
+        &self,
+        sec: &mut Section,
+        cx: &ReadContext,
+        d: &mut Diagnostics,
+    ) -> Arc<dyn ControllerSpec>;
+}
+
+/// A controller as a scenario specifies it.
+pub trait ControllerSpec: Debug + Send + Sync + 'static {
+    /// The kind's name.
+    fn kind(&self) -> &'static str;
+    /// Checks against the rest of the scenario, once every field is valid on its own.
+    fn check(&self, _scenario: &Scenario, _d: &mut Diagnostics) {}
+    /// Writes the kind's keys into the resolved `[controller]` table (after `kind`).
+    fn write(&self, table: &mut Table);
+    /// The controller, ready to run.
+    fn build(&self, scenario: &Scenario) -> Result<Box<dyn Controller + Send>, SetupError>;
+    /// The controller's own copy of the vehicle's parameters, for kinds that have one.
+    fn model(&self, _scenario: &Scenario) -> Option<ModelParams> {
+        None
+    }
+    /// The spec as `Any`, to reach the kind's own type.
+    fn as_any(&self) -> &dyn Any;
+}
+
+/// The kind a scenario gets when it names none.
+pub const DEFAULT: &str = "backstepping";
+
+/// Every controller kind, in the order messages and `mmauv compare` list them.
+pub const KINDS: &[&dyn ControllerKind] = &[&backstepping::KIND, &open_loop::KIND];
+
+/// Kinds that exist only in the unit tests (the seam's own test: a trivial controller).
+#[cfg(test)]
+const TEST_KINDS: &[&dyn ControllerKind] = &[&test_hold::KIND];
+#[cfg(not(test))]
+const TEST_KINDS: &[&dyn ControllerKind] = &[];
+
+/// Every kind, test-only ones included.
+pub fn kinds() -> impl Iterator<Item = &'static dyn ControllerKind> {
+    KINDS.iter().chain(TEST_KINDS).copied()
+}
+
+/// The kind called `name`.
+pub fn find(name: &str) -> Option<&'static dyn ControllerKind> {
+    kinds().find(|k| k.name() == name)
+}
+
+/// The names of every kind.
+pub fn names() -> Vec<&'static str> {
+    kinds().map(|k| k.name()).collect()
+}

@@ -1,0 +1,142 @@
+//! Plant kinds: what `vehicle.model` can name, one home per model (its spec, reader, checks,
+//! writer and builder). Adding a model is its [`mmauv_core::Dynamics`] in `mmauv-core`, its
+//! module here and one line in [`KINDS`].
+//!
+//! - [`paper`]: the paper's model (the default).
+//!
+//! The keys every model shares (`[vehicle]` masses and damping, `[moving_mass]`, `[thruster]`,
+//! end stops) are read by [`crate::scenario`]; a kind reads only its own. Its builder returns a
+//! [`Stepper`]: `mmauv-core`'s integrator ([`Plant::step`]) over the model, monomorphised, that
+//! the simulation drives one control period at a time.
+
+pub mod paper;
+
+use std::any::Any;
+use std::fmt::Debug;
+use std::sync::Arc;
+
+use mmauv_core::{Command, Dynamics, EndStops, Plant, PlantInput, SlotContact, State};
+use toml::Table;
+
+use crate::environment::ScenarioEnvironment;
+use crate::scenario::Scenario;
+use crate::scenario::reader::{Diagnostics, Section};
+use crate::sim::Limits;
+
+/// A vehicle model, as scenario files name it.
+pub trait PlantKind: Sync {
+    /// The `vehicle.model` name.
+    fn name(&self) -> &'static str;
+    /// One line on what it is.
+    fn description(&self) -> &'static str;
+    /// Reads the model's own keys of `[vehicle]` (its `model` is read already).
+    fn read(&self, sec: &mut Section, d: &mut Diagnostics) -> Arc<dyn PlantSpec>;
+}
+
+/// A vehicle model as a scenario specifies it.
+pub trait PlantSpec: Debug + Send + Sync + 'static {
+    /// The kind's name.
+    fn kind(&self) -> &'static str;
+    /// Checks against the rest of the scenario.
+    fn check(&self, _scenario: &Scenario, _d: &mut Diagnostics) {}
+    /// Writes the model's own keys into the resolved `[vehicle]` table (after `model`).
+    fn write(&self, _table: &mut Table) {}
+    /// The plant, ready to run.
+    fn build(&self, scenario: &Scenario) -> Box<dyn Stepper>;
+    /// The spec as `Any`, to reach the kind's own type.
+    fn as_any(&self) -> &dyn Any;
+}
+
+/// The kind a scenario gets when it names none.
+pub const DEFAULT: &str = "paper";
+
+/// Every plant kind.
+pub const KINDS: &[&dyn PlantKind] = &[&paper::KIND];
+
+/// The kind called `name`.
+pub fn find(name: &str) -> Option<&'static dyn PlantKind> {
+    KINDS.iter().copied().find(|k| k.name() == name)
+}
+
+/// The names of every kind.
+pub fn names() -> Vec<&'static str> {
+    KINDS.iter().map(|k| k.name()).collect()
+}
+
+/// What one control period did.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Advanced {
+    /// Impacts on the ends of the slot.
+    pub contacts: u64,
+    /// Time at a stop, s.
+    pub time_at_stop: f64,
+    /// The step (counted from the start of the run) after which the state became impossible,
+    /// and what is wrong with it.
+    pub diverged: Option<(usize, String)>,
+}
+
+/// A plant ready to run, advanced one control period at a time.
+pub trait Stepper: Send {
+    /// What the actuators apply for a controller's `command`.
+    fn apply(&self, command: &Command) -> PlantInput;
+
+    /// Advances `state` by `steps` RK4 steps of `h` from step index `first_step` with `input`
+    /// held, checking the state against `limits` after each step (stopping at the first bad
+    /// one).
+    #[allow(clippy::too_many_arguments)] // the period's whole context
+    fn advance(
+        &self,
+        state: &mut State,
+        contact: &mut SlotContact,
+        input: &PlantInput,
+        env: &ScenarioEnvironment,
+        first_step: usize,
+        steps: usize,
+        h: f64,
+        limits: &Limits,
+    ) -> Advanced;
+}
+
+impl<D: Dynamics + Send + Sync> Stepper for Plant<D> {
+    #[inline]
+    fn apply(&self, command: &Command) -> PlantInput {
+        Plant::apply(self, command)
+    }
+
+    fn advance(
+        &self,
+        state: &mut State,
+        contact: &mut SlotContact,
+        input: &PlantInput,
+        env: &ScenarioEnvironment,
+        first_step: usize,
+        steps: usize,
+        h: f64,
+        limits: &Limits,
+    ) -> Advanced {
+        let mut out = Advanced::default();
+        let slot_length = 2.0 * self.dynamics.half_slot();
+        for j in 0..steps {
+            let step = first_step + j;
+            let report = self.step(state, contact, input, env, step as f64 * h, h);
+            out.contacts += u64::from(report.contacts);
+            out.time_at_stop += report.time_at_stop;
+            if let Some(reason) = limits.violation(state, slot_length) {
+                out.diverged = Some((step + 1, reason));
+                break;
+            }
+        }
+        out
+    }
+}
+
+/// The plant of `scenario` over `dynamics`: its thruster and end stops.
+pub fn plant<D>(scenario: &Scenario, dynamics: D) -> Plant<D> {
+    Plant {
+        dynamics,
+        thruster: scenario.thruster,
+        end_stops: scenario.end_stops.then_some(EndStops {
+            restitution: scenario.restitution,
+        }),
+    }
+}

@@ -1,0 +1,303 @@
+//! Loading a scenario: a preset or a file, `--set` overrides, every problem located in the
+//! source.
+
+use std::path::{Path, PathBuf};
+
+use toml::{Table, Value};
+
+use super::Scenario;
+use super::presets;
+use super::reader::{self, Diagnostics, Problem};
+
+/// Where a scenario's text came from.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Origin {
+    /// A file on disk.
+    File(PathBuf),
+    /// An embedded preset.
+    Preset(&'static str),
+}
+
+impl std::fmt::Display for Origin {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Origin::File(p) => write!(f, "{}", p.display()),
+            Origin::Preset(name) => write!(f, "preset {name}"),
+        }
+    }
+}
+
+/// A `--set KEY=VALUE` override.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Override {
+    /// Key path, e.g. `controller.k_e` or `disturbance.surge[0].phase`.
+    pub path: String,
+    /// The value.
+    pub value: Value,
+    /// The text as given, for messages.
+    pub text: String,
+}
+
+impl std::str::FromStr for Override {
+    type Err = String;
+
+    /// `KEY=VALUE`, VALUE a TOML value (`30`, `false`, `[-0.02, 0.0]`, `"line"`); a VALUE that is
+    /// not valid TOML is taken as a string, so `trajectory.kind=line` works unquoted.
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        let Some((key, value)) = s.split_once('=') else {
+            return Err(format!("`{s}`: expected KEY=VALUE, e.g. controller.k_e=50"));
+        };
+        let key = key.trim();
+        if key.is_empty() {
+            return Err(format!("`{s}`: the key before `=` is empty"));
+        }
+        let value = value.trim();
+        let parsed = toml::from_str::<Table>(&format!("v = {value}"))
+            .ok()
+            .and_then(|mut t| t.remove("v"))
+            .unwrap_or_else(|| Value::String(value.to_string()));
+        Ok(Override {
+            path: key.to_string(),
+            value: parsed,
+            text: s.to_string(),
+        })
+    }
+}
+
+/// Why a scenario could not be loaded.
+#[derive(Debug, thiserror::Error)]
+pub enum ScenarioError {
+    /// Neither a preset nor a readable file.
+    #[error("cannot read scenario `{}`: {source} (presets: {})", path.display(), presets::names().join(", "))]
+    Io {
+        /// The path tried.
+        path: PathBuf,
+        /// The I/O error.
+        source: std::io::Error,
+    },
+    /// Not valid TOML.
+    #[error("{origin}: not valid TOML: {message}")]
+    Syntax {
+        /// Where the text came from.
+        origin: Origin,
+        /// The parser's message, with line and column.
+        message: String,
+    },
+    /// Valid TOML, but not a valid scenario.
+    #[error("{origin}: {} problem{} found:\n{}", problems.len(), if problems.len() == 1 { "" } else { "s" }, list(problems))]
+    Invalid {
+        /// Where the text came from.
+        origin: Origin,
+        /// Every problem found.
+        problems: Vec<Problem>,
+    },
+}
+
+fn list(problems: &[Problem]) -> String {
+    problems
+        .iter()
+        .map(|p| format!("  {p}"))
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
+/// A loaded scenario with the warnings found on the way.
+#[derive(Clone, Debug)]
+pub struct Loaded {
+    /// The scenario.
+    pub scenario: Scenario,
+    /// Problems that do not stop a run.
+    pub warnings: Vec<Problem>,
+    /// Where it came from.
+    pub origin: Origin,
+}
+
+/// Loads `spec` (a preset name or a path to a TOML file) with `overrides` applied.
+pub fn load(spec: &str, overrides: &[Override]) -> Result<Loaded, ScenarioError> {
+    let (text, origin, base) = match presets::get(spec) {
+        Some(preset) => (
+            preset.toml.to_string(),
+            Origin::Preset(preset.name),
+            PathBuf::from("."),
+        ),
+        None => {
+            let path = PathBuf::from(spec);
+            let text = read_input_file(&path).map_err(|source| ScenarioError::Io {
+                path: path.clone(),
+                source,
+            })?;
+            let base = path.parent().map(Path::to_path_buf).unwrap_or_default();
+            (text, Origin::File(path), base)
+        }
+    };
+    parse(&text, origin, &base, overrides)
+}
+
+/// The largest scenario, campaign or table file read, bytes.
+pub const MAX_INPUT_BYTES: u64 = 64 << 20;
+
+/// Reads an input file (scenario, campaign) as text, refusing what is not a regular file (a
+/// device such as `/dev/zero` or a pipe would be read without end) and files over
+/// [`MAX_INPUT_BYTES`].
+pub fn read_input_file(path: &Path) -> std::io::Result<String> {
+    check_input_file(path)?;
+    std::fs::read_to_string(path)
+}
+
+/// Fails unless `path` is a regular file of at most [`MAX_INPUT_BYTES`].
+pub fn check_input_file(path: &Path) -> std::io::Result<()> {
+    let meta = std::fs::metadata(path)?;
+    if !meta.is_file() {
+        return Err(std::io::Error::new(
+            std::io::ErrorKind::InvalidInput,
+            "not a regular file",
+        ));
+    }
+    if meta.len() > MAX_INPUT_BYTES {
+        return Err(std::io::Error::new(
+            std::io::ErrorKind::InvalidInput,
+            format!(
+                "{} bytes is larger than {MAX_INPUT_BYTES} bytes",
+                meta.len()
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// Parses scenario `text` from `origin`; relative CSV paths are taken from `base`.
+pub fn parse(
+    text: &str,
+    origin: Origin,
+    base: &Path,
+    overrides: &[Override],
+) -> Result<Loaded, ScenarioError> {
+    let mut root: Table = toml::from_str(text).map_err(|e| ScenarioError::Syntax {
+        origin: origin.clone(),
+        message: e.to_string().trim_end().to_string(),
+    })?;
+    let mut d = Diagnostics::default();
+    for o in overrides {
+        apply_override(&mut root, o, &mut d);
+    }
+    let checked = from_table(&root, base);
+    let (scenario, warnings) = match checked {
+        Ok((scenario, warnings)) => (Some(scenario), warnings),
+        Err(errors) => {
+            d.errors.extend(errors);
+            (None, Vec::new())
+        }
+    };
+    d.warnings.extend(warnings);
+    let locate = |mut p: Problem| {
+        p.location = match overrides.iter().rev().find(|o| covers(&o.path, &p.path)) {
+            Some(o) => Some(format!("--set {}", o.text)),
+            None => reader::locate(text, &p.path).map(|(line, col)| match &origin {
+                Origin::File(path) => format!("{}:{line}:{col}", path.display()),
+                Origin::Preset(name) => format!("{name}:{line}:{col}"),
+            }),
+        };
+        p
+    };
+    match scenario {
+        Some(scenario) if d.errors.is_empty() => {
+            let warnings = d.warnings.into_iter().map(locate).collect();
+            Ok(Loaded {
+                scenario,
+                warnings,
+                origin,
+            })
+        }
+        _ => {
+            let problems = d.errors.into_iter().map(locate).collect();
+            Err(ScenarioError::Invalid { origin, problems })
+        }
+    }
+}
+
+/// Reads and validates a parsed scenario tree: the scenario and its warnings, or every error.
+/// Problems carry key paths but no locations (see [`parse`] for those). Relative CSV paths are
+/// taken from `base`.
+pub fn from_table(root: &Table, base: &Path) -> Result<(Scenario, Vec<Problem>), Vec<Problem>> {
+    let mut d = Diagnostics::default();
+    let scenario = super::read::read(root, base, &mut d);
+    match scenario {
+        Some(scenario) if d.errors.is_empty() => {
+            super::validate::validate(&scenario, &mut d);
+            if d.errors.is_empty() {
+                Ok((scenario, d.warnings))
+            } else {
+                Err(d.errors)
+            }
+        }
+        _ => Err(d.errors),
+    }
+}
+
+/// True when a problem at `problem` concerns the key set by an override at `set`.
+fn covers(set: &str, problem: &str) -> bool {
+    problem == set
+        || problem
+            .strip_prefix(set)
+            .is_some_and(|rest| rest.starts_with('.') || rest.starts_with('['))
+}
+
+/// The most parts a key path may have: the deepest scenario key (`disturbance.surge[0].phase`)
+/// has four. Deeper paths are refused before the recursive walk below, which would otherwise
+/// overflow the stack at some ten thousand parts.
+pub const MAX_PATH_PARTS: usize = 16;
+
+/// Puts an override's value into the tree, creating tables on the way.
+pub fn apply_override(root: &mut Table, o: &Override, d: &mut Diagnostics) {
+    let parts = reader::split_path(&o.path);
+    let set = if parts.len() > MAX_PATH_PARTS {
+        Err(format!(
+            "a key path of {} parts is deeper than any scenario key (at most {MAX_PATH_PARTS})",
+            parts.len()
+        ))
+    } else {
+        set_in_table(root, &parts, o.value.clone())
+    };
+    if let Err(why) = set {
+        d.errors.push(Problem {
+            path: o.path.clone(),
+            message: why,
+            location: Some(format!("--set {}", o.text)),
+        });
+    }
+}
+
+fn set_in_table(table: &mut Table, parts: &[reader::PathPart], value: Value) -> Result<(), String> {
+    let Some((reader::PathPart::Key(key), rest)) = parts.split_first() else {
+        return Err("expected a key path such as controller.k_e".into());
+    };
+    if rest.is_empty() {
+        table.insert(key.to_string(), value);
+        return Ok(());
+    }
+    if let (Some(reader::PathPart::Index(i)), false) = (rest.first(), table.contains_key(*key)) {
+        return Err(format!("`{key}` is not set, so it has no item [{i}]"));
+    }
+    let slot = table
+        .entry(key.to_string())
+        .or_insert_with(|| Value::Table(Table::new()));
+    set_in_value(slot, rest, value)
+}
+
+fn set_in_value(slot: &mut Value, parts: &[reader::PathPart], value: Value) -> Result<(), String> {
+    match (parts.first(), slot) {
+        (None, slot) => {
+            *slot = value;
+            Ok(())
+        }
+        (Some(reader::PathPart::Key(_)), Value::Table(t)) => set_in_table(t, parts, value),
+        (Some(reader::PathPart::Index(i)), Value::Array(items)) => {
+            let n = items.len();
+            let item = items
+                .get_mut(*i)
+                .ok_or_else(|| format!("index [{i}] is out of range: the array has {n} items"))?;
+            set_in_value(item, &parts[1..], value)
+        }
+        (Some(_), other) => Err(format!("cannot go into {} here", reader::type_name(other))),
+    }
+}
