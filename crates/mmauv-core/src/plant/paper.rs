@@ -225,13 +225,15 @@ mod tests {
         }
     }
 
-    /// What the paper leaves out: with the mass off the centre the model of eqs. (2), (4) and
-    /// (19) is not passive. Take the energy of hull and mass,
-    /// `E = 1/2 m11 u^2 + 1/2 [v r] A(s) [v r]^T + 1/2 m s_dot^2 + m g s sin(theta)`
-    /// with `A(s)` the heave/pitch mass matrix; along the unforced model (`F = w1 = tau = 0`,
-    /// no damping) its rate is `-m s_dot v r - m s u r^2 + m g s_dot sin(theta)`, because eq.
-    /// (19) leaves the hull's acceleration `u_dot - v r` and gravity along the slot out of the
-    /// mass's own equation. For `s u < 0` the energy grows with no input at all.
+    /// What the paper leaves out: the model of eqs. (2), (4) and (19) is not passive while the
+    /// mass moves. Take the mechanical energy of hull and mass (the mass moves at
+    /// `[u + s_dot, v + s r]` in the body frame),
+    /// `E = 1/2 m11 u^2 + m u s_dot + 1/2 m s_dot^2 + 1/2 [v r] A(s) [v r]^T + m g s sin(theta)`
+    /// with `A(s)` the heave/pitch mass matrix. Along the unforced model (`F = w1 = w1c = tau =
+    /// 0`, no damping) its rate is `m s_dot (u_dot - v r + g sin(theta))`: eq. (19) leaves the
+    /// hull's acceleration `u_dot - v r` and gravity along the slot out of the mass's own
+    /// equation, and the force they would take is missing power (`docs/model.md` §10.7). With the
+    /// mass at rest in the slot the rate is zero; moving, the energy grows or falls with no input.
     #[test]
     fn paper_model_is_not_passive_with_the_mass_off_centre() {
         let mut params = ModelParams::default();
@@ -242,7 +244,7 @@ mod tests {
             thruster: ThrusterLimits::default(),
             end_stops: None,
         };
-        let (m, g) = (1.0, 9.81);
+        let (m, g, m11) = (1.0, 9.81, 215.0);
         let energy_rate = |st: &State| {
             let d = p.derivative(
                 st,
@@ -260,13 +262,15 @@ mod tests {
                 x[0] * (mat[0][0] * y[0] + mat[0][1] * y[1])
                     + x[1] * (mat[1][0] * y[0] + mat[1][1] * y[1])
             };
-            215.0 * st.u * d.u
+            let rate = m11 * st.u * d.u
+                + m * (d.u * st.s_dot + st.u * d.s_dot)
+                + m * st.s_dot * d.s_dot
                 + quad(a, vr, vr_dot)
                 + 0.5 * quad(da, vr, vr)
-                + m * st.s_dot * d.s_dot
                 + m * g
                     * (st.s_dot * crate::math::sin(st.theta)
-                        + st.s * crate::math::cos(st.theta) * st.r)
+                        + st.s * crate::math::cos(st.theta) * st.r);
+            (rate, d.u)
         };
         let st = State {
             theta: 0.3,
@@ -277,18 +281,16 @@ mod tests {
             s_dot: 0.02,
             ..State::default()
         };
-        let predicted = -m * st.s_dot * st.v * st.r - m * st.s * st.u * st.r * st.r
-            + m * g * st.s_dot * crate::math::sin(st.theta);
-        let rate = energy_rate(&st);
+        let (rate, u_dot) = energy_rate(&st);
+        let predicted = m * st.s_dot * (u_dot - st.v * st.r + g * crate::math::sin(st.theta));
         assert!(
             (rate - predicted).abs() < 1e-12,
             "dE/dt {rate} vs {predicted}"
         );
+        assert!(rate > 1e-3, "energy grows with no input: {rate}");
+        let backwards = State { s_dot: -0.02, ..st };
+        assert!(energy_rate(&backwards).0 < -1e-3);
         let resting = State { s_dot: 0.0, ..st };
-        assert!(
-            energy_rate(&resting) > 0.0,
-            "energy grows with no input: {}",
-            energy_rate(&resting)
-        );
+        assert!(energy_rate(&resting).0.abs() < 1e-12);
     }
 }

@@ -110,7 +110,7 @@ pub fn load(spec: &str, extra: &[Override]) -> Result<Loaded, CampaignError> {
     })
 }
 
-/// Loads the campaign of a folder written by [`run`] (its `campaign.toml` with `base.toml`).
+/// Loads the campaign of a folder written by [`super::run`] (its `campaign.toml` with `base.toml`).
 pub fn load_dir(dir: &Path) -> Result<(Loaded, State), CampaignFailure> {
     let read = |name: &str| {
         fs::read_to_string(dir.join(name)).map_err(|e| {

@@ -142,7 +142,7 @@ pub enum Ended {
     },
 }
 
-/// Runs (or resumes) `loaded` into `dir`, then, for a whole campaign, [`finish`]es it. Runs are
+/// Runs (or resumes) `loaded` into `dir`, then, for a whole campaign, [`finish()`]es it. Runs are
 /// appended to `runs.jsonl` as they finish; when `stop` becomes true, workers stop taking new
 /// runs and the call returns [`Ended::Interrupted`].
 pub fn run(

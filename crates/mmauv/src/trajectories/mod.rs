@@ -3,7 +3,7 @@
 //! plus one line in [`KINDS`].
 //!
 //! - [`paper_dive`]: the dive of Section 4 (the default).
-//! - [`line`]: a straight line (`line`), and a depth oscillation around one (`sine`).
+//! - [`mod@line`]: a straight line (`line`), and a depth oscillation around one (`sine`).
 //! - [`waypoints`]: a natural cubic spline through `(t, x, y)` points.
 
 pub mod line;
