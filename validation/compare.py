@@ -1,18 +1,26 @@
 #!/usr/bin/env python3
-"""Compare two simulation CSVs (header t,x,y,theta,u,v,r,s,s_dot,w1,x_d,y_d,ex,ey,e1,e2,F,s_c,w1c,V3).
+"""Compare two simulation CSVs column by column, by name.
 
 Usage: python3 validation/compare.py A.csv B.csv [--tol 1e-6]
 
-Rows are matched by index; the t columns must be equal; the first twenty columns must be the same
-in both files, and columns after them are compared where both files have them.  Empty fields mean "missing"; a column is
-compared only on rows where both files have a value.  For every column prints the max |A - B|
-and the row / time where it occurs.  Exit status 1 if max |dx| or max |dy| exceeds tol (or the
-files are structurally incompatible), else 0.  Standard library only.
+Both files must have the 19 columns common to every controller,
+    t,x,y,theta,u,v,r,s,s_dot,w1,x_d,y_d,ex,ey,e1,e2,F,s_c,w1c
+(in any order; mmauv writes them first), each once.  Every further column that both files have
+(a controller's own signals such as V3, F_cmd, w1d, or at_stop) is compared too; a column that
+only one file has is listed and skipped.  Rows are matched by index and the t columns must be
+equal.  Empty fields mean "missing" (e.g. s_c of an open-loop run, e1/e2 where one side leaves
+them empty): a column is compared only on rows where both files have a value.  For every
+compared column prints the max |A - B| and the row / time where it occurs.  Exit status 1 if
+max |dx| or max |dy| exceeds tol (or the files are structurally incompatible), else 0.
+Standard library only.
 """
 
 import csv
 import math
 import sys
+
+COMMON = ("t", "x", "y", "theta", "u", "v", "r", "s", "s_dot", "w1", "x_d", "y_d", "ex", "ey",
+          "e1", "e2", "F", "s_c", "w1c")
 
 
 def read(path):
@@ -20,7 +28,7 @@ def read(path):
         rows = list(csv.reader(fh))
     if not rows:
         raise SystemExit("%s: empty file" % path)
-    return rows[0], rows[1:]
+    return [c.strip() for c in rows[0]], rows[1:]
 
 
 def num(s):
@@ -41,43 +49,57 @@ def main(argv):
     ha, ra = read(args[0])
     hb, rb = read(args[1])
     status = 0
-    # The first twenty columns are the contract; extra columns after them are compared when both
-    # files have them.
-    common = [c for c in ha if c in hb]
-    if ha[:20] != hb[:20]:
-        print("headers differ:\n  A: %s\n  B: %s" % (",".join(ha), ",".join(hb)))
-        return 1
+
+    # structure: the common columns in both files, no duplicate names
+    for label, h in (("A", ha), ("B", hb)):
+        dup = sorted({c for c in h if h.count(c) > 1})
+        missing = [c for c in COMMON if c not in h]
+        if dup or missing:
+            print("%s: header %s%s%s" % (label, ",".join(h),
+                                         "\n  missing common column(s): %s" % ",".join(missing)
+                                         if missing else "",
+                                         "\n  duplicate column(s): %s" % ",".join(dup)
+                                         if dup else ""))
+            return 1
+    cols = list(COMMON) + [c for c in ha if c in hb and c not in COMMON]
+    only_a = [c for c in ha if c not in hb]
+    only_b = [c for c in hb if c not in ha]
+    if only_a or only_b:
+        print("not compared (in one file only): A %s; B %s"
+              % (",".join(only_a) or "-", ",".join(only_b) or "-"))
     if len(ra) != len(rb):
         print("row counts differ: A %d, B %d (comparing the first %d)"
               % (len(ra), len(rb), min(len(ra), len(rb))))
         status = 1
     nrows = min(len(ra), len(rb))
-    cols = common
     ia = {c: ha.index(c) for c in cols}
     ib = {c: hb.index(c) for c in cols}
-    it = ha.index("t")
+
+    def cell(rows, k, j):
+        return num(rows[k][j]) if j < len(rows[k]) else None
 
     # t must be equal row by row
     t_bad = 0
     for k in range(nrows):
-        if num(ra[k][it]) != num(rb[k][ib["t"]]):
+        if cell(ra, k, ia["t"]) != cell(rb, k, ib["t"]):
             if t_bad == 0:
-                print("t differs first at row %d: A %s, B %s" % (k, ra[k][it], rb[k][ib["t"]]))
+                print("t differs first at row %d: A %s, B %s"
+                      % (k, cell(ra, k, ia["t"]), cell(rb, k, ib["t"])))
             t_bad += 1
     if t_bad:
         print("t differs on %d rows" % t_bad)
         status = 1
 
-    print("%-7s %-24s %-8s %-12s %s" % ("column", "max|A-B|", "row", "t", "compared"))
+    print("%-9s %-24s %-8s %-12s %s" % ("column", "max|A-B|", "row", "t", "compared"))
     maxdiff = {}
-    for j, name in enumerate(cols):
+    for name in cols:
         worst = -1.0
         where = None
         count = 0
         nan_mismatch = 0
         for k in range(nrows):
-            a = num(ra[k][ia[name]]) if ia[name] < len(ra[k]) else None
-            b = num(rb[k][ib[name]]) if ib[name] < len(rb[k]) else None
+            a = cell(ra, k, ia[name])
+            b = cell(rb, k, ib[name])
             if a is None or b is None:
                 continue
             count += 1
@@ -94,11 +116,11 @@ def main(argv):
                 where = k
         maxdiff[name] = worst if count else None
         if count == 0:
-            print("%-7s %-24s %-8s %-12s %d" % (name, "-", "-", "-", 0))
+            print("%-9s %-24s %-8s %-12s %d" % (name, "-", "-", "-", 0))
         else:
-            print("%-7s %-24r %-8d %-12s %d%s" % (name, worst, where, ra[where][it], count,
-                                                   "  (NaN mismatch on %d rows)" % nan_mismatch
-                                                   if nan_mismatch else ""))
+            print("%-9s %-24r %-8d %-12s %d%s" % (name, worst, where, ra[where][ia["t"]], count,
+                                                  "  (NaN mismatch on %d rows)" % nan_mismatch
+                                                  if nan_mismatch else ""))
 
     for name in ("x", "y"):
         d = maxdiff.get(name)

@@ -2,29 +2,55 @@
 """Independent reference implementation (pure Python 3.11, standard library only) of
 
     "Tracking Control of Autonomous Underwater Vehicles with Internal Moving Mass"
-    (paper text: /work/shared/paper/tracking-control-auv-internal-moving-mass.txt)
 
-under the reading fixed in /work/shared/paper/READING-NOTES.md ("notes" below).
+as mmauv reads it (README, "The model as implemented"), and of the first-principles plant
+derived in docs/model.md §11 (validation/derive_rigid_body.py checks that derivation).
 
 Usage
     python3 validation/independent.py SCENARIO.toml OUT.csv
     python3 validation/independent.py --selfcheck
 
-Notation is the paper's (notes, preamble): inertial frame Oxy with gravity along -y (y is height,
-diving means y decreasing), pitch angle theta (counter-clockwise positive), body velocities
-u (surge), v (heave), r (pitch rate), point-mass offset s along the body x axis.
+Notation is the paper's: inertial frame Oxy with gravity along -y (y is height, diving means
+y decreasing), pitch angle theta (counter-clockwise positive), body velocities u (surge),
+v (heave), r (pitch rate), point-mass offset s along the body x axis.
 SNAME mapping: x -> x, y -> -z, theta -> theta, u -> u, v -> w, r -> q.
 
-Plant state X = [x, y, theta, u, v, r, s, s_dot, w1]   (notes 3).
+Plant state X = [x, y, theta, u, v, r, s, s_dot, w1]   (eq. (1), (2), (4), (19), (21)).
 
-Simulation (notes 8 + brief): classic RK4, step h.  The controller is evaluated once per control
-sample (every n = round(control_period/step) RK4 steps) from the state at the start of the
-period; F (saturated) and w1c are held (zero-order hold) over the n steps.  tau_d(t) is
-evaluated at every RK4 stage time.  Step i starts at t_i = float(i)*h (never accumulated);
-stage times t_i, t_i + 0.5*h, t_i + 0.5*h, t_i + h.
+Plant models ([vehicle] model):
+  "paper"       (default) eq. (2) with the interaction forces of eq. (4), the slot law of
+                eq. (19) s_ddot = s r^2 - w1/m, the servo lag eq. (21).
+  "rigid-body"  the Lagrangian model of docs/model.md §11: heave and pitch as eq. (2)+(4),
+                surge with the force the mass exerts, and the slot law
+                s_ddot = s r^2 - w1/m - (u_dot - v r) - g sin(theta); the coupled (u, s)
+                accelerations are solved exactly.
+Both take an optional hydrostatic restoring moment -hull_mass g bg sin(theta) in pitch
+([vehicle] bg, hull_mass; default 0). The mass matrix stays the paper's diagonal one: the
+hull's centre-of-gravity offset enters through this restoring moment only.
+
+Servo ([controller] servo): "paper" (default, Section 3 exactly), "full" (feedforward of the
+hull's acceleration along the slot and of the mass's weight along it, docs/model.md §11), and
+"gravity" (the full servo without the hull-acceleration term; a validation-only variant for
+the ablation in docs/model.md §11.8, not a mmauv key). [moving_mass] w1_max clamps the servo
+command before eq. (21) (absent or inf: no limit, as in the paper).  [controller]
+surge_interaction = "servo" (eq. (9)'s h with w = [w1, w2], the paper; the default with
+servo = "paper") or "hull" (w1 + m g sin(theta), the force the first-principles hull feels;
+the default with servo = "full", as in mmauv; the key itself is validation only, for the
+ablations of docs/model.md §11.8).
+
+Water current ([current] x, y: inertial, terms "constant" and "sine" only): the damping acts on
+the velocity relative to the water, nu_r = nu - R^T(theta) V_c, in both plants; the Coriolis
+and added-mass terms keep the ground velocity (README, "Deviations", item 7).
+
+Simulation (Section 4, README "The model as implemented"): classic RK4, step h.  The controller
+is evaluated once per control sample (every n = round(control_period/step) RK4 steps) from the
+state at the start of the period; F (saturated) and w1c are held (zero-order hold) over the n
+steps.  tau_d(t) and V_c(t) are evaluated at every RK4 stage time.  Step i starts at
+t_i = float(i)*h (never accumulated); stage times t_i, t_i + 0.5*h, t_i + 0.5*h, t_i + h.
 
 The lag T of eq. (21) is not given by the paper; scenario files give it ([moving_mass] lag),
-the notes' default is 0.1 s.  End stops of the slot (notes 10) are NOT modelled.
+mmauv's default is 0.1 s.  End stops of the slot are NOT modelled (the paper's unconstrained
+slot).
 """
 
 import bisect
@@ -43,7 +69,7 @@ PARAM_KEYS = ("m11", "m22", "m33", "x_u", "x_uu", "y_v", "y_vv", "n_r", "n_rr", 
 
 CSV_HEADER = ("t,x,y,theta,u,v,r,s,s_dot,w1,x_d,y_d,ex,ey,e1,e2,F,s_c,w1c,V3")
 
-# RK4 stability limit on the negative real axis (|h*lambda| < ~2.785) -- notes 7
+# RK4 stability limit on the negative real axis (|h*lambda| < ~2.785) for the lag eq. (21)
 RK4_REAL_STABILITY = 2.785
 
 
@@ -56,11 +82,25 @@ def params_from_scenario(sc):
     p["mass"] = float(mm["mass"])
     p["lag"] = float(mm["lag"])
     p["slot_length"] = float(mm["slot_length"])
+    # first-principles plant and hydrostatics (docs/model.md §11)
+    p["model"] = str(veh.get("model", "paper"))
+    if p["model"] not in ("paper", "rigid-body"):
+        raise SystemExit("vehicle.model must be \"paper\" or \"rigid-body\", not %r" % p["model"])
+    p["bg"] = float(veh.get("bg", 0.0))
+    p["hull_mass"] = float(veh.get("hull_mass", 0.0))
+    if p["model"] == "rigid-body" and not p["m11"] > p["mass"]:
+        raise SystemExit("vehicle.model = \"rigid-body\" needs m11 > mass (the hull's own surge mass"
+                         " m11 - m must be positive)")
+    # servo command limit (absent or inf: none, as in the paper)
+    p["w1_max"] = float(mm.get("w1_max", math.inf))
+    if not p["w1_max"] > 0.0:
+        raise SystemExit("moving_mass.w1_max must be > 0")
     return p
 
 
 def controller_params(p, model_error):
-    """Controller's copy p_c = p * (1 + model_error[key]) (notes 6, 9); missing key = 0."""
+    """Controller's copy p_c = p * (1 + model_error[key]) (Remark 3, Section 4's "5% model
+    inaccuracies"); missing key = 0."""
     pc = {}
     for k in PARAM_KEYS:
         err = float(model_error.get(k, 0.0))
@@ -69,11 +109,11 @@ def controller_params(p, model_error):
 
 
 # --------------------------------------------------------------------------------------------
-# Heave / pitch accelerations: eq. (2) with the interaction forces of eq. (4) (notes 3)
+# Heave / pitch accelerations: eq. (2) with the interaction forces of eq. (4)
 # --------------------------------------------------------------------------------------------
 #
 # eq. (2), rows 2-3, with w2 = -m(2 s_dot r + s r_dot) and
-#                       w3 = s(-m g cos(th) - m v_dot - m u r + w2)            (eq. 4, notes 3):
+#                       w3 = s(-m g cos(th) - m v_dot - m u r + w2)            (eq. 4):
 #   m22 v_dot = -m11 u r - Y_v v - Y_vv|v|v - 2 m s_dot r - m s r_dot + tau2
 #   m33 r_dot = (m11-m22) u v - N_r r - N_rr|r|r
 #               - m g s cos(th) - m s v_dot - m s u r - 2 m s s_dot r - m s^2 r_dot + tau3
@@ -83,16 +123,25 @@ def controller_params(p, model_error):
 #   rhs_v = -m11 u r - (Y_v + Y_vv|v|) v - 2 m s_dot r + tau2
 #   rhs_r = (m11-m22) u v - (N_r + N_rr|r|) r - m s (g cos(th) + u r + 2 s_dot r) + tau3
 # det = m22 m33 + m s^2 (m22 - m) > 0 for m22 > m.
+#
+# Hydrostatic restoring moment (docs/model.md §11): with the hull's centre of gravity a
+# distance bg below the CB, rhs_r gets -hull_mass g bg sin(th) (added only when it is nonzero,
+# so that the paper's model is reproduced bit for bit).  With a water current, the heave damping
+# acts on the relative heave velocity v_rel (the Coriolis/added-mass terms keep v, u).
 
-def heave_pitch_accel(p, th, u, v, r, s, s_dot, tau2, tau3):
+def heave_pitch_accel(p, th, u, v, r, s, s_dot, tau2, tau3, v_rel=None):
     m = p["mass"]
+    vd = v if v_rel is None else v_rel
     a11 = p["m22"]
     a12 = m * s
     a22 = p["m33"] + m * s * s
-    rhs_v = (-p["m11"] * u * r - (p["y_v"] + p["y_vv"] * abs(v)) * v
+    rhs_v = (-p["m11"] * u * r - (p["y_v"] + p["y_vv"] * abs(vd)) * vd
              - 2.0 * m * s_dot * r + tau2)
     rhs_r = ((p["m11"] - p["m22"]) * u * v - (p["n_r"] + p["n_rr"] * abs(r)) * r
              - m * s * (p["g"] * math.cos(th) + u * r + 2.0 * s_dot * r) + tau3)
+    k_rest = p.get("hull_mass", 0.0) * p["g"] * p.get("bg", 0.0)
+    if k_rest != 0.0:
+        rhs_r -= k_rest * math.sin(th)
     det = a11 * a22 - a12 * a12
     v_dot = (a22 * rhs_v - a12 * rhs_r) / det
     r_dot = (a11 * rhs_r - a12 * rhs_v) / det
@@ -100,23 +149,62 @@ def heave_pitch_accel(p, th, u, v, r, s, s_dot, tau2, tau3):
 
 
 # --------------------------------------------------------------------------------------------
+# First-principles surge and slot accelerations (docs/model.md §11)
+# --------------------------------------------------------------------------------------------
+#
+# Lagrange's equations in (x, y, theta, s), in body velocities, rows surge and slot:
+#   m11 u_dot + m s_ddot = m22 v r + m s r^2 - d_u + F + tau1
+#   m   u_dot + m s_ddot = m v r + m s r^2 - w1 - m g sin(th)
+# (d_u = (X_u + X_uu|u_r|) u_r the surge damping; the servo pushes the mass with -w1 along the
+# slot).  Their difference is the hull alone,
+#   (m11 - m) u_dot = (m22 - m) v r - d_u + F + tau1 + w1 + m g sin(th),
+# and the slot row gives s_ddot = s r^2 - w1/m - (u_dot - v r) - g sin(th).
+
+def surge_slot_accel(p, th, u, v, r, s, w1, F, tau1, u_rel=None):
+    m = p["mass"]
+    ud = u if u_rel is None else u_rel
+    sn = math.sin(th)
+    u_dot = (((p["m22"] - m) * v * r - (p["x_u"] + p["x_uu"] * abs(ud)) * ud + F + tau1 + w1
+              + m * p["g"] * sn) / (p["m11"] - m))
+    s_ddot = s * r * r - w1 / m - (u_dot - v * r) - p["g"] * sn
+    return u_dot, s_ddot
+
+
+# --------------------------------------------------------------------------------------------
 # Plant right-hand side
 # --------------------------------------------------------------------------------------------
 
-def plant_rhs(p, X, F, w1c, tau):
-    """dX/dt for held inputs F (already saturated), w1c and disturbance tau = (tau1,tau2,tau3)."""
+def plant_rhs(p, X, F, w1c, tau, vc=None):
+    """dX/dt for held inputs F (already saturated), w1c (already clamped to w1_max), disturbance
+    tau = (tau1,tau2,tau3) and inertial water current vc = (c_x, c_y) or None (none).
+    p["model"] selects the paper's plant (default) or the first-principles one."""
     x, y, th, u, v, r, s, s_dot, w1 = X
     c = math.cos(th)
     sn = math.sin(th)
     # eq. (1): q_dot = R(theta) nu, theta_dot = r
     x_dot = c * u - sn * v
     y_dot = sn * u + c * v
-    # eq. (2) row 1 (damping of notes 2): m11 u_dot = m22 v r - X_u u - X_uu|u|u + F + w1 + tau1
-    u_dot = (p["m22"] * v * r - p["x_u"] * u - p["x_uu"] * abs(u) * u + F + w1 + tau[0]) / p["m11"]
-    # eq. (2) rows 2-3 with eq. (4): 2x2 solve (notes 3)
-    v_dot, r_dot = heave_pitch_accel(p, th, u, v, r, s, s_dot, tau[1], tau[2])
-    # eq. (19): s_ddot = s r^2 - w1/m
-    s_ddot = s * r * r - w1 / p["mass"]
+    if vc is None:
+        u_rel = v_rel = None
+    else:
+        # velocity relative to the water, nu_r = nu - R^T V_c (damping only)
+        u_rel = u - (c * vc[0] + sn * vc[1])
+        v_rel = v - (c * vc[1] - sn * vc[0])
+    # eq. (2) rows 2-3 with eq. (4): 2x2 solve (the same in both plants)
+    v_dot, r_dot = heave_pitch_accel(p, th, u, v, r, s, s_dot, tau[1], tau[2], v_rel)
+    if p.get("model", "paper") == "rigid-body":
+        u_dot, s_ddot = surge_slot_accel(p, th, u, v, r, s, w1, F, tau[0], u_rel)
+    else:
+        # eq. (2) row 1 (quadratic damping X_uu |u| u):
+        #   m11 u_dot = m22 v r - X_u u - X_uu|u|u + F + w1 + tau1
+        if u_rel is None:
+            u_dot = (p["m22"] * v * r - p["x_u"] * u - p["x_uu"] * abs(u) * u + F + w1
+                     + tau[0]) / p["m11"]
+        else:
+            u_dot = (p["m22"] * v * r - p["x_u"] * u_rel - p["x_uu"] * abs(u_rel) * u_rel + F
+                     + w1 + tau[0]) / p["m11"]
+        # eq. (19): s_ddot = s r^2 - w1/m
+        s_ddot = s * r * r - w1 / p["mass"]
     # eq. (21): T w1_dot + w1 = w1c
     w1_dot = (w1c - w1) / p["lag"]
     return [x_dot, y_dot, r, u_dot, v_dot, r_dot, s_dot, s_ddot, w1_dot]
@@ -166,12 +254,45 @@ def make_disturbance(dist_tbl):
     return tau_d
 
 
+def make_current(cur_tbl):
+    """Inertial water current V_c(t) = (c_x, c_y) from [current] x, y (arrays of "constant" and
+    "sine" terms, summed, as for the disturbance); None when there is no term at all."""
+    chans = []
+    for name in ("x", "y"):
+        terms = []
+        for term in cur_tbl.get(name, []):
+            kind = term["kind"]
+            if kind == "constant":
+                terms.append(("constant", float(term["value"]), 0.0, 0.0))
+            elif kind == "sine":
+                terms.append(("sine", float(term["amplitude"]), float(term["omega"]),
+                              float(term.get("phase", 0.0))))
+            else:
+                raise SystemExit("current term kind %r is not modelled here (constant, sine only)"
+                                 % kind)
+        chans.append(terms)
+    if not chans[0] and not chans[1]:
+        return None
+
+    def current(t):
+        out = []
+        for terms in chans:
+            acc = 0.0
+            for kind, a, w, ph in terms:
+                acc += a if kind == "constant" else a * math.sin(w * t + ph)
+            out.append(acc)
+        return out
+
+    return current
+
+
 # --------------------------------------------------------------------------------------------
 # Desired trajectories: ref(t) -> ((x_d, y_d), (xd_dot, yd_dot), (xd_ddot, yd_ddot))
 # --------------------------------------------------------------------------------------------
 
 def make_paper_dive(tr):
-    """Section 4 as corrected by notes 1: x_d = x0 + speed t;
+    """Section 4, read as a continuous curve (the printed 2 cos(0.01 t) - 2.2 jumps at both
+    joints; README, "Deviations", item 1): x_d = x0 + speed t;
     y_d = y0 (t <= t1), y0 - a(1 - cos(w(t - t1))) (t1 < t <= t1 + pi/w), y0 - 2a (after)."""
     x0 = float(tr["x0"]); speed = float(tr["speed"])
     y0 = float(tr["y0"]); a = float(tr["amplitude"]); w = float(tr["omega"])
@@ -310,7 +431,7 @@ def make_reference(tr):
 
 
 # --------------------------------------------------------------------------------------------
-# Backstepping controller (Section 2, Step 1-2; Section 3; notes 4-7)
+# Backstepping controller (Section 2, Step 1-2; Section 3)
 # --------------------------------------------------------------------------------------------
 
 def error_and_gamma(th, q, qd, qd_dot):
@@ -325,15 +446,15 @@ def error_and_gamma(th, q, qd, qd_dot):
 
 
 def sigma_law(pc, gains, e1, e2, u, v, g1, g2, w1, w2):
-    """sigma = B^-1 (-h - M^-1 e_q - k_z M^-1 z2)   (notes 4; printed form before eq. 11 is
-    garbled).  Returns (sigma1, sigma2, z21, z22, b22)."""
+    """sigma = B^-1 (-h - M^-1 e_q - k_z M^-1 z2)   (the form that gives the -k_z z2^T z2 term of
+    eq. (12); the printed form before eq. (11) is garbled).  Returns (sigma1, sigma2, z21, z22, b22)."""
     m11 = pc["m11"]; m22 = pc["m22"]
     k_e = gains["k_e"]; k_z = gains["k_z"]
     d1, d2 = gains["delta"]
     # z1 = nu - nu^d = nu + k_e M^-1 e_q ; z2 = z1 - delta
     z21 = u + k_e * e1 / m11 - d1
     z22 = v + k_e * e2 / m22 - d2
-    # h = -D(nu) nu + w + k_e (nu - R^T q_d_dot)    (eq. 9), D of notes 2, w = [w1, w2] (no tau_d)
+    # h = -D(nu) nu + w + k_e (nu - R^T q_d_dot)    (eq. 9), quadratic D, w = [w1, w2] (no tau_d)
     hv1 = -(pc["x_u"] + pc["x_uu"] * abs(u)) * u + w1 + k_e * (u - g1)
     hv2 = -(pc["y_v"] + pc["y_vv"] * abs(v)) * v + w2 + k_e * (v - g2)
     c1 = -hv1 - e1 / m11 - k_z * z21 / m11
@@ -347,7 +468,7 @@ def sigma_law(pc, gains, e1, e2, u, v, g1, g2, w1, w2):
 
 
 def alpha_dot_law(pc, gains, th, e1, e2, u, v, r, g1, g2, qd_ddot, w2, b22):
-    """alpha_dot = d/dt sigma[1] along the model (notes 5), w held constant.
+    """alpha_dot = d/dt sigma[1] along the model eq. (5), w held constant.
 
     sigma[1] = c2 / b22 with
         c2 = (Y_v + Y_vv|v|) v - w2 - k_e (v - g2) - e2/m22 - k_z (v + k_e e2/m22 - d2)/m22
@@ -381,22 +502,31 @@ def backstepping(pc, gains, limits, X, ref_t):
 
     e1, e2, g1, g2 = error_and_gamma(th, (x, y), qd, qd_dot)
 
-    # controller's v_dot, r_dot: same 2x2 solve on its own model, tau = 0 (notes 6)
+    # controller's v_dot, r_dot: same 2x2 solve on its own model, tau = 0 (Remark 3)
     v_dot, r_dot = heave_pitch_accel(pc, th, u, v, r, s, s_dot, 0.0, 0.0)
-    # eq. (4) as corrected by notes 3, and A of Section 1: w3 = -sA + w3', w3' = s w2
+    # eq. (4) (w2 with s r_dot: the printed s r r_dot has the wrong units), and A of Section 1:
+    # w3 = -sA + w3', w3' = s w2
     w2 = -m * (2.0 * s_dot * r + s * r_dot)
     A = m * (pc["g"] * math.cos(th) + v_dot + u * r)
     guarded = False
-    if abs(A) < gains["a_min"]:                 # notes 6: keep sign, clamp magnitude from below
+    if abs(A) < gains["a_min"]:                 # Section 1's regulation of A: keep sign, clamp |A|
         A = gains["a_min"] if A >= 0.0 else -gains["a_min"]
         guarded = True
 
-    # Step 1: sigma (notes 4), F = [1,0] sigma (eq. 11), saturated (Remark 1)
-    sigma1, alpha, z21, z22, b22 = sigma_law(pc, gains, e1, e2, u, v, g1, g2, w1, w2)
+    # Step 1: sigma, F = [1,0] sigma (eq. 11), saturated (Remark 1)
+    # The surge interaction of eq. (9)'s h is w1 (the paper).  With surge_interaction = "hull"
+    # (mmauv's servo = "full") it is the force the first-principles hull feels, w1 + m g sin(th),
+    # the servo force plus the mass's weight along the slot (the term m (u_dot - v r) is left
+    # out: a few mN in the paper's experiments).
+    if gains.get("surge_interaction", "servo") == "hull":
+        w1_h = w1 + m * pc["g"] * math.sin(th)
+    else:
+        w1_h = w1
+    sigma1, alpha, z21, z22, b22 = sigma_law(pc, gains, e1, e2, u, v, g1, g2, w1_h, w2)
     F_raw = sigma1
     F = min(max(F_raw, limits["f_min"]), limits["f_max"])
 
-    # Step 2: z3 = r - [0,1] sigma, s from eq. (14) saturated to [-l/2, l/2] (notes 7)
+    # Step 2: z3 = r - [0,1] sigma, s from eq. (14) saturated to [-l/2, l/2] (Remark 1)
     z3 = r - alpha
     alpha_dot = alpha_dot_law(pc, gains, th, e1, e2, u, v, r, g1, g2, qd_ddot, w2, b22)
     # h1 = (m11 - m22) u v - N_r r - N_rr|r|r + w3''   (eq. 13), w3'' = s w2 (no tau_d)
@@ -408,10 +538,27 @@ def backstepping(pc, gains, limits, X, ref_t):
     s_c = min(max(s_raw, -half_l), half_l)
 
     # Section 3: point-mass servo
-    s_ddot = s * r * r - w1 / m                                            # eq. (19)
-    w1d = m * (gains["k_d"] * s_dot + s * r * r + gains["k_p"] * (s - s_c))  # eq. (20)
-    w1d_dot = m * (gains["k_d"] * s_ddot + s_dot * r * r + 2.0 * s * r * r_dot
-                   + gains["k_p"] * s_dot)                                 # s_c_dot = 0 (notes 7)
+    servo = gains.get("servo", "paper")
+    if servo == "paper":
+        s_ddot = s * r * r - w1 / m                                            # eq. (19)
+        w1d = m * (gains["k_d"] * s_dot + s * r * r + gains["k_p"] * (s - s_c))  # eq. (20)
+        w1d_dot = m * (gains["k_d"] * s_ddot + s_dot * r * r + 2.0 * s * r * r_dot
+                       + gains["k_p"] * s_dot)                             # s_c_dot = 0 (Section 3)
+        a_hull = None
+    else:
+        # Full servo (docs/model.md §11): the first-principles slot law of the controller's model
+        # s_ddot = s r^2 - w1/m - (u_dot - v r) - g sin(th), with u_dot of its (u, s) rows at the
+        # measured state, the measured w1 and this sample's unsaturated thrust demand; no
+        # disturbance, no current, no restoring moment.
+        u_dot_m, s_ddot = surge_slot_accel(pc, th, u, v, r, s, w1, F_raw, 0.0)
+        a_hull = u_dot_m - v * r
+        g_ = pc["g"]
+        ff = a_hull if servo == "full" else 0.0          # "gravity": without the a_hull term
+        w1d = m * (gains["k_d"] * s_dot + s * r * r + gains["k_p"] * (s - s_c) - ff
+                   - g_ * math.sin(th))
+        # a_hull held over the sample (its derivative neglected), s_c_dot = 0
+        w1d_dot = m * (gains["k_d"] * s_ddot + s_dot * r * r + 2.0 * s * r * r_dot
+                       + gains["k_p"] * s_dot - g_ * math.cos(th) * r)
     w1c = w1 + T * w1d_dot - gains["k_w"] * T * (w1 - w1d)                 # after eq. (22)
 
     # V3 (Step 2)
@@ -421,7 +568,8 @@ def backstepping(pc, gains, limits, X, ref_t):
 
     return {"F": F, "F_raw": F_raw, "alpha": alpha, "alpha_dot": alpha_dot, "z3": z3,
             "s_raw": s_raw, "s_c": s_c, "w1c": w1c, "w1d": w1d, "e1": e1, "e2": e2,
-            "V3": V3, "guarded": guarded, "A": A, "w2": w2}
+            "V3": V3, "guarded": guarded, "A": A, "w2": w2, "r_dot": r_dot,
+            "w1d_dot": w1d_dot, "s_ddot_m": s_ddot, "a_hull": a_hull}
 
 
 # --------------------------------------------------------------------------------------------
@@ -461,7 +609,30 @@ def fmt(v):
     return "" if v is None else repr(float(v))
 
 
-def simulate(sc, out_path):
+def diverged(p, X):
+    """mmauv's divergence test (README, "Deviations", item 6): a non-finite state or one beyond
+    |x|, |y| > 1e6 m, |u|, |v| > 100 m/s, |r| > 100 rad/s, |s| > 1000 l, |s_dot| > 1000 m/s,
+    |w1| > 1e7 N.  Returns a description or None."""
+    names = ("x", "y", "theta", "u", "v", "r", "s", "s_dot", "w1")
+    bounds = (1e6, 1e6, math.inf, 100.0, 100.0, 100.0, 1000.0 * p["slot_length"], 1000.0, 1e7)
+    for name, val, lim in zip(names, X, bounds):
+        if not math.isfinite(val):
+            return "%s is not finite" % name
+        if abs(val) > lim:
+            return "|%s| = %g > %g" % (name, abs(val), lim)
+    return None
+
+
+def clamp_servo(w1c, w1_max):
+    """Servo command limit: w1c_applied = clamp(w1c, -w1_max, w1_max) (inf: unchanged)."""
+    if w1_max == math.inf:
+        return w1c
+    return min(max(w1c, -w1_max), w1_max)
+
+
+def simulate(sc, out_path, stats=None):
+    """Runs scenario sc and writes the CSV to out_path.  Returns the number of samples where the
+    |A| guard acted.  If stats is a dict it receives "diverged" (None or (t, reason))."""
     sim = sc["simulation"]
     duration = float(sim["duration"])
     h = float(sim["step"])
@@ -475,8 +646,8 @@ def simulate(sc, out_path):
     mm = sc["moving_mass"]
     if bool(mm.get("end_stops", False)):
         print("warning: end_stops = true, but slot end stops are NOT modelled here "
-              "(unconstrained paper model)", file=sys.stderr)
-    if h / p["lag"] >= RK4_REAL_STABILITY:       # notes 7
+              "(unconstrained slot)", file=sys.stderr)
+    if h / p["lag"] >= RK4_REAL_STABILITY:       # RK4 on eq. (21)
         raise SystemExit("step/lag = %g >= %g: RK4 unstable on the lag equation (21)"
                          % (h / p["lag"], RK4_REAL_STABILITY))
 
@@ -485,6 +656,7 @@ def simulate(sc, out_path):
     limits = {"f_min": float(sc["thruster"]["f_min"]), "f_max": float(sc["thruster"]["f_max"])}
     ref = make_reference(sc["trajectory"])
     tau_d = make_disturbance(sc.get("disturbance", {}))
+    current = make_current(sc.get("current", {}))
 
     if kind == "backstepping":
         pc = controller_params(p, ctl.get("model_error", {}))
@@ -492,6 +664,20 @@ def simulate(sc, out_path):
         gains["delta"] = (float(ctl["delta"][0]), float(ctl["delta"][1]))
         if gains["delta"][0] == 0.0:
             raise SystemExit("delta[0] must be nonzero (B singular)")
+        gains["servo"] = str(ctl.get("servo", "paper"))
+        if gains["servo"] not in ("paper", "full", "gravity"):
+            raise SystemExit("controller.servo must be \"paper\" or \"full\" (or the validation-only"
+                             " \"gravity\"), not %r" % gains["servo"])
+        # mmauv's servo = "full" also reads the surge interaction of eq. (9)'s h as the force
+        # the first-principles hull feels (docs/model.md §11); the key lets the ablations of
+        # docs/model.md §11 switch it separately.
+        default = "hull" if gains["servo"] == "full" else "servo"
+        gains["surge_interaction"] = str(ctl.get("surge_interaction", default))
+        if gains["surge_interaction"] not in ("servo", "hull"):
+            raise SystemExit("controller.surge_interaction must be \"servo\" or \"hull\"")
+        if gains["servo"] != "paper" and not pc["m11"] > pc["mass"]:
+            raise SystemExit("controller.servo = %r needs the controller's m11 > mass"
+                             % gains["servo"])
     elif kind == "open-loop":
         ol = make_open_loop(ctl)
     else:
@@ -501,11 +687,16 @@ def simulate(sc, out_path):
     X = [float(ini[k]) for k in ("x", "y", "theta", "u", "v", "r", "s", "s_dot", "w1")]
 
     guard_count = 0
+    lost = None
     lines = [CSV_HEADER]
     for k in range(N + 1):
         t = float(k * n) * h
         ref_t = ref(t)
         (xd, yd) = ref_t[0]
+        why = diverged(p, X)
+        if why is not None:
+            lost = (t, why)
+            break
         if kind == "backstepping":
             out = backstepping(pc, gains, limits, X, ref_t)
             if out["guarded"]:
@@ -516,19 +707,33 @@ def simulate(sc, out_path):
             F_ol, w1c = ol(t)
             F = min(max(F_ol, limits["f_min"]), limits["f_max"])
             e1 = e2 = s_c = V3 = None
+        w1c = clamp_servo(w1c, p["w1_max"])          # the applied command (written to the CSV)
         row = [t] + X + [xd, yd, X[0] - xd, X[1] - yd, e1, e2, F, s_c, w1c, V3]
         lines.append(",".join(fmt(c) for c in row))
         if k == N:
             break
 
-        def f(tt, XX, F=F, w1c=w1c):
-            return plant_rhs(p, XX, F, w1c, tau_d(tt))
+        if current is None:
+            def f(tt, XX, F=F, w1c=w1c):
+                return plant_rhs(p, XX, F, w1c, tau_d(tt))
+        else:
+            def f(tt, XX, F=F, w1c=w1c):
+                return plant_rhs(p, XX, F, w1c, tau_d(tt), current(tt))
 
-        for i in range(k * n, (k + 1) * n):
-            X = rk4_step(f, float(i) * h, X, h)
+        try:
+            for i in range(k * n, (k + 1) * n):
+                X = rk4_step(f, float(i) * h, X, h)
+        except (OverflowError, ValueError, ZeroDivisionError) as exc:
+            lost = (t, "arithmetic failure in the step after t = %g: %s" % (t, exc))
+            break
 
     with open(out_path, "w") as fh:
         fh.write("\n".join(lines) + "\n")
+    if stats is not None:
+        stats["diverged"] = lost
+    if lost is not None:
+        print("diverged at t = %g: %s (CSV written up to the last sample before)" % lost,
+              file=sys.stderr)
     return guard_count
 
 
@@ -598,7 +803,7 @@ def selfcheck():
         worst = max(worst, abs(res2), abs(res3))
     report("max residual", worst, 1e-11)
 
-    # shared random controller states
+    # common random controller states
     def random_case(name):
         pc = controller_params(p, {k: rnd.uniform(-0.05, 0.05) for k in PARAM_KEYS})
         gains = {"k_e": rnd.uniform(10, 100), "k_z": rnd.uniform(10, 100),
@@ -628,7 +833,7 @@ def selfcheck():
         return sigma_law(pc, gains, e1, e2, u, v, g1, g2, w1, w2)
 
     # 3. alpha_dot vs central finite difference of alpha along the flow (w frozen)
-    print("3. alpha_dot (analytic, notes 5) vs central FD of alpha along the flow, w frozen")
+    print("3. alpha_dot (analytic) vs central FD of alpha along the flow, w frozen")
     for name in refs:
         worst = 0.0
         for _ in range(8):
@@ -753,6 +958,96 @@ def selfcheck():
         ok = False
         print("  FAIL")
 
+    # 7-10: the first-principles plant (docs/model.md §11) and the full servo
+    rnd2 = random.Random(777)
+    prb = dict(p, model="rigid-body", hull_mass=180.0, bg=0.01)
+
+    print("7. rigid-body plant: dE/dt == F u - damping power - w1 s_dot + tau . nu")
+    worst = 0.0
+    for _ in range(50):
+        X = [0.0, 0.0, rnd2.uniform(-1, 1), rnd2.uniform(-1, 1), rnd2.uniform(-.5, .5),
+             rnd2.uniform(-.5, .5), rnd2.uniform(-.1, .1), rnd2.uniform(-.2, .2),
+             rnd2.uniform(-3, 3)]
+        Fk = rnd2.uniform(0, 50)
+        tau7 = [rnd2.uniform(-1, 1) for _ in range(3)]
+        d = plant_rhs(prb, X, Fk, 0.0, tau7)
+        _, _, th, u, v, r, s, sd, w1 = X
+        m = prb["mass"]; g = prb["g"]; kr = prb["hull_mass"] * g * prb["bg"]
+        ud, vd, rd, sdd = d[3], d[4], d[5], d[7]
+        # E = 1/2 m11 u^2 + m u s_dot + 1/2 m s_dot^2 + 1/2 m22 v^2 + m s v r
+        #     + 1/2 (m33 + m s^2) r^2 - m_h g bg cos(th) + m g s sin(th)
+        dE = (prb["m11"] * u * ud + m * (ud * sd + u * sdd) + m * sd * sdd + prb["m22"] * v * vd
+              + m * (sd * v * r + s * vd * r + s * v * rd) + prb["m33"] * r * rd
+              + m * s * sd * r * r + m * s * s * r * rd + kr * math.sin(th) * r
+              + m * g * (sd * math.sin(th) + s * math.cos(th) * r))
+        damp = ((prb["x_u"] + prb["x_uu"] * abs(u)) * u * u + (prb["y_v"] + prb["y_vv"] * abs(v)) * v * v
+                + (prb["n_r"] + prb["n_rr"] * abs(r)) * r * r)
+        P = Fk * u - damp - w1 * sd + tau7[0] * u + tau7[1] * v + tau7[2] * r
+        worst = max(worst, abs(dE - P) / max(1.0, abs(P)))
+    report("max rel. residual", worst, 1e-12)
+
+    print("8. full servo on the rigid-body plant (exact model): s_ddot == -k_d s_dot - k_p z_s"
+          " - (w1 - w1d)/m, and eq. (23) with a_hull held")
+    worst_s = worst_w = worst_fd = 0.0
+    prb0 = dict(p, model="rigid-body")
+    for _ in range(10):
+        pc, gains, t, X = random_case("sine")
+        pc = controller_params(p, {})
+        gains["servo"] = "full"
+        out = backstepping(pc, gains, {"f_min": -1e9, "f_max": 1e9}, X, refs["sine"](t))
+        d = plant_rhs(prb0, X, out["F"], out["w1c"], (0.0, 0.0, 0.0))
+        m = p["mass"]
+        pred = -gains["k_d"] * X[7] - gains["k_p"] * (X[6] - out["s_c"]) - (X[8] - out["w1d"]) / m
+        worst_s = max(worst_s, abs(d[7] - pred), abs(out["s_ddot_m"] - d[7]))
+        a_h = out["a_hull"]
+
+        def w1d_of(Y, s_c=out["s_c"], a_h=a_h):
+            return m * (gains["k_d"] * Y[7] + Y[6] * Y[5] ** 2 + gains["k_p"] * (Y[6] - s_c) - a_h
+                        - p["g"] * math.sin(Y[2]))
+        f = lambda tt, Y: plant_rhs(prb0, Y, out["F"], out["w1c"], (0.0, 0.0, 0.0))
+        def cd(eps):
+            return (w1d_of(rk4_step(f, t, X, eps)) - w1d_of(rk4_step(f, t, X, -eps))) / (2 * eps)
+        fd = (4.0 * cd(5e-4) - cd(1e-3)) / 3.0          # Richardson: O(eps^4)
+        worst_fd = max(worst_fd, abs(fd - out["w1d_dot"]) / max(1.0, abs(fd)))
+        lhs = (out["w1c"] - X[8]) / pc["lag"] - fd
+        worst_w = max(worst_w, abs(lhs + gains["k_w"] * (X[8] - out["w1d"])))
+    report("slot closed loop: max residual", worst_s, 1e-11)
+    report("w1d_dot vs central FD of w1d along the plant: max rel. error", worst_fd, 1e-9)
+    report("eq. (23) with the full servo (central FD of w1d): max residual", worst_w, 1e-9)
+
+    print("9. RK4 order on the rigid-body plant")
+
+    def plant_run_rb(h, T_end=1.6):
+        f = lambda t, Y: plant_rhs(prb, Y, 120.0, -0.5, tau(t))
+        Y = list(X0)
+        for i in range(round(T_end / h)):
+            Y = rk4_step(f, float(i) * h, Y, h)
+        return Y
+    Yref = plant_run_rb(0.01 / 16)
+    errs = []
+    for hh in (0.04, 0.02, 0.01):
+        Y = plant_run_rb(hh)
+        errs.append(max(abs(a - b) for a, b in zip(Y, Yref)))
+    print("  rigid-body (constant inputs, sine tau_d, bg): errors %s, ratios %.2f %.2f"
+          % (["%.3e" % e_ for e_ in errs], errs[0] / errs[1], errs[1] / errs[2]))
+    if not (12 < errs[0] / errs[1] < 20 and 12 < errs[1] / errs[2] < 20):
+        ok = False
+        print("  FAIL")
+
+    print("10. servo clamp, static balance against the restoring moment")
+    e = abs(clamp_servo(5.0, 2.0) - 2.0) + abs(clamp_servo(-5.0, 2.0) + 2.0)
+    e += abs(clamp_servo(1.5, 2.0) - 1.5) + abs(clamp_servo(-1e300, math.inf) + 1e300)
+    report("clamp(w1c, -w1_max, w1_max)", e, 0.0)
+    worst = 0.0
+    for th in (-0.05, 0.02, 0.055):
+        s_eq = -prb["hull_mass"] * prb["bg"] / prb["mass"] * math.tan(th)
+        w1_eq = -prb["mass"] * prb["g"] * math.sin(th)
+        d = plant_rhs(prb, [0.0, 0.0, th, 0.0, 0.0, 0.0, s_eq, 0.0, w1_eq], 0.0, w1_eq,
+                      (0.0, 0.0, 0.0))
+        worst = max(worst, max(abs(c_) for c_ in d))
+    report("rigid-body at rest with s = -(m_h bg/m) tan(th), w1 = -m g sin(th): max |dX/dt|",
+           worst, 1e-14)
+
     print("SELFCHECK", "PASSED" if ok else "FAILED")
     return 0 if ok else 1
 
@@ -766,13 +1061,14 @@ def main(argv):
     with open(argv[1], "rb") as fh:
         sc = tomllib.load(fh)
     t0 = time.perf_counter()
-    guard_count = simulate(sc, argv[2])
+    stats = {}
+    guard_count = simulate(sc, argv[2], stats)
     dt = time.perf_counter() - t0
     msg = "%s: wrote %s in %.2f s" % (sc.get("name", argv[1]), argv[2], dt)
     if sc["controller"]["kind"] == "backstepping":
-        msg += "; |A| guard (notes 6) acted on %d samples" % guard_count
+        msg += "; |A| guard acted on %d samples" % guard_count
     print(msg, file=sys.stderr)
-    return 0
+    return 0 if stats["diverged"] is None else 1
 
 
 if __name__ == "__main__":

@@ -250,12 +250,14 @@ fn print_summary(name: &str, settle: f64, s: &Summary) {
     }
     let pct = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{:.1}%", 100.0 * v));
     println!(
-        "  max |s| {} m; F in [{}, {}] N; F saturated {}, s_c saturated {}",
+        "  max |s| {} m, max |w1| {} N; F in [{}, {}] N; F saturated {}, s_c saturated {}, w1c saturated {}",
         f(s.max_abs_s),
+        f(s.max_abs_w1),
         f(s.f_min),
         f(s.f_max),
         pct(s.frac_f_saturated),
-        pct(s.frac_s_saturated)
+        pct(s.frac_s_saturated),
+        pct(s.frac_w1c_saturated)
     );
     let counters: Vec<String> = s
         .counters

@@ -65,10 +65,12 @@ pub mod state;
 
 pub use control::{
     Backstepping, BacksteppingGains, Command, Controller, Offset, OpenLoop, PointMassServo,
-    ServoGains, Signal, saturate,
+    ServoGains, ServoLaw, Signal, saturate,
 };
 pub use disturbance::{Disturbance, DisturbanceTerm, EnvSample, Environment};
 pub use params::{Model, ModelError, ModelParams, MovingMassParams, ThrusterLimits, VehicleParams};
-pub use plant::{Dynamics, EndStops, PaperModel, Plant, PlantInput, SlotContact, StepReport};
+pub use plant::{
+    Dynamics, EndStops, PaperModel, Plant, PlantInput, RigidBody, SlotContact, StepReport,
+};
 pub use reference::{RefSample, Reference};
 pub use state::State;

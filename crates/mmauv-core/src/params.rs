@@ -30,6 +30,13 @@ pub struct VehicleParams {
     pub n_rr: f64,
     /// Gravitational acceleration, m/s^2 (not given by the paper; 9.81).
     pub g: f64,
+    /// Distance of the hull's centre of gravity below its centre of buoyancy, m (paper: 0, the
+    /// hull's mass spread uniformly). With `hull_mass` it gives the restoring moment
+    /// `-hull_mass g bg sin(theta)` in pitch (`docs/model.md` §11).
+    pub bg: f64,
+    /// The hull's own mass `m_h` (without the moving mass and the added mass), kg: the weight
+    /// whose offset `bg` makes the restoring moment (paper: unused; 0 here by default).
+    pub hull_mass: f64,
 }
 
 impl Default for VehicleParams {
@@ -45,6 +52,8 @@ impl Default for VehicleParams {
             n_r: 50.0,
             n_rr: 100.0,
             g: 9.81,
+            bg: 0.0,
+            hull_mass: 0.0,
         }
     }
 }
@@ -137,6 +146,8 @@ impl ModelParams {
                 n_r: p(v.n_r, e.n_r),
                 n_rr: p(v.n_rr, e.n_rr),
                 g: p(v.g, e.g),
+                bg: v.bg,
+                hull_mass: v.hull_mass,
             },
             moving_mass: MovingMassParams {
                 mass: p(self.moving_mass.mass, e.mass),
@@ -162,6 +173,10 @@ pub struct Model {
     pub(crate) mg: f64,
     /// `l / 2`, m.
     pub(crate) half_slot: f64,
+    /// `hull_mass g bg`, N m: the restoring moment is `-restoring sin(theta)`.
+    pub(crate) restoring: f64,
+    /// `1 / (m11 - m)`: the hull's own surge inertia in the first-principles model.
+    pub(crate) inv_m11_hull: f64,
 }
 
 impl Model {
@@ -179,6 +194,8 @@ impl Model {
             munk: v.m11 - v.m22,
             mg: mm.mass * v.g,
             half_slot: 0.5 * mm.slot_length,
+            restoring: v.hull_mass * v.g * v.bg,
+            inv_m11_hull: 1.0 / (v.m11 - mm.mass),
         }
     }
 
@@ -208,7 +225,8 @@ impl Model {
         [[v.m22, ms], [ms, v.m33 + ms * s]]
     }
 
-    /// Heave and pitch accelerations `(v_dot, r_dot)` of eqs. (2) and (4).
+    /// Heave and pitch accelerations `(v_dot, r_dot)` of eqs. (2) and (4), the same in the
+    /// paper's model and the first-principles one (`docs/model.md` §4.3, §11).
     ///
     /// Substituting `w2 = -m(2 s_dot r + s r_dot)` and
     /// `w3 = s(-m g cos(theta) - m v_dot - m u r + w2)` into the heave and pitch rows of eq. (2)
@@ -221,13 +239,14 @@ impl Model {
     /// ```
     ///
     /// solved in closed form (the determinant `m22 m33 + m s^2 (m22 - m)` is positive whenever
-    /// `m22 > m`). `v_rel` is the heave velocity relative to the water that the damping acts
-    /// on (`v` when there is no current).
+    /// `m22 > m`). `tau3` also carries the hull's restoring moment `-hull_mass g bg sin(theta)`
+    /// (zero in the paper). `v_rel` is the heave velocity relative to the water that the
+    /// damping acts on (`v` when there is no current).
     #[inline(always)]
     pub fn heave_pitch_accel(
         &self,
         st: &State,
-        cos_theta: f64,
+        (sin_theta, cos_theta): (f64, f64),
         v_rel: f64,
         tau_v: f64,
         tau_r: f64,
@@ -238,6 +257,7 @@ impl Model {
         let ms = m * s;
         let two_m_sdot_r = 2.0 * m * st.s_dot * r;
         let rhs_v = -p.m11 * u * r - (p.y_v + p.y_vv * v_rel.abs()) * v_rel - two_m_sdot_r + tau_v;
+        let tau_r = tau_r - self.restoring * sin_theta;
         let rhs_r = self.munk * u * st.v
             - (p.n_r + p.n_rr * r.abs()) * r
             - s * (self.mg * cos_theta + m * u * r + two_m_sdot_r)
@@ -249,6 +269,50 @@ impl Model {
             (p.m22 * rhs_r - ms * rhs_v) * inv_det,
         )
     }
+
+    /// Surge and slot accelerations `(u_dot, s_ddot)` of the first-principles model
+    /// (`docs/model.md` §11): the coupled rows
+    ///
+    /// ```text
+    /// [ m11  m ] [u_dot ]   [ m22 v r + m s r^2 + F - (X_u + X_uu |u_rel|) u_rel + tau1 ]
+    /// [ m    m ] [s_ddot] = [ m v r + m s r^2 - w1 - m g sin(theta)                      ]
+    /// ```
+    ///
+    /// solved in closed form (the determinant `m (m11 - m)` is positive whenever `m11 > m`):
+    /// `u_dot = (R1 - R2) / (m11 - m)`, `s_ddot = R2 / m - u_dot`, which is
+    /// `s_ddot = s r^2 - w1/m - (u_dot - v r) - g sin(theta)`.
+    #[inline(always)]
+    pub fn surge_slot_accel(
+        &self,
+        st: &State,
+        sin_theta: f64,
+        u_rel: f64,
+        thrust: f64,
+        tau_u: f64,
+    ) -> (f64, f64) {
+        let (r1, r2) = self.surge_slot_rhs(st, sin_theta, u_rel, thrust, tau_u);
+        let u_dot = (r1 - r2) * self.inv_m11_hull;
+        (u_dot, r2 * self.inv_mass - u_dot)
+    }
+
+    /// The right-hand sides `(R1, R2)` of [`Model::surge_slot_accel`].
+    #[inline(always)]
+    pub fn surge_slot_rhs(
+        &self,
+        st: &State,
+        sin_theta: f64,
+        u_rel: f64,
+        thrust: f64,
+        tau_u: f64,
+    ) -> (f64, f64) {
+        let p = self.vehicle();
+        let m = self.mass();
+        let common = m * st.s * st.r * st.r;
+        let r1 =
+            p.m22 * st.v * st.r + common + thrust - (p.x_u + p.x_uu * u_rel.abs()) * u_rel + tau_u;
+        let r2 = m * st.v * st.r + common - st.w1 - self.mg * sin_theta;
+        (r1, r2)
+    }
 }
 
 use crate::State;
@@ -256,7 +320,7 @@ use crate::State;
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::math::cos;
+    use crate::math::{cos, sin};
 
     #[test]
     fn perturbed_scales_each_parameter_by_its_own_error_only() {
@@ -292,7 +356,8 @@ mod tests {
             ..State::default()
         };
         let (tau_v, tau_r) = (0.7, -0.2);
-        let (v_dot, r_dot) = model.heave_pitch_accel(&st, cos(st.theta), st.v, tau_v, tau_r);
+        let (v_dot, r_dot) =
+            model.heave_pitch_accel(&st, (sin(st.theta), cos(st.theta)), st.v, tau_v, tau_r);
         let w2 = -m * (2.0 * st.s_dot * st.r + st.s * r_dot);
         let w3 = st.s * (-m * p.g * cos(st.theta) - m * v_dot - m * st.u * st.r + w2);
         let heave = -p.m11 * st.u * st.r - p.y_v * st.v - p.y_vv * st.v.abs() * st.v + w2 + tau_v;

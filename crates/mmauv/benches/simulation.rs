@@ -41,6 +41,7 @@ fn plant() -> Plant<PaperModel> {
     Plant {
         dynamics: PaperModel::new(Model::new(ModelParams::default())),
         thruster: ThrusterLimits::default(),
+        w1_max: f64::INFINITY,
         end_stops: None,
     }
 }

@@ -53,6 +53,8 @@ pub struct Metrics {
     settled: ErrorStats,
     last_error: [f64; 2],
     max_s: f64,
+    max_w1: f64,
+    w1c_saturated: u64,
     f_lo: f64,
     f_hi: f64,
     samples: u64,
@@ -72,6 +74,8 @@ impl Metrics {
             settled: ErrorStats::default(),
             last_error: [f64::NAN; 2],
             max_s: 0.0,
+            max_w1: 0.0,
+            w1c_saturated: 0,
             f_lo: f64::INFINITY,
             f_hi: f64::NEG_INFINITY,
             samples: 0,
@@ -127,6 +131,8 @@ impl Metrics {
                 .iter()
                 .map(|(name, n)| (name.to_string(), *n))
                 .collect(),
+            max_abs_w1: (self.samples > 0).then_some(self.max_w1),
+            frac_w1c_saturated: (self.samples > 0).then(|| self.w1c_saturated as f64 / n),
             mmauv_version: env!("CARGO_PKG_VERSION").to_string(),
             scenario_sha256: None,
         }
@@ -153,6 +159,10 @@ impl Recorder for Metrics {
         }
         self.samples += 1;
         self.max_s = self.max_s.max(sample.state.s.abs());
+        self.max_w1 = self.max_w1.max(sample.state.w1.abs());
+        if sample.applied.w1c != sample.command.w1c {
+            self.w1c_saturated += 1;
+        }
         let f = sample.applied.thrust;
         self.f_lo = self.f_lo.min(f);
         self.f_hi = self.f_hi.max(f);
@@ -244,6 +254,10 @@ pub struct Summary {
     /// which the guard on `A` acted).
     #[serde(flatten)]
     pub counters: BTreeMap<String, u64>,
+    /// `max |w1|`, the largest force of the servo, N.
+    pub max_abs_w1: Option<f64>,
+    /// Fraction of samples whose servo command was beyond `moving_mass.w1_max`.
+    pub frac_w1c_saturated: Option<f64>,
     /// The mmauv version that made the run.
     pub mmauv_version: String,
     /// SHA-256 of the resolved scenario (`scenario.toml`), hexadecimal: set where a run is
@@ -253,8 +267,8 @@ pub struct Summary {
 
 impl Summary {
     /// Names of the numeric metrics every run has, as in `summary.json`, in the order of a
-    /// campaign's `runs.csv` (where the controller's counters come between these and
-    /// [`Summary::TAIL`]).
+    /// campaign's `runs.csv`, where the controller's counters come between these and
+    /// [`Summary::TAIL`] (metrics added later are at the end of `TAIL`).
     pub const METRICS: [&'static str; 23] = [
         "t_end",
         "max_abs_ex",
@@ -282,7 +296,8 @@ impl Summary {
     ];
 
     /// The last numeric metrics of `runs.csv`, after the controller's counters.
-    pub const TAIL: [&'static str; 2] = ["samples", "diverged_at"];
+    pub const TAIL: [&'static str; 4] =
+        ["samples", "diverged_at", "max_abs_w1", "frac_w1c_saturated"];
 
     /// The metric called `name` (one of [`Summary::METRICS`], [`Summary::TAIL`] or a counter),
     /// `None` when it does not apply.
@@ -313,6 +328,8 @@ impl Summary {
             "frac_s_saturated" => return self.frac_s_saturated,
             "end_stop_contacts" => self.end_stop_contacts as f64,
             "time_at_stop" => self.time_at_stop,
+            "max_abs_w1" => return self.max_abs_w1,
+            "frac_w1c_saturated" => return self.frac_w1c_saturated,
             counter => return self.counters.get(counter).map(|n| *n as f64),
         })
     }

@@ -15,7 +15,10 @@
 //! 4. The point-mass servo command `w1c = w1 + T w1d_dot - k_w T (w1 - w1d)` with `w1d` of
 //!    eq. (20) (Section 3, [`PointMassServo`]).
 
-use crate::control::{Command, Controller, Offset, PointMassServo, ServoGains, Signal, saturate};
+use crate::control::servo::ServoContext;
+use crate::control::{
+    Command, Controller, Offset, PointMassServo, ServoGains, ServoLaw, Signal, saturate,
+};
 use crate::math::sin_cos;
 use crate::{Model, RefSample, State};
 
@@ -247,7 +250,7 @@ impl Backstepping {
         Ok(Backstepping {
             model,
             gains,
-            servo: PointMassServo::new(model, servo),
+            servo: PointMassServo::new(model, servo, ServoLaw::Paper),
             mode,
             b_inv_22: -1.0 / (p.m11 * gains.delta[0]),
             m11_m22: p.m11 * p.m22,
@@ -255,6 +258,16 @@ impl Backstepping {
             last: TrackingSignals::default(),
             guarded: 0,
         })
+    }
+
+    /// The controller with its point-mass servo designed on `law`. With [`ServoLaw::Full`] the
+    /// tracking law's `h` of eq. (9) also takes the force the hull feels in surge from the
+    /// first-principles slot: `w1 + m g sin(theta)`, the servo force plus the weight of the
+    /// mass that the servo passes on to the hull (`docs/model.md` §11; the hull-acceleration
+    /// part of that force, a few millimetres of tracking error, is left out).
+    pub fn with_servo_law(mut self, law: ServoLaw) -> Self {
+        self.servo = PointMassServo::new(self.model, *self.servo.gains(), law);
+        self
     }
 
     /// The tracking gains.
@@ -351,7 +364,9 @@ impl Backstepping {
         let m = self.model.mass();
         let err = self.errors(st, rf);
         // Remark 3 (`docs/model.md` §6): the controller's model, without tau_d.
-        let (v_dot, r_dot) = self.model.heave_pitch_accel(st, err.cs, st.v, 0.0, 0.0);
+        let (v_dot, r_dot) = self
+            .model
+            .heave_pitch_accel(st, (err.sn, err.cs), st.v, 0.0, 0.0);
         // Eq. (4) and Section 2: w2, and A of w3 = -s A + s w2.
         let w2 = -m * (2.0 * st.s_dot * st.r + st.s * r_dot);
         let a_model = m * (p.g * err.cs + v_dot + st.u * st.r);
@@ -361,7 +376,11 @@ impl Backstepping {
         } else {
             a_model
         };
-        let [f_raw, alpha] = self.sigma_from(st, &err, [st.w1, w2]);
+        let w_surge = match self.servo.law() {
+            ServoLaw::Paper => st.w1,
+            ServoLaw::Full => st.w1 + self.model.mg * err.sn,
+        };
+        let [f_raw, alpha] = self.sigma_from(st, &err, [w_surge, w2]);
         let z3 = st.r - alpha;
         let alpha_dot = match self.mode {
             AlphaDotMode::Analytic => self.alpha_dot_from(st, &err, rf, v_dot),
@@ -378,7 +397,15 @@ impl Backstepping {
         let s_raw = (h1 - p.m33 * alpha_dot - cross + g.k_s * z3) / a;
         let half = self.model.half_slot;
         let s_c = saturate(s_raw, -half, half);
-        let servo = self.servo.command_with(st, s_c, r_dot);
+        let servo = self.servo.command_with(
+            st,
+            s_c,
+            &ServoContext {
+                trig: (err.sn, err.cs),
+                r_dot,
+                thrust: f_raw,
+            },
+        );
         let v3 = 0.5 * (err.e_q[0] * err.e_q[0] + err.e_q[1] * err.e_q[1])
             + 0.5 * (sq(p.m11 * err.z2[0]) + sq(p.m22 * err.z2[1]))
             + 0.5 * p.m33 * z3 * z3;
@@ -449,7 +476,6 @@ fn sq(x: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::math::cos;
     use crate::reference::{Line, Reference, Sine};
     use crate::{ModelError, ModelParams};
     use proptest::prelude::*;
@@ -548,7 +574,7 @@ mod tests {
     fn model_w2(c: &Backstepping, st: &State) -> f64 {
         let (_, r_dot) = c
             .model()
-            .heave_pitch_accel(st, cos(st.theta), st.v, 0.0, 0.0);
+            .heave_pitch_accel(st, sin_cos(st.theta), st.v, 0.0, 0.0);
         -c.model().mass() * (2.0 * st.s_dot * st.r + st.s * r_dot)
     }
 

@@ -18,11 +18,11 @@
 
 mod backstepping;
 mod open_loop;
-mod servo;
+pub mod servo;
 
 pub use backstepping::{AlphaDotMode, Backstepping, BacksteppingGains, GainError, TrackingSignals};
 pub use open_loop::{InputSchedule, OpenLoop};
-pub use servo::{PointMassServo, ServoCommand, ServoGains};
+pub use servo::{PointMassServo, ServoCommand, ServoContext, ServoGains, ServoLaw};
 
 use crate::{RefSample, State};
 

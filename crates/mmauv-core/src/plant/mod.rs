@@ -29,8 +29,10 @@
 //! Without end stops the plant is the model exactly.
 
 mod paper;
+mod rigid_body;
 
 pub use paper::PaperModel;
+pub use rigid_body::RigidBody;
 
 use crate::control::Command;
 use crate::rk4::rk4;
@@ -89,6 +91,14 @@ pub trait Dynamics {
 
     /// Half the slot length `l/2`, m: where the ends are.
     fn half_slot(&self) -> f64;
+
+    /// An impact on an end: the slot velocity becomes `s_dot_after` (`s` is at the end already).
+    /// The default changes nothing else; a model whose hull feels the stop's impulse changes
+    /// its velocities too.
+    #[inline]
+    fn impact(&self, st: &mut State, s_dot_after: f64) {
+        st.s_dot = s_dot_after;
+    }
 }
 
 /// The physical ends of the slot.
@@ -124,6 +134,9 @@ pub struct Plant<D> {
     pub dynamics: D,
     /// Thrust limits.
     pub thruster: ThrusterLimits,
+    /// The largest servo command `|w1c|` the servo accepts, N; `f64::INFINITY` (the paper) for
+    /// no limit.
+    pub w1_max: f64,
     /// The ends of the slot; `None` is the paper's unconstrained slot.
     pub end_stops: Option<EndStops>,
 }
@@ -143,12 +156,13 @@ impl<D: Dynamics> Plant<D> {
         crate::saturate(f, self.thruster.f_min, self.thruster.f_max)
     }
 
-    /// What the actuators apply for a controller's `command`.
+    /// What the actuators apply for a controller's `command`: the thrust within the thruster's
+    /// limits, the servo command within `±w1_max`.
     #[inline(always)]
     pub fn apply(&self, command: &Command) -> PlantInput {
         PlantInput {
             thrust: self.saturate_thrust(command.thrust),
-            w1c: command.w1c,
+            w1c: crate::saturate(command.w1c, -self.w1_max, self.w1_max),
         }
     }
 
@@ -236,16 +250,17 @@ impl<D: Dynamics> Plant<D> {
                 stops.restitution
             };
             hit.s = side * half;
-            hit.s_dot *= -e;
+            let mut after = hit.s_dot * -e;
             *contact = SlotContact::Free;
-            if hit.s_dot.abs() <= EndStops::REST_SPEED {
-                hit.s_dot = 0.0;
+            if after.abs() <= EndStops::REST_SPEED {
+                after = 0.0;
                 *contact = if side > 0.0 {
                     SlotContact::Upper
                 } else {
                     SlotContact::Lower
                 };
             }
+            self.dynamics.impact(&mut hit, after);
             *st = hit;
             t0 += tau;
             remaining -= tau;
@@ -315,6 +330,7 @@ mod tests {
         Plant {
             dynamics: PaperModel::new(Model::new(ModelParams::default())),
             thruster: ThrusterLimits::default(),
+            w1_max: f64::INFINITY,
             end_stops,
         }
     }

@@ -41,7 +41,7 @@ impl Dynamics for PaperModel {
         let [cx, cy] = env.current;
         let u_rel = st.u - (cs * cx + sn * cy);
         let v_rel = st.v - (cs * cy - sn * cx);
-        let (v_dot, r_dot) = model.heave_pitch_accel(st, cs, v_rel, env.tau[1], env.tau[2]);
+        let (v_dot, r_dot) = model.heave_pitch_accel(st, (sn, cs), v_rel, env.tau[1], env.tau[2]);
         // Eq. (19): s_ddot = s r^2 - w1/m, unless a stop holds the mass.
         let sr2 = st.s * st.r * st.r;
         let s_ddot_free = sr2 - st.w1 * model.inv_mass;
@@ -87,6 +87,7 @@ mod tests {
         Plant {
             dynamics: PaperModel::new(Model::new(ModelParams::default())),
             thruster: ThrusterLimits::default(),
+            w1_max: f64::INFINITY,
             end_stops,
         }
     }
@@ -242,6 +243,7 @@ mod tests {
         let p = Plant {
             dynamics: PaperModel::new(Model::new(params)),
             thruster: ThrusterLimits::default(),
+            w1_max: f64::INFINITY,
             end_stops: None,
         };
         let (m, g, m11) = (1.0, 9.81, 215.0);

@@ -80,6 +80,11 @@ pub const PRESETS: &[Preset] = &[
         toml: include_str!("../../../../campaigns/paper-region-of-attraction.toml"),
     },
     Preset {
+        name: "rigid-body-robustness-mc",
+        summary: "campaign: the robustness Monte Carlo on the first-principles plant with the full point-mass law",
+        toml: include_str!("../../../../campaigns/rigid-body-robustness-mc.toml"),
+    },
+    Preset {
         name: "paper-gain-sweep",
         summary: "campaign: tracking error and actuator use against k_e = k_z = k_s",
         toml: include_str!("../../../../campaigns/paper-gain-sweep.toml"),

@@ -11,7 +11,8 @@ use mmauv_core::{
 };
 use toml::{Table, Value};
 
-use super::{ControllerKind, ControllerSpec, model_error, servo};
+use super::servo::{self, ServoSpec};
+use super::{ControllerKind, ControllerSpec, model_error};
 use crate::scenario::reader::{Diagnostics, Rule, Section};
 use crate::scenario::write::float;
 use crate::scenario::{ReadContext, Scenario};
@@ -22,8 +23,8 @@ use crate::sim::SetupError;
 pub struct BacksteppingSpec {
     /// Tracking gains.
     pub gains: BacksteppingGains,
-    /// The point-mass servo's gains.
-    pub servo: ServoGains,
+    /// The point-mass servo.
+    pub servo: ServoSpec,
     /// Relative errors of the controller's copy of the parameters.
     pub model_error: ModelError,
     /// How `alpha_dot` is computed.
@@ -134,14 +135,14 @@ impl ControllerSpec for BacksteppingSpec {
                     delta,
                     a_min,
                 },
-            servo: servo_gains,
+            servo: servo_spec,
             model_error: error,
             alpha_dot,
         } = self;
         t.insert("k_e".into(), float(*k_e));
         t.insert("k_z".into(), float(*k_z));
         t.insert("k_s".into(), float(*k_s));
-        servo::write(t, servo_gains);
+        servo::write_gains(t, servo_spec);
         t.insert(
             "delta".into(),
             Value::Array(delta.iter().copied().map(float).collect()),
@@ -152,17 +153,16 @@ impl ControllerSpec for BacksteppingSpec {
             AlphaDotMode::FiniteDifference => ALPHA_DOT[1],
         };
         t.insert("alpha_dot".into(), Value::from(mode));
+        servo::write_law(t, servo_spec);
         model_error::write(t, error);
     }
 
     fn build(&self, s: &Scenario) -> Result<Box<dyn Controller + Send>, SetupError> {
         let model = Model::new(s.model.perturbed(&self.model_error));
-        Ok(Box::new(Backstepping::new(
-            model,
-            self.gains,
-            self.servo,
-            self.alpha_dot,
-        )?))
+        Ok(Box::new(
+            Backstepping::new(model, self.gains, self.servo.gains, self.alpha_dot)?
+                .with_servo_law(self.servo.law),
+        ))
     }
 
     fn model(&self, s: &Scenario) -> Option<ModelParams> {

@@ -21,7 +21,7 @@ use crate::sim::SetupError;
 struct HoldSpec {
     thrust: f64,
     offset: f64,
-    servo: ServoGains,
+    servo: servo::ServoSpec,
 }
 
 pub struct Kind;
@@ -56,11 +56,12 @@ impl ControllerSpec for HoldSpec {
         let HoldSpec {
             thrust,
             offset,
-            servo: gains,
+            servo: spec,
         } = self;
         t.insert("F".into(), float(*thrust));
         t.insert("s_c".into(), float(*offset));
-        servo::write(t, gains);
+        servo::write_gains(t, spec);
+        servo::write_law(t, spec);
     }
     fn build(&self, s: &Scenario) -> Result<Box<dyn Controller + Send>, SetupError> {
         let half = 0.5 * s.model.moving_mass.slot_length;
@@ -70,7 +71,7 @@ impl ControllerSpec for HoldSpec {
                 demand: self.offset,
                 s_c: saturate(self.offset, -half, half),
             },
-            servo: PointMassServo::new(Model::new(s.model), self.servo),
+            servo: self.servo.build(Model::new(s.model)),
             w1d: f64::NAN,
         }))
     }
@@ -94,7 +95,7 @@ const SIGNALS: [Signal; 1] = [Signal {
 
 impl Controller for Hold {
     fn command(&mut self, _t: f64, st: &State, _rf: &RefSample) -> Command {
-        let cmd = self.servo.command(st, self.offset.s_c);
+        let cmd = self.servo.command(st, self.offset.s_c, self.thrust);
         self.w1d = cmd.w1d;
         Command {
             thrust: self.thrust,

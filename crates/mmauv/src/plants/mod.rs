@@ -3,6 +3,7 @@
 //! module here and one line in [`KINDS`].
 //!
 //! - [`paper`]: the paper's model (the default).
+//! - [`rigid_body`]: the first-principles model.
 //!
 //! The keys every model shares (`[vehicle]` masses and damping, `[moving_mass]`, `[thruster]`,
 //! end stops) are read by [`crate::scenario`]; a kind reads only its own. Its builder returns a
@@ -10,6 +11,7 @@
 //! the simulation drives one control period at a time.
 
 pub mod paper;
+pub mod rigid_body;
 
 use std::any::Any;
 use std::fmt::Debug;
@@ -51,7 +53,7 @@ pub trait PlantSpec: Debug + Send + Sync + 'static {
 pub const DEFAULT: &str = "paper";
 
 /// Every plant kind.
-pub const KINDS: &[&dyn PlantKind] = &[&paper::KIND];
+pub const KINDS: &[&dyn PlantKind] = &[&paper::KIND, &rigid_body::KIND];
 
 /// The kind called `name`.
 pub fn find(name: &str) -> Option<&'static dyn PlantKind> {
@@ -135,6 +137,7 @@ pub fn plant<D>(scenario: &Scenario, dynamics: D) -> Plant<D> {
     Plant {
         dynamics,
         thruster: scenario.thruster,
+        w1_max: scenario.w1_max,
         end_stops: scenario.end_stops.then_some(EndStops {
             restitution: scenario.restitution,
         }),

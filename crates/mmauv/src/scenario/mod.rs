@@ -123,6 +123,8 @@ pub struct Scenario {
     pub end_stops: bool,
     /// Restitution coefficient of the ends.
     pub restitution: f64,
+    /// The servo's force limit: the largest `|w1c|` it accepts, N (`inf`: none, the paper).
+    pub w1_max: f64,
     /// Thrust limits.
     pub thruster: ThrusterLimits,
     /// Initial state.

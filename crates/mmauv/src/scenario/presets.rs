@@ -23,6 +23,21 @@ pub const PRESETS: &[Preset] = &[
         summary: "Section 4, Figs. 5-7: 5% model errors and a bounded disturbance",
         toml: include_str!("../../../../scenarios/paper-robustness.toml"),
     },
+    Preset {
+        name: "rigid-body-paper-servo",
+        summary: "the paper's controller on the first-principles plant: the vehicle is lost",
+        toml: include_str!("../../../../scenarios/rigid-body-paper-servo.toml"),
+    },
+    Preset {
+        name: "rigid-body-nominal",
+        summary: "nominal experiment on the first-principles plant, full point-mass law, 20 N servo",
+        toml: include_str!("../../../../scenarios/rigid-body-nominal.toml"),
+    },
+    Preset {
+        name: "rigid-body-robustness",
+        summary: "robustness experiment on the first-principles plant, full point-mass law, 20 N servo",
+        toml: include_str!("../../../../scenarios/rigid-body-robustness.toml"),
+    },
 ];
 
 /// The preset called `name`.

@@ -106,6 +106,20 @@ pub(super) fn read(root: &Table, base: &Path, d: &mut Diagnostics) -> Option<Sce
             Rule::NonNegative,
             "the gravitational acceleration, m/s^2",
         ),
+        bg: sec.num(
+            d,
+            "bg",
+            Some(p.bg),
+            Rule::NonNegative,
+            "the hull's centre of gravity below its centre of buoyancy, m",
+        ),
+        hull_mass: sec.num(
+            d,
+            "hull_mass",
+            Some(p.hull_mass),
+            Rule::NonNegative,
+            "the hull's own mass, kg",
+        ),
     };
     sec.finish(d);
 
@@ -135,6 +149,7 @@ pub(super) fn read(root: &Table, base: &Path, d: &mut Diagnostics) -> Option<Sce
         ),
     };
     let end_stops = sec.boolean(d, "end_stops", true);
+    let w1_max = read_limit(&mut sec, d, "w1_max", "the servo's force limit, N");
     let restitution = sec.num(
         d,
         "restitution",
@@ -223,6 +238,7 @@ pub(super) fn read(root: &Table, base: &Path, d: &mut Diagnostics) -> Option<Sce
         plant: plant?,
         end_stops,
         restitution,
+        w1_max,
         thruster,
         initial,
         trajectory: trajectory?,
@@ -230,6 +246,21 @@ pub(super) fn read(root: &Table, base: &Path, d: &mut Diagnostics) -> Option<Sce
         disturbance,
         current,
     })
+}
+
+/// A limit that is a number `> 0` or `inf` (none, the default).
+fn read_limit(sec: &mut Section, d: &mut Diagnostics, key: &'static str, what: &str) -> f64 {
+    match sec.get(key) {
+        Some(toml::Value::Float(x)) if *x == f64::INFINITY => f64::INFINITY,
+        Some(_) => sec.num(
+            d,
+            key,
+            None,
+            Rule::Positive,
+            &format!("{what}: a number > 0, or inf for none"),
+        ),
+        None => f64::INFINITY,
+    }
 }
 
 /// Reads the kind named by `key` (`kind`, or `model` in `[vehicle]`) from `sec`. An unknown

@@ -50,7 +50,7 @@ fn presets_load_and_carry_the_papers_values() {
     let r = preset("paper-robustness");
     let b = backstepping(&r);
     assert_eq!(
-        (b.gains.k_e, b.gains.k_z, b.gains.k_s, b.servo.k_w),
+        (b.gains.k_e, b.gains.k_z, b.gains.k_s, b.servo.gains.k_w),
         (100.0, 100.0, 100.0, 15.0)
     );
     assert_eq!(b.model_error.m11, 0.05);
@@ -520,7 +520,7 @@ settle_time = 10.0
 seed = 7
 convergence_band = 0.2
 [vehicle]
-model = "paper"
+model = "rigid-body"
 m11 = 200.0
 m22 = 250.0
 m33 = 70.0
@@ -531,12 +531,15 @@ y_vv = 210.0
 n_r = 40.0
 n_rr = 90.0
 g = 9.8
+bg = 0.01
+hull_mass = 100.0
 [moving_mass]
 mass = 1.5
 slot_length = 0.3
 end_stops = false
 lag = 0.2
 restitution = 0.5
+w1_max = 15.0
 [thruster]
 f_min = -10.0
 f_max = 400.0
@@ -569,6 +572,7 @@ k_w = 9.0
 delta = [-0.02, 0.001]
 a_min = 0.5
 alpha_dot = "finite-difference"
+servo = "full"
 [controller.model_error]
 m11 = 0.01
 m22 = 0.02

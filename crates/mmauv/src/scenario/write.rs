@@ -70,6 +70,7 @@ pub(super) fn to_toml(s: &Scenario) -> String {
         plant,
         end_stops,
         restitution,
+        w1_max,
         thruster,
         initial,
         trajectory,
@@ -100,6 +101,8 @@ pub(super) fn to_toml(s: &Scenario) -> String {
         n_r,
         n_rr,
         g,
+        bg,
+        hull_mass,
     } = *vehicle;
     let MovingMassParams {
         mass,
@@ -139,6 +142,8 @@ pub(super) fn to_toml(s: &Scenario) -> String {
         ("n_r", float(n_r)),
         ("n_rr", float(n_rr)),
         ("g", float(g)),
+        ("bg", float(bg)),
+        ("hull_mass", float(hull_mass)),
     ]));
     let mut trajectory_table = table([("kind", Value::from(trajectory.kind()))]);
     trajectory.write(&mut trajectory_table);
@@ -170,6 +175,7 @@ pub(super) fn to_toml(s: &Scenario) -> String {
                 ("end_stops", Value::Boolean(*end_stops)),
                 ("lag", float(lag)),
                 ("restitution", float(*restitution)),
+                ("w1_max", float(*w1_max)),
             ])),
         ),
         (

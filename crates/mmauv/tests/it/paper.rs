@@ -163,3 +163,78 @@ fn paper_lyapunov_bound_of_eq_18_holds_but_is_loose() {
     let radius = (2.0 * zeta / lambda).sqrt();
     assert!(radius > 40.0 && radius < 60.0, "ball radius {radius} m");
 }
+
+/// What the paper's slot equation (19) leaves out costs its controller the vehicle on the
+/// first-principles plant (`docs/model.md` §11.8): the servo ignores the weight of the mass
+/// along the slot (up to `m g = 9.81 N`; the paper's servo never pushes more than 0.15 N), the
+/// mass slides to the nose stop at t = 2.6 s and stays there, the hull hangs nose down at
+/// `theta = -pi/2`, and the vehicle stalls at `x = 0.34 m` while `x_d` reaches 10.1 m: errors of
+/// 9.76 m and 1.31 m after 100 s, against 0.235 m and 0.258 m on the paper's plant.
+#[test]
+fn paper_controller_loses_the_vehicle_on_the_first_principles_plant() {
+    let (ts, summary, outcome) = run(&scenario("rigid-body-paper-servo", &[]));
+    assert!(outcome.divergence.is_none());
+    let at_nose = ts
+        .samples
+        .iter()
+        .position(|x| x.contact == mmauv::core::SlotContact::Upper)
+        .unwrap();
+    let t_nose = ts.samples[at_nose].t;
+    assert!(
+        (2.0..3.0).contains(&t_nose),
+        "mass at the nose stop at {t_nose} s"
+    );
+    assert!(
+        ts.samples[at_nose..]
+            .iter()
+            .all(|x| x.contact == mmauv::core::SlotContact::Upper)
+    );
+    let last = ts.samples.last().unwrap();
+    assert!((last.state.theta + std::f64::consts::FRAC_PI_2).abs() < 1e-6);
+    assert!(last.state.x < 0.5, "x = {}", last.state.x);
+    assert!(summary.max_abs_ex_settled.unwrap() > 9.0);
+    assert!(summary.max_abs_ey_settled.unwrap() > 1.0);
+    assert!(summary.max_abs_w1.unwrap() < 0.2);
+}
+
+/// The fix (`docs/model.md` §11.7): Section 3's law designed on the first-principles slot, with
+/// the weight and the hull's acceleration fed forward, and the tracking law taking the force
+/// the hull feels (`servo = "full"`), tracks the paper's dive on that plant within 0.30 m in
+/// both axes after 100 s, with end stops and a 20 N servo, as the paper's controller does on
+/// the paper's plant (within 5 mm of its errors). It needs up to 8.8 N, the weight of the mass
+/// along the slot at the dive's steepest pitch.
+#[test]
+fn the_full_point_mass_law_tracks_on_the_first_principles_plant() {
+    let (_, paper, _) = run(&scenario("paper-nominal", &[]));
+    for (preset, reference) in [
+        ("rigid-body-nominal", Some(&paper)),
+        ("rigid-body-robustness", None),
+    ] {
+        let (_, summary, outcome) = run(&scenario(preset, &[]));
+        assert!(outcome.divergence.is_none(), "{preset}");
+        let (ex, ey) = (
+            summary.max_abs_ex_settled.unwrap(),
+            summary.max_abs_ey_settled.unwrap(),
+        );
+        assert!(ex < 0.30 && ey < 0.30, "{preset}: {ex} m, {ey} m");
+        let w1 = summary.max_abs_w1.unwrap();
+        assert!(w1 > 8.0 && w1 < 9.81, "{preset}: max |w1| = {w1} N");
+        assert_eq!(summary.frac_w1c_saturated, Some(0.0), "{preset}");
+        if let Some(p) = reference {
+            assert!((ex - p.max_abs_ex_settled.unwrap()).abs() < 5e-3);
+            assert!((ey - p.max_abs_ey_settled.unwrap()).abs() < 5e-3);
+        }
+    }
+}
+
+/// The servo's force limit binds when it is below the weight the mass needs held: at 2 N the
+/// servo can hold the mass only up to `|theta| = asin(2 / 9.81) = 0.205 rad`, and the dive, which
+/// pitches to 1.1 rad, loses it.
+#[test]
+fn a_servo_limit_below_the_weight_of_the_mass_loses_the_dive() {
+    let (_, summary, outcome) = run(&scenario("rigid-body-nominal", &["moving_mass.w1_max=2.0"]));
+    assert!(outcome.divergence.is_none());
+    assert!(summary.max_abs_w1.unwrap() <= 2.0 + 1e-12);
+    assert!(summary.frac_w1c_saturated.unwrap() > 0.1);
+    assert!(summary.max_abs_ey_settled.unwrap() > 0.3);
+}

@@ -102,3 +102,63 @@ fn regress_presets_end_where_they_ended() {
         assert_eq!(summary.end_stop_contacts, pin.contacts, "{label}");
     }
 }
+
+/// The first-principles presets, pinned the same way: `cargo run --release -- run <preset>` at
+/// the commit that added the plant. With end stops off, `rigid-body-nominal`'s closed loop
+/// agrees with `validation/independent.py`, written from the derivation and not from the Rust
+/// (the cross-check's `--set vehicle.model=rigid-body --set controller.servo=full` case), to
+/// 2e-15 m in position.
+#[test]
+fn regress_first_principles_presets_end_where_they_ended() {
+    let pins: [(&str, [f64; 3], [f64; 3], u64); 3] = [
+        (
+            "rigid-body-paper-servo",
+            [
+                0.34304433736740925,
+                -2.8881861470391956,
+                -1.5707963231663913,
+            ],
+            [9.75695566263259, 1.3118260290139423, 0.14548125734158826],
+            1,
+        ),
+        (
+            "rigid-body-nominal",
+            [
+                9.933548402111116,
+                -4.199999999831641,
+                -2.6605020854185205e-10,
+            ],
+            [0.23440195211213932, 0.25446730241067383, 8.757641744168438],
+            5,
+        ),
+        (
+            "rigid-body-robustness",
+            [9.874149943067243, -4.209344360261941, 0.012264367210879102],
+            [0.2268944355851712, 0.22063358845374426, 8.899640953024644],
+            243,
+        ),
+    ];
+    for (preset, end, [ex, ey, w1], contacts) in pins {
+        let (ts, summary, _) = run(&scenario(preset, &[]));
+        let last = ts.samples.last().unwrap();
+        close(&format!("{preset} x"), last.state.x, end[0]);
+        close(&format!("{preset} y"), last.state.y, end[1]);
+        close(&format!("{preset} theta"), last.state.theta, end[2]);
+        close(
+            &format!("{preset} max_abs_ex_settled"),
+            summary.max_abs_ex_settled.unwrap(),
+            ex,
+        );
+        close(
+            &format!("{preset} max_abs_ey_settled"),
+            summary.max_abs_ey_settled.unwrap(),
+            ey,
+        );
+        close(
+            &format!("{preset} max_abs_w1"),
+            summary.max_abs_w1.unwrap(),
+            w1,
+        );
+        assert_eq!(summary.end_stop_contacts, contacts, "{preset}");
+    }
+}

@@ -1,0 +1,61 @@
+//! `vehicle.model = "rigid-body"`: the first-principles vehicle ([`mmauv_core::RigidBody`],
+//! `docs/model.md` §11): the paper's heave and pitch, with surge and the slot coupled through the
+//! hull's acceleration and the weight of the mass along the slot.
+
+use std::any::Any;
+use std::sync::Arc;
+
+use mmauv_core::{Model, RigidBody};
+
+use super::{PlantKind, PlantSpec, Stepper, plant};
+use crate::scenario::Scenario;
+use crate::scenario::reader::{Diagnostics, Section};
+
+/// The first-principles model: no keys of its own (it shares `bg` and `hull_mass` with the
+/// paper's).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RigidBodySpec;
+
+/// The kind.
+pub struct Kind;
+
+/// The kind, for [`super::KINDS`].
+pub const KIND: Kind = Kind;
+
+impl PlantKind for Kind {
+    fn name(&self) -> &'static str {
+        "rigid-body"
+    }
+
+    fn description(&self) -> &'static str {
+        "first principles: the slot feels the hull's acceleration and gravity"
+    }
+
+    fn read(&self, _sec: &mut Section, _d: &mut Diagnostics) -> Arc<dyn PlantSpec> {
+        Arc::new(RigidBodySpec)
+    }
+}
+
+impl PlantSpec for RigidBodySpec {
+    fn kind(&self) -> &'static str {
+        KIND.name()
+    }
+
+    fn check(&self, s: &Scenario, d: &mut Diagnostics) {
+        let (m11, m) = (s.model.vehicle.m11, s.model.moving_mass.mass);
+        if m11 <= m {
+            d.error(
+                "vehicle.m11",
+                format!("= {m11}: expected more than the point mass ({m} kg), which it includes; otherwise the surge/slot mass matrix of the rigid-body model is singular"),
+            );
+        }
+    }
+
+    fn build(&self, s: &Scenario) -> Box<dyn Stepper> {
+        Box::new(plant(s, RigidBody::new(Model::new(s.model))))
+    }
+
+    fn as_any(&self) -> &dyn Any {
+        self
+    }
+}
