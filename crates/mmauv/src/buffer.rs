@@ -217,6 +217,7 @@ mod tests {
             command: Command::default(),
             applied: PlantInput::default(),
             contact: SlotContact::Free,
+            contacts: 0,
             signals: &[],
         }
     }

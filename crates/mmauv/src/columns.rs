@@ -3,7 +3,8 @@
 //! Every run has the same leading columns, whatever its controller:
 //! `t`, the nine states, `x_d`, `y_d`, `ex`, `ey`, `e1`, `e2`, `F`, `s_c`, `w1c`. Then come the
 //! controller's own signals in its order (backstepping: `V3, F_cmd, s_raw, z2_1, z2_2, z3,
-//! alpha, alpha_dot, A, w1d`), then `at_stop`. Columns added later go at the end.
+//! alpha, alpha_dot, A, w1d`), then `at_stop` and `contacts` (impacts so far). Columns added
+//! later go at the end.
 
 use mmauv_core::{Signal, State};
 
@@ -32,6 +33,8 @@ pub enum Source {
     Signal(usize),
     /// `+1`/`-1` while the mass rests at the upper/lower end of its slot, else 0.
     AtStop,
+    /// Impacts on the ends of the slot so far.
+    Contacts,
 }
 
 /// One column.
@@ -69,6 +72,7 @@ pub fn columns(signals: &[Signal]) -> Vec<Column> {
         out.push(c(s.name, s.unit, Source::Signal(i)));
     }
     out.push(c("at_stop", "-", Source::AtStop));
+    out.push(c("contacts", "-", Source::Contacts));
     out
 }
 
@@ -87,6 +91,7 @@ impl Column {
             Source::ServoCommand => s.applied.w1c,
             Source::Signal(i) => return s.signals.get(i).copied(),
             Source::AtStop => s.contact.sign(),
+            Source::Contacts => s.contacts as f64,
         })
     }
 }

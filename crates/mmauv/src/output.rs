@@ -9,7 +9,7 @@ use std::fs;
 use std::io::{self, BufWriter, Write};
 use std::path::{Path, PathBuf};
 
-use crate::columns::{Column, columns};
+use crate::columns::{Column, Source, columns};
 use crate::sim::{Recorder, RunInfo, Sample};
 
 /// Streams a run's samples as CSV: a header of the [`columns`] names, then one row per sample,
@@ -93,7 +93,15 @@ impl<W: Write> Recorder for CsvWriter<W> {
         let mut buf = ryu::Buffer::new();
         self.line.clear();
         for c in &self.columns {
-            put(&mut self.line, &mut buf, c.value(sample));
+            match c.source {
+                // A count: written as a whole number.
+                Source::Contacts => {
+                    self.line.push(b',');
+                    self.line
+                        .extend_from_slice(sample.contacts.to_string().as_bytes());
+                }
+                _ => put(&mut self.line, &mut buf, c.value(sample)),
+            }
         }
         self.line.push(b'\n');
         self.write_line();

@@ -37,6 +37,8 @@ pub struct Sample<'a> {
     pub applied: PlantInput,
     /// Slot contact at `t`.
     pub contact: SlotContact,
+    /// Impacts of the mass on the ends of its slot from the start to `t`.
+    pub contacts: u64,
     /// The controller's signals ([`RunInfo::signals`]) at this sample when the recorder asked
     /// for them ([`Recorder::wants_signals`]), NaN when the command did not come from the
     /// scenario's controller; empty otherwise.
@@ -429,6 +431,7 @@ impl Simulation {
             command: *command,
             applied: self.plant.apply(command),
             contact: self.contact,
+            contacts: self.stops.contacts,
             signals,
         });
         self.samples += 1;

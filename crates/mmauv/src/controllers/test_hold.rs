@@ -140,7 +140,7 @@ mod tests {
         let mut series = crate::columns::TimeSeries::default();
         let outcome = crate::sim::Simulation::new(&s).unwrap().run(&mut series);
         assert!(outcome.divergence.is_none());
-        assert_eq!(series.names().last(), Some(&"at_stop"));
+        assert_eq!(series.names().last(), Some(&"contacts"));
         let w1d = series.column("w1d").unwrap();
         assert!(w1d.iter().all(|v| v.is_finite()));
         let offset = series.column("s").unwrap();
