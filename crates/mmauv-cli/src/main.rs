@@ -53,6 +53,10 @@ enum Command {
         /// Skip the plots.
         #[arg(long)]
         no_plots: bool,
+        /// Replace a campaign in the output folder, or write beside files mmauv did not write
+        /// (the shards are never touched, and never an input).
+        #[arg(long)]
+        force: bool,
     },
     /// Validate a scenario without running it.
     Check {
@@ -79,6 +83,9 @@ struct RunArgs {
     /// Skip the plots (CSV, JSON and TOML only).
     #[arg(long)]
     no_plots: bool,
+    /// Write into a folder that holds files mmauv did not write (beside them, never over them).
+    #[arg(long)]
+    force: bool,
 }
 
 #[derive(clap::Args)]
@@ -143,7 +150,8 @@ fn main() -> ExitCode {
             dirs,
             out,
             no_plots,
-        }) => merge(&dirs, out, !no_plots),
+            force,
+        }) => merge(&dirs, out, !no_plots, force),
         Some(Command::Show { preset }) => match presets::get(&preset)
             .or_else(|| campaign::PRESETS.iter().find(|p| p.name == preset))
         {
@@ -201,7 +209,18 @@ fn run(args: RunArgs) -> Result<u8, Failure> {
     let dir = args
         .out
         .unwrap_or_else(|| PathBuf::from("out").join(&s.name));
-    let result = mmauv::run_to_dir(s, &dir, !args.no_plots).map_err(Failure::input)?;
+    let options = mmauv::RunOptions {
+        plots: !args.no_plots,
+        force: args.force,
+    };
+    let result = mmauv::run_to_dir(s, &dir, options).map_err(Failure::input)?;
+    for name in &result.leftovers {
+        eprintln!(
+            "note: removed {}, left in {} by an interrupted mmauv",
+            name,
+            dir.display()
+        );
+    }
     print_summary(&s.name, s.simulation.settle_time, &result.summary);
     let names: Vec<String> = result
         .files
@@ -209,6 +228,12 @@ fn run(args: RunArgs) -> Result<u8, Failure> {
         .filter_map(|p| p.file_name().map(|n| n.to_string_lossy().into_owned()))
         .collect();
     println!("wrote {}/: {}", dir.display(), names.join(" "));
+    if !result.replaced.is_empty() {
+        println!(
+            "  (replacing the earlier run in {}/; none of its files are left)",
+            dir.display()
+        );
+    }
     match &result.outcome.divergence {
         Some(d) => {
             eprintln!(
@@ -328,9 +353,7 @@ fn run_campaign(args: CampaignArgs) -> Result<u8, Failure> {
         Some(s) => parse_shard(s)?,
         None => [0, 1],
     };
-    if args.threads == Some(0) {
-        return Err(Failure::input("--threads 0: expected at least 1"));
-    }
+    campaign::check_threads(args.threads).map_err(Failure::input)?;
     let loaded = campaign::load(&args.campaign, &args.set).map_err(Failure::input)?;
     let c = &loaded.campaign;
     let dir = args.out.unwrap_or_else(|| {
@@ -403,10 +426,10 @@ fn run_campaign(args: CampaignArgs) -> Result<u8, Failure> {
     }
 }
 
-fn merge(dirs: &[PathBuf], out: Option<PathBuf>, plots: bool) -> Result<u8, Failure> {
+fn merge(dirs: &[PathBuf], out: Option<PathBuf>, plots: bool, force: bool) -> Result<u8, Failure> {
     let (loaded, _) = campaign::load_dir(&dirs[0]).map_err(Failure::input)?;
     let out = out.unwrap_or_else(|| PathBuf::from("out").join(&loaded.campaign.name));
-    let a = campaign::merge(dirs, &out, plots, &Bar::default()).map_err(Failure::input)?;
+    let a = campaign::merge(dirs, &out, plots, force, &Bar::default()).map_err(Failure::input)?;
     print_aggregate(&loaded.campaign, &a);
     println!("wrote {}/", out.display());
     Ok(0)

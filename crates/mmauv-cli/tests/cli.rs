@@ -94,13 +94,16 @@ fn run_writes_every_output_and_each_parses() {
             "{stem}.svg"
         );
     }
-    // Nothing temporary is left behind.
-    let leftovers: Vec<_> = std::fs::read_dir(&run)
+    // Nothing temporary is left behind: the hidden files are the folder's lock and the list of
+    // files mmauv wrote there.
+    let mut hidden: Vec<String> = std::fs::read_dir(&run)
         .unwrap()
         .filter_map(|e| e.ok())
-        .filter(|e| e.file_name().to_string_lossy().starts_with('.'))
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .filter(|n| n.starts_with('.'))
         .collect();
-    assert!(leftovers.is_empty(), "{leftovers:?}");
+    hidden.sort();
+    assert_eq!(hidden, [".mmauv-files", ".mmauv.lock"]);
 }
 
 #[test]
@@ -466,29 +469,48 @@ fn every_kind_of_bad_scenario_exits_2_and_names_its_key() {
     }
 }
 
-/// A file that cannot be put in place (here a folder in the way of timeseries.csv) fails the
-/// run with exit code 2 and a message naming it, and leaves no temporary or partial file.
+/// A folder in the way of a file mmauv must write, which mmauv did not write itself: the run is
+/// refused before it starts, with exit code 2 and the name, with or without --force, and the
+/// folder is left as it was (mmauv never replaces what it did not write).
 #[test]
-fn an_output_failure_leaves_no_partial_files() {
+fn a_foreign_file_in_the_way_is_refused_and_left_alone() {
     let dir = tempfile::tempdir().unwrap();
     let run_dir = dir.path().join("o");
     std::fs::create_dir_all(run_dir.join("timeseries.csv")).unwrap();
-    let out = mmauv(&["run", "--out", "o"], dir.path());
-    assert_eq!(out.status.code(), Some(2));
+    let names = || {
+        let mut v: Vec<String> = std::fs::read_dir(&run_dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        v.sort();
+        v
+    };
+    for args in [
+        &["run", "--out", "o"][..],
+        &["run", "--out", "o", "--force"],
+    ] {
+        let out = mmauv(args, dir.path());
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        let err = text(&out.stderr);
+        assert!(err.contains("timeseries.csv"), "{err}");
+        assert_eq!(names(), ["timeseries.csv"], "{args:?}");
+    }
+}
+
+/// A run over an earlier run replaces it whole and says so: nothing of the earlier run is left
+/// beside the new one (here its plots, which the second run does not write).
+#[test]
+fn a_run_over_an_earlier_run_replaces_it_whole_and_says_so() {
+    let dir = tempfile::tempdir().unwrap();
+    assert!(mmauv(&["run", "--out", "o"], dir.path()).status.success());
+    assert!(dir.path().join("o/mass.png").exists());
+    let out = mmauv(&["run", "--out", "o", "--no-plots"], dir.path());
+    assert!(out.status.success());
     assert!(
-        text(&out.stderr).contains("timeseries.csv"),
+        text(&out.stdout).contains("replacing the earlier run"),
         "{}",
-        text(&out.stderr)
+        text(&out.stdout)
     );
-    let names: Vec<String> = std::fs::read_dir(&run_dir)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .collect();
-    assert_eq!(names, ["timeseries.csv"], "left behind: {names:?}");
-    // A stale summary.json from an earlier run is removed first, so it cannot vouch for the
-    // files of a run that failed.
-    std::fs::write(run_dir.join("summary.json"), "{}").unwrap();
-    let out = mmauv(&["run", "--out", "o"], dir.path());
-    assert_eq!(out.status.code(), Some(2));
-    assert!(!run_dir.join("summary.json").exists());
+    assert!(!dir.path().join("o/mass.png").exists());
+    assert!(dir.path().join("o/summary.json").exists());
 }

@@ -141,7 +141,11 @@ fn outputs(c: &mut Criterion) {
     });
     g.bench_function(
         "mmauv run paper-nominal (simulation, CSV, JSON, plots)",
-        |b| b.iter(|| mmauv::run_to_dir(&nominal, dir.path(), true).expect("run")),
+        |b| {
+            b.iter(|| {
+                mmauv::run_to_dir(&nominal, dir.path(), mmauv::RunOptions::default()).expect("run")
+            })
+        },
     );
     g.finish();
 }

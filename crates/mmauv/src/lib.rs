@@ -36,6 +36,7 @@ pub mod controllers;
 pub mod environment;
 pub mod metrics;
 pub mod noise;
+pub mod outdir;
 pub mod output;
 pub mod plants;
 #[cfg(feature = "plots")]
@@ -51,6 +52,7 @@ pub use mmauv_core as core;
 
 use buffer::PlotBuffer;
 use metrics::{Metrics, Summary};
+use outdir::{DirError, Holds, OutputDir};
 use output::{AtomicFile, CsvWriter, OutputError, at};
 use scenario::Scenario;
 use sim::{Outcome, SetupError, Simulation};
@@ -62,12 +64,33 @@ pub enum RunError {
     /// The scenario could not be turned into a closed loop.
     #[error(transparent)]
     Setup(#[from] SetupError),
+    /// The output folder cannot take the run.
+    #[error(transparent)]
+    Dir(#[from] DirError),
     /// The outputs could not be written.
     #[error(transparent)]
     Output(#[from] OutputError),
     /// Plots were asked of a build without the `plots` feature.
     #[error("this build of mmauv has no plots (the `plots` feature is off); run without them")]
     NoPlots,
+}
+
+/// How [`run_to_dir`] writes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct RunOptions {
+    /// Write the plots.
+    pub plots: bool,
+    /// Write into a folder that holds files mmauv did not write (beside them, never over them).
+    pub force: bool,
+}
+
+impl Default for RunOptions {
+    fn default() -> Self {
+        RunOptions {
+            plots: HAS_PLOTS,
+            force: false,
+        }
+    }
 }
 
 /// A finished run.
@@ -79,58 +102,82 @@ pub struct RunResult {
     pub summary: Summary,
     /// The files written.
     pub files: Vec<PathBuf>,
+    /// The files of an earlier run in the folder that this run replaced or removed.
+    pub replaced: Vec<String>,
+    /// Temporary files of an interrupted mmauv that were cleared from the folder.
+    pub leftovers: Vec<String>,
 }
 
 /// True when this build draws plots (the `plots` feature).
 pub const HAS_PLOTS: bool = cfg!(feature = "plots");
 
-/// Runs `scenario` and writes its outputs into `dir` (created if needed, and checked for
-/// writing before the run starts): `timeseries.csv` streamed as the run goes, `scenario.toml`,
-/// the plots when `plots`, and `summary.json` last. A run that diverges writes everything up to
-/// the divergence and says so in `summary.json`.
-pub fn run_to_dir(scenario: &Scenario, dir: &Path, plots: bool) -> Result<RunResult, RunError> {
-    if plots && !HAS_PLOTS {
+/// Runs `scenario` and writes its outputs into `dir` (created if needed): `timeseries.csv`
+/// streamed as the run goes, `scenario.toml`, the plots when asked, and `summary.json` last, so
+/// that its presence means every file beside it is complete and belongs to the same run.
+///
+/// The folder is locked for the whole write ([`outdir::OutputDir`]): a second mmauv on it is
+/// refused. An earlier run of mmauv's in the folder is replaced whole (none of its files stay
+/// beside the new ones); a folder with files mmauv did not write is refused unless
+/// `options.force`, and those files are never touched. A run that diverges writes everything
+/// up to the divergence and says so in `summary.json`.
+pub fn run_to_dir(
+    scenario: &Scenario,
+    dir: &Path,
+    options: RunOptions,
+) -> Result<RunResult, RunError> {
+    if options.plots && !HAS_PLOTS {
         return Err(RunError::NoPlots);
     }
-    output::prepare_dir(dir)?;
-    let summary_path = dir.join("summary.json");
-    output::remove_if_present(&summary_path)?;
-    let csv_path = dir.join("timeseries.csv");
-    let csv_file = AtomicFile::create(&csv_path).map_err(at(&csv_path))?;
     let simulation = Simulation::new(scenario)?;
+    let mut names = vec!["timeseries.csv", "scenario.toml", "summary.json"];
+    #[cfg(feature = "plots")]
+    if options.plots {
+        names.extend(plot::RUN_PLOT_FILES);
+    }
+    let mut out = OutputDir::open(dir, Holds::Run, options.force, &names)?;
+    let leftovers = out.removed().to_vec();
+    let replaced: Vec<String> = out.own().map(str::to_string).collect();
+    // summary.json first, so that it never vouches for a mix; then the rest of the earlier run.
+    out.remove("summary.json")?;
+    out.remove_all_but(&[])?;
+    let csv_file = out.create("timeseries.csv")?;
     let mut recorder = (
         CsvWriter::new(csv_file),
         Metrics::new(scenario),
-        plots.then(PlotBuffer::default),
+        options.plots.then(PlotBuffer::default),
     );
     let outcome = simulation.run(&mut recorder);
     let (csv, metrics, buffer) = recorder;
+    let csv_path = dir.join("timeseries.csv");
     csv.finish()
         .and_then(AtomicFile::commit)
         .map_err(at(&csv_path))?;
     let mut files = vec![csv_path];
-    let toml_path = dir.join("scenario.toml");
-    output::write_atomic(&toml_path, |f| f.write_all(scenario.to_toml().as_bytes()))
-        .map_err(at(&toml_path))?;
-    files.push(toml_path);
+    files.push(out.write("scenario.toml", |f| {
+        f.write_all(scenario.to_toml().as_bytes())
+    })?);
     #[cfg(feature = "plots")]
     if let Some(buffer) = &buffer {
+        for name in plot::RUN_PLOT_FILES {
+            out.claim(name)?;
+        }
         files.extend(plot::run_plots(dir, scenario, buffer)?);
     }
     #[cfg(not(feature = "plots"))]
     let _ = buffer;
     let mut summary = metrics.summary(&outcome);
     summary.scenario_sha256 = Some(scenario.sha256());
-    let json = serde_json::to_string_pretty(&summary).map_err(|e| at(&summary_path)(e.into()))?;
-    output::write_atomic(&summary_path, |f| {
+    let json = serde_json::to_string_pretty(&summary)
+        .map_err(|e| at(&dir.join("summary.json"))(e.into()))?;
+    files.push(out.write("summary.json", |f| {
         f.write_all(json.as_bytes())?;
         f.write_all(b"\n")
-    })
-    .map_err(at(&summary_path))?;
-    files.push(summary_path);
+    })?);
     Ok(RunResult {
         outcome,
         summary,
         files,
+        replaced,
+        leftovers,
     })
 }

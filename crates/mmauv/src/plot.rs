@@ -401,6 +401,18 @@ pub fn save(fig: &Figure, dir: &Path, stem: &str) -> Result<Vec<PathBuf>, Output
 
 use image::ImageEncoder;
 
+/// The files [`run_plots`] writes.
+pub const RUN_PLOT_FILES: [&str; 8] = [
+    "trajectory.png",
+    "trajectory.svg",
+    "errors.png",
+    "errors.svg",
+    "mass.png",
+    "mass.svg",
+    "thrust.png",
+    "thrust.svg",
+];
+
 /// The four plots of a run: `trajectory`, `errors`, `mass`, `thrust`, drawn from the bounded
 /// buffer of the run's samples.
 pub fn run_plots(

@@ -2,7 +2,7 @@
 //! the worst runs in full; and merging the shard folders of one campaign into its whole.
 
 use std::collections::BTreeMap;
-use std::fs::{self, File};
+use std::fs::File;
 use std::io::{self, Write};
 use std::path::{Path, PathBuf};
 
@@ -15,13 +15,19 @@ use super::stats::{self, Envelope, MetricStats};
 use super::{CampaignFailure, Progress, io_at};
 use crate::RunError;
 use crate::metrics::Summary;
-use crate::output::write_atomic;
+use crate::outdir::OutputDir;
 
 /// Merges the shard folders `dirs` of one campaign into `out` and finishes it.
+///
+/// The shards are only read (each under a shared lock, so no mmauv writes them meanwhile), never
+/// modified. `out` may not be one of them, nor a folder holding a campaign unless `force`; every
+/// shard's journal is checked to be complete before anything is written, and a merge that fails
+/// removes what it wrote.
 pub fn merge(
     dirs: &[PathBuf],
     out: &Path,
     plots: bool,
+    force: bool,
     progress: &dyn Progress,
 ) -> Result<Aggregate, CampaignFailure> {
     let Some(first) = dirs.first() else {
@@ -29,6 +35,19 @@ pub fn merge(
             "merge needs at least one folder".into(),
         ));
     };
+    let target = absolute(out);
+    for dir in dirs {
+        if absolute(dir) == target {
+            return Err(CampaignFailure::Input(format!(
+                "--out {} is one of the shards being merged: a merge never writes into its inputs; choose a new folder",
+                out.display()
+            )));
+        }
+    }
+    let mut locks = Vec::with_capacity(dirs.len());
+    for dir in dirs {
+        locks.push(crate::outdir::read_lock(dir)?);
+    }
     let (loaded, state0) = load_dir(first)?;
     let mut shards_seen = Vec::new();
     for dir in dirs {
@@ -53,15 +72,19 @@ pub fn merge(
         }
         shards_seen.push(state.shard[0]);
     }
-    fs::create_dir_all(out).map_err(io_at(out))?;
     let n = state0.shard[1];
     let journals: Vec<PathBuf> = dirs.iter().map(|d| d.join("runs.jsonl")).collect();
     let total = loaded.campaign.total_runs();
-    let merged = out.join("runs.jsonl");
-    let (copied, skipped) = journal::copy(&journals, &merged, |i| {
-        i < total && shards_seen.contains(&(i % n))
-    })?;
-    for (path, skipped) in journals.iter().zip(skipped) {
+    let keep = |i: u64| i < total && shards_seen.contains(&(i % n));
+    // Every run must be there before anything is written.
+    let mut present = std::collections::HashSet::new();
+    for path in &journals {
+        let skipped = journal::scan(path, |r, _| {
+            if keep(r.i) {
+                present.insert(r.i);
+            }
+            Ok(())
+        })?;
         if skipped > 0 {
             progress.warning(&format!(
                 "{}: skipped {skipped} unreadable or repeated line(s)",
@@ -69,16 +92,67 @@ pub fn merge(
             ));
         }
     }
-    if (copied.len() as u64) < total {
-        let _ = fs::remove_file(&merged);
-        let missing: Vec<u64> = (0..total).filter(|i| !copied.contains(i)).take(5).collect();
+    if (present.len() as u64) < total {
+        let missing: Vec<u64> = (0..total)
+            .filter(|i| !present.contains(i))
+            .take(5)
+            .collect();
         return Err(CampaignFailure::Input(format!(
             "the shards hold {} of the {total} runs (missing e.g. {missing:?}): run every shard to its end first (`mmauv campaign ... --shard I/N --resume`)",
-            copied.len()
+            present.len()
         )));
     }
-    write_identity(&loaded, &loaded.state([0, 1]), out)?;
-    finish(&loaded, out, plots)
+    let existed = out.exists();
+    if crate::outdir::holds(out) == Some(crate::outdir::Holds::Campaign) && !force {
+        return Err(CampaignFailure::Input(format!(
+            "{} holds a campaign: add --force to replace it with the merge (the shards are never touched), or choose another --out",
+            out.display()
+        )));
+    }
+    let mut dir = crate::outdir::OutputDir::open(
+        out,
+        crate::outdir::Holds::Campaign,
+        force,
+        &super::own_files(plots),
+    )?;
+    let result = (|| {
+        dir.remove_all_but(&[])?;
+        let merged = dir.claim("runs.jsonl")?;
+        journal::copy(&journals, &merged, keep)?;
+        write_identity(&loaded, &loaded.state([0, 1]), &mut dir)?;
+        finish(&loaded, &mut dir, plots)
+    })();
+    drop(locks);
+    if result.is_err() {
+        // A failed merge leaves nothing behind: mmauv's files go, and the folder if it made it.
+        let _ = dir.remove_all_but(&[]);
+        drop(dir);
+        if !existed {
+            let _ = std::fs::remove_file(out.join(crate::outdir::LOCK));
+            let _ = std::fs::remove_file(out.join(crate::outdir::MANIFEST));
+            let _ = std::fs::remove_dir(out);
+        }
+    }
+    result
+}
+
+/// `path` made absolute and cleaned of `.` and `..` (through the real paths of the parts that
+/// exist), to compare folders given in different ways.
+fn absolute(path: &Path) -> PathBuf {
+    if let Ok(p) = std::fs::canonicalize(path) {
+        return p;
+    }
+    match (path.parent(), path.file_name()) {
+        (Some(parent), Some(name)) => {
+            let parent = if parent.as_os_str().is_empty() {
+                Path::new(".")
+            } else {
+                parent
+            };
+            absolute(parent).join(name)
+        }
+        _ => std::path::absolute(path).unwrap_or_else(|_| path.to_path_buf()),
+    }
 }
 
 /// `aggregate.json`.
@@ -130,7 +204,13 @@ pub struct Worst {
 /// Writes a complete campaign's outputs from its journal: `runs.csv` (sorted by index),
 /// `aggregate.json`, plots, and the worst runs in full. The journal stays as it is: in the
 /// order the runs finished.
-pub fn finish(loaded: &Loaded, dir: &Path, plots: bool) -> Result<Aggregate, CampaignFailure> {
+pub fn finish(
+    loaded: &Loaded,
+    out: &mut OutputDir,
+    plots: bool,
+) -> Result<Aggregate, CampaignFailure> {
+    let dir = out.path().to_path_buf();
+    let dir = dir.as_path();
     let c = &loaded.campaign;
     let total = c.total_runs();
     // One pass over the journal: the envelope is summed as records come, and each record keeps
@@ -156,8 +236,7 @@ pub fn finish(loaded: &Loaded, dir: &Path, plots: bool) -> Result<Aggregate, Cam
     }
     records.sort_by_key(|r| r.i);
 
-    let csv_path = dir.join("runs.csv");
-    write_atomic(&csv_path, |f| write_runs_csv(f, c, &records)).map_err(io_at(&csv_path))?;
+    out.write("runs.csv", |f| write_runs_csv(f, c, &records))?;
 
     let count = |s: RunStatus| records.iter().filter(|r| r.status == s).count() as u64;
     let successes = records.iter().filter(|r| r.success(c)).count() as u64;
@@ -179,17 +258,24 @@ pub fn finish(loaded: &Loaded, dir: &Path, plots: bool) -> Result<Aggregate, Cam
         let key = |r: &RunRecord| r.metric(c.keep_by).unwrap_or(f64::INFINITY);
         key(b).total_cmp(&key(a)).then(a.i.cmp(&b.i))
     });
-    let worst_dir = dir.join("worst");
-    let _ = fs::remove_dir_all(&worst_dir);
+    out.remove("worst")?;
+    if c.keep_worst > 0 {
+        out.claim("worst")?;
+    }
     let mut worst = Vec::new();
     for (rank, r) in order.iter().take(c.keep_worst).enumerate() {
         let folder = format!("worst/{:02}-run{}", rank + 1, r.i);
         if let (_, Ok(s)) = c.scenario(r.i) {
-            crate::run_to_dir(&s, &dir.join(&folder), plots).map_err(|e| match e {
+            let options = crate::RunOptions {
+                plots,
+                force: false,
+            };
+            crate::run_to_dir(&s, &dir.join(&folder), options).map_err(|e| match e {
                 RunError::Output(e) => CampaignFailure::Io {
                     path: e.path,
                     source: e.source,
                 },
+                RunError::Dir(e) => CampaignFailure::Dir(e),
                 other => CampaignFailure::Input(format!("{folder}: {other}")),
             })?;
         }
@@ -216,13 +302,11 @@ pub fn finish(loaded: &Loaded, dir: &Path, plots: bool) -> Result<Aggregate, Cam
     };
     let agg_path = dir.join("aggregate.json");
     let json = serde_json::to_string_pretty(&aggregate).map_err(|e| io_at(&agg_path)(e.into()))?;
-    write_atomic(&agg_path, |f| {
-        f.write_all(json.as_bytes())?;
-        f.write_all(b"\n")
-    })
-    .map_err(io_at(&agg_path))?;
     #[cfg(feature = "plots")]
     if plots {
+        for name in super::plots::PLOT_FILES {
+            out.claim(name)?;
+        }
         super::plots::campaign_plots(dir, c, &records, &envelope).map_err(|e| {
             CampaignFailure::Io {
                 path: e.path,
@@ -232,6 +316,11 @@ pub fn finish(loaded: &Loaded, dir: &Path, plots: bool) -> Result<Aggregate, Cam
     }
     #[cfg(not(feature = "plots"))]
     let _ = (plots, &envelope);
+    // Last, as summary.json is for a run: its presence says the campaign's outputs are complete.
+    out.write("aggregate.json", |f| {
+        f.write_all(json.as_bytes())?;
+        f.write_all(b"\n")
+    })?;
     Ok(aggregate)
 }
 

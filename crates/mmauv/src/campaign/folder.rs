@@ -10,7 +10,7 @@ use toml::Value;
 
 use super::spec::{self, Campaign, CampaignError};
 use super::{CampaignFailure, io_at};
-use crate::output::write_atomic;
+use crate::outdir::{Holds, OutputDir};
 use crate::scenario::Override;
 use crate::scenario::presets::Preset;
 
@@ -163,19 +163,23 @@ pub fn load_dir(dir: &Path) -> Result<(Loaded, State), CampaignFailure> {
     Ok((loaded, state))
 }
 
-/// Checks that `dir` may take the campaign (or shard) of `state`, and writes the files that
-/// identify it. A folder holding a campaign needs `resume` (the same campaign) or `force`
-/// (which removes its results).
+/// Takes `dir` for the campaign (or shard) of `state` and writes the files that identify it.
+/// A folder holding a campaign needs `resume` (the same campaign: its journal is kept) or `force`
+/// (which removes mmauv's files of it, and never anything mmauv did not write). The folder stays
+/// locked while the returned [`OutputDir`] lives.
 pub(super) fn prepare(
     loaded: &Loaded,
     state: &State,
     dir: &Path,
-    resume: bool,
-    force: bool,
-) -> Result<(), CampaignFailure> {
+    opts: &super::Options,
+) -> Result<OutputDir, CampaignFailure> {
+    let (resume, force) = (opts.resume, opts.force);
+    let will_write = super::own_files(opts.plots);
+    let mut out = OutputDir::open(dir, Holds::Campaign, force, &will_write)?;
     let journal_path = dir.join("runs.jsonl");
     let state_path = dir.join("state.json");
-    if state_path.exists() && !force {
+    let has_state = out.owns("state.json") && state_path.exists();
+    if has_state && !force {
         let existing: Option<State> = fs::read_to_string(&state_path)
             .ok()
             .and_then(|s| serde_json::from_str(&s).ok());
@@ -187,42 +191,42 @@ pub(super) fn prepare(
         }
         if existing.as_ref() != Some(state) {
             return Err(CampaignFailure::Input(format!(
-                "{} holds a different campaign (or shard) than the one given: cannot resume it",
+                "{} holds a different campaign (or shard) than the one given: cannot resume it; use --force to start this one there instead, or choose another --out",
                 dir.display()
             )));
         }
     }
-    if !state_path.exists() && journal_path.exists() && !force {
+    if !has_state && out.owns("runs.jsonl") && journal_path.exists() && !force {
         return Err(CampaignFailure::Input(format!(
             "{} holds a runs.jsonl without its state.json: not a folder this campaign can continue; use --force to start again or choose another --out",
             dir.display()
         )));
     }
-    fs::create_dir_all(dir).map_err(io_at(dir))?;
     if force {
-        for name in ["runs.jsonl", "runs.csv", "aggregate.json", "state.json"] {
-            let _ = fs::remove_file(dir.join(name));
-        }
-        let _ = fs::remove_dir_all(dir.join("worst"));
+        out.remove_all_but(&[])?;
+    } else {
+        // Resuming (or starting in a folder of this campaign's identity only): the results of an
+        // earlier finish are written again at the end.
+        out.remove_all_but(&["campaign.toml", "base.toml", "state.json", "runs.jsonl"])?;
     }
-    write_identity(loaded, state, dir)
+    write_identity(loaded, state, &mut out)?;
+    Ok(out)
 }
 
-/// Writes `campaign.toml`, `base.toml` and `state.json` into `dir`.
+/// Writes `campaign.toml`, `base.toml` and `state.json` into `out`.
 pub(super) fn write_identity(
     loaded: &Loaded,
     state: &State,
-    dir: &Path,
+    out: &mut OutputDir,
 ) -> Result<(), CampaignFailure> {
     let state_json = serde_json::to_string_pretty(state)
-        .map_err(|e| io_at(&dir.join("state.json"))(e.into()))?;
+        .map_err(|e| io_at(&out.path().join("state.json"))(e.into()))?;
     for (name, text) in [
         ("campaign.toml", loaded.text.as_str()),
         ("base.toml", loaded.base_toml.as_str()),
         ("state.json", state_json.as_str()),
     ] {
-        let path = dir.join(name);
-        write_atomic(&path, |f| f.write_all(text.as_bytes())).map_err(io_at(&path))?;
+        out.write(name, |f| f.write_all(text.as_bytes()))?;
     }
     Ok(())
 }

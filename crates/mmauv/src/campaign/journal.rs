@@ -80,7 +80,7 @@ impl RunRecord {
 /// `visit` gets the record and its raw line. Returns the number of lines skipped.
 pub fn scan(
     path: &Path,
-    mut visit: impl FnMut(RunRecord, &[u8]) -> Result<(), CampaignFailure>,
+    visit: impl FnMut(RunRecord, &[u8]) -> Result<(), CampaignFailure>,
 ) -> Result<usize, CampaignFailure> {
     let file = match File::open(path) {
         Ok(f) => f,
@@ -92,9 +92,18 @@ pub fn scan(
             });
         }
     };
+    scan_reader(BufReader::new(file), path, visit)
+}
+
+/// [`scan`] over any reader (`path` names it in errors).
+pub fn scan_reader(
+    reader: impl BufRead,
+    path: &Path,
+    mut visit: impl FnMut(RunRecord, &[u8]) -> Result<(), CampaignFailure>,
+) -> Result<usize, CampaignFailure> {
     let mut seen = HashSet::new();
     let mut skipped = 0;
-    for line in BufReader::new(file).split(b'\n') {
+    for line in reader.split(b'\n') {
         let line = line.map_err(|source| CampaignFailure::Read {
             path: path.to_path_buf(),
             source,
@@ -108,6 +117,33 @@ pub fn scan(
         }
     }
     Ok(skipped)
+}
+
+/// True when the journal at `path` is empty, missing, or ends with a newline.
+pub fn ends_with_newline(path: &Path) -> Result<bool, CampaignFailure> {
+    use std::io::{Read, Seek, SeekFrom};
+    let mut f = match File::open(path) {
+        Ok(f) => f,
+        Err(e) if e.kind() == io::ErrorKind::NotFound => return Ok(true),
+        Err(source) => {
+            return Err(CampaignFailure::Read {
+                path: path.to_path_buf(),
+                source,
+            });
+        }
+    };
+    let read = |source| CampaignFailure::Read {
+        path: path.to_path_buf(),
+        source,
+    };
+    let len = f.metadata().map_err(read)?.len();
+    if len == 0 {
+        return Ok(true);
+    }
+    f.seek(SeekFrom::End(-1)).map_err(read)?;
+    let mut last = [0u8];
+    f.read_exact(&mut last).map_err(read)?;
+    Ok(last[0] == b'\n')
 }
 
 /// Reads a whole journal into memory (for tools and tests; campaigns stream it).

@@ -56,6 +56,29 @@ impl RunRecord {
     }
 }
 
+/// The files and folders a campaign writes in its folder, with its plots when `plots`.
+pub fn own_files(plots: bool) -> Vec<&'static str> {
+    let mut names = OWN_FILES.to_vec();
+    #[cfg(feature = "plots")]
+    if plots {
+        names.extend(plots::PLOT_FILES);
+    }
+    #[cfg(not(feature = "plots"))]
+    let _ = plots;
+    names
+}
+
+/// The files and folders a campaign writes in its folder (besides its plots).
+pub const OWN_FILES: [&str; 7] = [
+    "campaign.toml",
+    "base.toml",
+    "state.json",
+    "runs.jsonl",
+    "runs.csv",
+    "aggregate.json",
+    "worst",
+];
+
 /// Why a campaign stopped.
 #[derive(Debug, thiserror::Error)]
 pub enum CampaignFailure {
@@ -81,6 +104,9 @@ pub enum CampaignFailure {
     /// The worker threads could not be started.
     #[error("cannot start worker threads: {0}")]
     Threads(#[from] rayon::ThreadPoolBuildError),
+    /// The output folder cannot take the campaign.
+    #[error(transparent)]
+    Dir(#[from] crate::outdir::DirError),
 }
 
 pub(crate) fn io_at(path: &Path) -> impl FnOnce(io::Error) -> CampaignFailure + '_ {
@@ -159,12 +185,21 @@ pub fn run(
         ));
     }
     let c = &loaded.campaign;
+    let threads = check_threads(opts.threads)?;
     let state = loaded.state(opts.shard);
     let [shard, shards] = opts.shard;
-    folder::prepare(loaded, &state, dir, opts.resume, opts.force)?;
+    let mut out = folder::prepare(loaded, &state, dir, opts)?;
+    for name in out.removed() {
+        progress.warning(&format!(
+            "{}: removed {name}, left by an interrupted mmauv",
+            dir.display()
+        ));
+    }
 
-    // What the journal holds already; a torn or repeated line is dropped by rewriting it.
-    let journal_path = dir.join("runs.jsonl");
+    // What the journal holds already. A torn or repeated line is dropped, and a journal that
+    // does not end with a newline is mended, by rewriting it, so that appending always starts
+    // on a fresh line.
+    let journal_path = out.claim("runs.jsonl")?;
     let mut done = HashSet::new();
     let skipped = journal::scan(&journal_path, |r, _| {
         done.insert(r.i);
@@ -175,6 +210,8 @@ pub fn run(
             "{}: {skipped} unreadable or repeated line(s) (a run cut short) are dropped; those runs are done again",
             journal_path.display()
         ));
+    }
+    if skipped > 0 || !journal::ends_with_newline(&journal_path)? {
         journal::copy(std::slice::from_ref(&journal_path), &journal_path, |_| true)?;
     }
     let mine: Vec<u64> = (0..c.total_runs())
@@ -188,7 +225,8 @@ pub fn run(
         .map_err(io_at(&journal_path))?;
     let mut writer = io::BufWriter::new(file);
     progress.start(todo.len() as u64);
-    let ran = runner::run_all(c, &todo, opts.threads, &mut writer, stop, progress);
+    let threads = threads.map(|n| n.min(todo.len().max(1)));
+    let ran = runner::run_all(c, &todo, threads, &mut writer, stop, progress);
     progress.finish();
     let ran = match ran {
         Ok(ran) => ran,
@@ -213,9 +251,31 @@ pub fn run(
             aggregate: None,
         });
     }
-    let aggregate = finish(loaded, dir, opts.plots)?;
+    let aggregate = finish(loaded, &mut out, opts.plots)?;
     Ok(Ended::Complete {
         ran,
         aggregate: Some(aggregate),
     })
+}
+
+/// The most worker threads accepted: more than this gains nothing on any machine mmauv runs on,
+/// and starting thousands of threads takes long.
+pub fn max_threads() -> usize {
+    let cores = std::thread::available_parallelism().map_or(1, usize::from);
+    (4 * cores).max(64)
+}
+
+/// Checks a worker-thread count against the machine.
+pub fn check_threads(threads: Option<usize>) -> Result<Option<usize>, CampaignFailure> {
+    match threads {
+        Some(0) => Err(CampaignFailure::Input(
+            "--threads 0: expected at least 1".into(),
+        )),
+        Some(n) if n > max_threads() => Err(CampaignFailure::Input(format!(
+            "--threads {n}: expected at most {} (this machine has {} cores; more threads than that only add overhead)",
+            max_threads(),
+            std::thread::available_parallelism().map_or(1, usize::from)
+        ))),
+        other => Ok(other),
+    }
 }

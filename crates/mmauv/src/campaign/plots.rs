@@ -13,6 +13,18 @@ use crate::output::OutputError;
 use crate::plot::colors::{BLUE, GREY, VERMILLION};
 use crate::plot::{Band, Cells, Figure, Panel, Series, save};
 
+/// Every file [`campaign_plots`] may write.
+pub const PLOT_FILES: [&str; 8] = [
+    "envelope.png",
+    "envelope.svg",
+    "histograms.png",
+    "histograms.svg",
+    "sweep.png",
+    "sweep.svg",
+    "heatmap.png",
+    "heatmap.svg",
+];
+
 /// Writes the plots that fit the campaign's shape; returns the files.
 pub fn campaign_plots(
     dir: &Path,

@@ -363,10 +363,25 @@ pub fn parse(
         .unwrap_or(default_plot);
     plot.finish(&mut d);
 
-    let mut vary = Vec::new();
-    for mut v in top.tables(&mut d, "vary") {
+    let mut vary: Vec<Vary> = Vec::new();
+    let mut entry_of: Vec<usize> = Vec::new();
+    for (k, mut v) in top.tables(&mut d, "vary").into_iter().enumerate() {
         if let Some(entry) = read_vary(&mut v, &mut d) {
+            // One entry per key: a key in two entries would take only the later value, and
+            // runs.csv would show a value that was never applied.
+            for key in &entry.keys {
+                if let Some(j) = vary.iter().position(|e| e.keys.contains(key)) {
+                    d.error(
+                        format!("vary[{k}]"),
+                        format!(
+                            "`{key}` is varied by vary[{}] already: one entry per key (use `keys = [...]` in one entry to give several keys one value)",
+                            entry_of[j]
+                        ),
+                    );
+                }
+            }
             vary.push(entry);
+            entry_of.push(k);
         }
         v.finish(&mut d);
     }
@@ -432,6 +447,7 @@ pub fn parse(
         return Err(invalid(d));
     }
     for (i, v) in vary.iter().enumerate() {
+        let i = entry_of[i];
         for value in v.probe_values() {
             let mut t = base_table.clone();
             let mut dd = Diagnostics::default();
@@ -454,10 +470,15 @@ pub fn parse(
                 }
             };
             if let Some(p) = errors.first() {
+                let hint = if v.draws_fractions() {
+                    " (this entry draws values between its bounds, fractions included; a key that takes whole numbers needs `values` or `choice`)"
+                } else {
+                    ""
+                };
                 d.error(
                     format!("vary[{i}]"),
                     format!(
-                        "with {} = {value} the scenario is invalid: {}: {}",
+                        "with {} = {value} the scenario is invalid: {}: {}{hint}",
                         v.name, p.path, p.message
                     ),
                 );
@@ -485,19 +506,35 @@ pub fn parse(
 }
 
 impl Vary {
-    /// Values that exercise the extremes of the entry, to validate it before any run.
+    /// Values that exercise the entry before any run: its extremes, and for the continuous
+    /// distributions a value with a fractional part, which catches keys that take whole numbers
+    /// only (a draw would be refused there in almost every run).
     fn probe_values(&self) -> Vec<Value> {
+        // An irrational-looking fraction of the range: not a whole number for any sane bounds.
+        const INSIDE: f64 = 0.3718;
         match &self.dist {
-            Dist::Uniform { low, high } => vec![Value::Float(*low), Value::Float(*high)],
+            Dist::Uniform { low, high } => vec![
+                Value::Float(*low),
+                Value::Float(*high),
+                Value::Float(low + INSIDE * (high - low)),
+            ],
             Dist::Normal {
-                mean, low, high, ..
-            } => [*mean, *low, *high]
+                mean,
+                sd,
+                low,
+                high,
+            } => [*mean, *low, *high, (mean + INSIDE * sd).clamp(*low, *high)]
                 .into_iter()
                 .filter(|v| v.is_finite())
                 .map(Value::Float)
                 .collect(),
             Dist::Choice(values) | Dist::Axis(values) => values.clone(),
         }
+    }
+
+    /// True for the continuous distributions, whose draws have fractional parts.
+    fn draws_fractions(&self) -> bool {
+        matches!(self.dist, Dist::Uniform { .. } | Dist::Normal { .. })
     }
 }
 
@@ -530,6 +567,22 @@ fn read_vary(v: &mut Section, d: &mut Diagnostics) -> Option<Vary> {
             &path,
             "give `key` (a scenario key path such as controller.k_e) or `keys`",
         );
+    }
+    if v.has("key") && v.has("keys") {
+        d.error(
+            &path,
+            "give either `key` or `keys`, not both (`keys` ties several keys to one value)",
+        );
+    }
+    for (i, key) in keys.iter().enumerate() {
+        if let Err(why) = reader::check_path(key) {
+            d.error(format!("{path}.keys[{i}]"), why);
+        } else if keys[..i].contains(key) {
+            d.error(
+                format!("{path}.keys[{i}]"),
+                format!("`{key}` is listed twice"),
+            );
+        }
     }
     let forms = ["uniform", "normal", "choice", "grid", "values"];
     let given: Vec<&str> = forms.iter().copied().filter(|f| v.has(f)).collect();

@@ -51,6 +51,7 @@ impl std::str::FromStr for Override {
         if key.is_empty() {
             return Err(format!("`{s}`: the key before `=` is empty"));
         }
+        reader::check_path(key).map_err(|why| format!("`{s}`: {why}"))?;
         let value = value.trim();
         let parsed = toml::from_str::<Table>(&format!("v = {value}"))
             .ok()

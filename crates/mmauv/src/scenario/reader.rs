@@ -539,6 +539,57 @@ pub fn locate(source: &str, path: &str) -> Option<(usize, usize)> {
     Some((line, col))
 }
 
+/// Checks the form of a key path such as `controller.k_e` or `disturbance.surge[0].phase`:
+/// names of letters, digits, `_` and `-` separated by single dots, each optionally followed by
+/// `[N]` indices. Says what is wrong otherwise (an empty part, a stray bracket).
+pub fn check_path(path: &str) -> Result<(), String> {
+    if path.is_empty() {
+        return Err("the key path is empty".into());
+    }
+    for (k, segment) in path.split('.').enumerate() {
+        if segment.is_empty() {
+            let where_ = if k == 0 {
+                "a leading dot".to_string()
+            } else if path.ends_with('.') && k == path.split('.').count() - 1 {
+                "a trailing dot".to_string()
+            } else {
+                "two dots in a row".to_string()
+            };
+            return Err(format!(
+                "key path `{path}` has {where_}: expected names separated by single dots, e.g. controller.k_e"
+            ));
+        }
+        let (name, mut rest) = match segment.find('[') {
+            Some(i) => (&segment[..i], &segment[i..]),
+            None => (segment, ""),
+        };
+        if name.is_empty()
+            || !name
+                .chars()
+                .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-')
+        {
+            return Err(format!(
+                "key path `{path}`: `{segment}` is not a key name (letters, digits, `_` and `-`, then optional [N] indices)"
+            ));
+        }
+        while !rest.is_empty() {
+            let ok = rest
+                .strip_prefix('[')
+                .and_then(|r| r.split_once(']'))
+                .filter(|(n, _)| !n.is_empty() && n.bytes().all(|b| b.is_ascii_digit()));
+            match ok {
+                Some((_, after)) => rest = after,
+                None => {
+                    return Err(format!(
+                        "key path `{path}`: `{segment}` has a malformed index; expected [N] with N a whole number"
+                    ));
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
 /// One component of a key path.
 #[derive(Clone, Debug, PartialEq)]
 pub enum PathPart<'p> {
@@ -667,6 +718,30 @@ mod tests {
         assert_eq!(locate(src, "disturbance.surge[1]"), Some((9, 3)));
         assert_eq!(locate(src, "disturbance.surge[1].value"), Some((9, 24)));
         assert_eq!(locate(src, "controller.nothing"), None);
+    }
+
+    #[test]
+    fn malformed_key_paths_are_refused_with_what_is_wrong() {
+        for good in [
+            "controller.k_e",
+            "disturbance.surge[0].phase",
+            "x[0][1]",
+            "a-b.c_d",
+        ] {
+            assert_eq!(check_path(good), Ok(()), "{good}");
+        }
+        for (bad, words) in [
+            ("controller..k_e", "two dots"),
+            (".controller.k_e", "leading dot"),
+            ("controller.k_e.", "trailing dot"),
+            ("", "empty"),
+            ("surge[x].phase", "malformed index"),
+            ("surge[0.phase", "malformed index"),
+            ("k e", "not a key name"),
+        ] {
+            let err = check_path(bad).unwrap_err();
+            assert!(err.contains(words), "{bad}: {err}");
+        }
     }
 
     #[test]

@@ -76,7 +76,7 @@ fn results_are_identical_for_any_thread_count_and_sharding() {
         ));
     }
     let merged = tmp.path().join("merged");
-    campaign::merge(&shards, &merged, false, &()).unwrap();
+    campaign::merge(&shards, &merged, false, false, &()).unwrap();
     for f in OUTPUTS {
         let reference = read(&one, f);
         assert!(reference == read(&two, f), "{f}: 1 vs 2 threads");
@@ -248,6 +248,31 @@ fn bad_campaign_files_name_the_key() {
             "base = 'paper-nominal'\nruns = 2\nset = ['controller.k_e=-4']",
             "controller.k_e",
         ),
+        // Specs that say two things.
+        (
+            "base = 'paper-nominal'\nruns = 2\n[[vary]]\nkey = 'controller.k_e'\nvalues = [20.0, 30.0]\n[[vary]]\nkeys = ['controller.k_z', 'controller.k_e']\nuniform = { low = 10.0, high = 40.0 }",
+            "vary[1]: `controller.k_e` is varied by vary[0] already",
+        ),
+        (
+            "base = 'paper-nominal'\nruns = 2\n[[vary]]\nkey = 'controller.k_e'\nkeys = ['controller.k_z']\nvalues = [20.0]",
+            "either `key` or `keys`, not both",
+        ),
+        (
+            "base = 'paper-nominal'\nruns = 2\n[[vary]]\nkeys = ['controller.k_e', 'controller.k_e']\nvalues = [20.0]",
+            "listed twice",
+        ),
+        (
+            "base = 'paper-nominal'\nruns = 2\n[[vary]]\nkey = 'simulation.seed'\nuniform = { low = 0.0, high = 100.0 }",
+            "whole numbers needs `values` or `choice`",
+        ),
+        (
+            "base = 'paper-nominal'\nruns = 2\n[[vary]]\nkey = 'controller..k_e'\nvalues = [20.0]",
+            "two dots in a row",
+        ),
+        (
+            "base = 'paper-nominal'\nruns = 2\nset = ['.controller.k_e=20']",
+            "leading dot",
+        ),
     ];
     for (body, word) in cases {
         let text = format!("name = 'bad'\n{body}\n");
@@ -277,11 +302,203 @@ fn the_presets_load_and_have_the_advertised_sizes() {
 /// FINDINGS.md 3: a sweep of too many runs is refused before any of its values is probed.
 #[test]
 fn a_huge_sweep_is_refused_at_once() {
-    let axis = "[[vary]]\nkey = \"controller.k_e\"\ngrid = { low = 1.0, high = 2.0, n = 100000 }\n";
-    let text = format!("name = \"g\"\nbase = \"paper-nominal\"\n{axis}{axis}{axis}");
+    let axis = |k: &str| {
+        format!(
+            "[[vary]]\nkey = \"controller.{k}\"\ngrid = {{ low = 1.0, high = 2.0, n = 100000 }}\n"
+        )
+    };
+    let text = format!(
+        "name = \"g\"\nbase = \"paper-nominal\"\n{}{}{}",
+        axis("k_e"),
+        axis("k_z"),
+        axis("k_s")
+    );
     let start = std::time::Instant::now();
     let err = mmauv::campaign::spec::parse(&text, "g", std::path::Path::new("."), &[])
         .expect_err("1e15 runs is too many");
     assert!(err.to_string().contains("at most 1e8"), "{err}");
     assert!(start.elapsed().as_secs_f64() < 1.0, "{:?}", start.elapsed());
+}
+
+/// Every way a journal can end after a crash resumes to the uninterrupted result: a torn last
+/// record, a whole last record without its newline, trailing garbage with or without a
+/// newline, and blank lines. Appending then always starts on a fresh line.
+#[test]
+fn every_ending_of_a_journal_resumes_to_the_same_result() {
+    let c = load(RANDOM);
+    let tmp = tempfile::tempdir().unwrap();
+    let whole = tmp.path().join("whole");
+    campaign::run(&c, &whole, &opts(2, [0, 1]), &AtomicBool::new(false), &()).unwrap();
+    let journal = read(&whole, "runs.jsonl");
+    let lines: Vec<&[u8]> = journal
+        .split(|b| *b == b'\n')
+        .filter(|l| !l.is_empty())
+        .collect();
+    let head = |n: usize| -> Vec<u8> {
+        let mut v = Vec::new();
+        for l in &lines[..n] {
+            v.extend_from_slice(l);
+            v.push(b'\n');
+        }
+        v
+    };
+    let endings: Vec<(&str, Vec<u8>)> = vec![
+        ("torn record", [head(8), lines[8][..40].to_vec()].concat()),
+        ("no final newline", head(9)[..head(9).len() - 1].to_vec()),
+        (
+            "trailing garbage",
+            [head(9), b"}}not json".to_vec()].concat(),
+        ),
+        (
+            "trailing garbage line",
+            [head(9), b"#!@\n".to_vec()].concat(),
+        ),
+        (
+            "blank lines",
+            [head(5), b"\n\n".to_vec(), head(9)[..].to_vec()].concat(),
+        ),
+        (
+            "a record twice",
+            [head(9), lines[3].to_vec(), b"\n".to_vec()].concat(),
+        ),
+    ];
+    let resume = Options {
+        resume: true,
+        ..opts(2, [0, 1])
+    };
+    for (what, bytes) in endings {
+        let cut = tmp.path().join(what.replace(' ', "-"));
+        campaign::run(&c, &cut, &opts(1, [0, 1]), &AtomicBool::new(true), &()).unwrap();
+        std::fs::write(cut.join("runs.jsonl"), &bytes).unwrap();
+        campaign::run(&c, &cut, &resume, &AtomicBool::new(false), &()).unwrap();
+        for f in OUTPUTS {
+            assert!(read(&whole, f) == read(&cut, f), "{what}: {f} differs");
+        }
+        let (records, skipped) = campaign::journal::read(&cut.join("runs.jsonl")).unwrap();
+        assert_eq!(
+            (records.len(), skipped),
+            (24, 0),
+            "{what}: the journal is clean after resuming"
+        );
+    }
+}
+
+/// `merge` never modifies or deletes its inputs: an --out that is a shard (however spelt) is
+/// refused, even with --force; a folder holding a campaign needs --force; a merge of incomplete
+/// shards writes nothing at all; and the shards' files are byte for byte what they were.
+#[test]
+fn merge_never_touches_its_inputs_and_a_failed_merge_leaves_nothing() {
+    let c = load(RANDOM);
+    let tmp = tempfile::tempdir().unwrap();
+    let stop = AtomicBool::new(false);
+    let shards: Vec<_> = (0..2)
+        .map(|i| tmp.path().join(format!("shard-{i}")))
+        .collect();
+    for (i, dir) in shards.iter().enumerate() {
+        campaign::run(&c, dir, &opts(1, [i as u64, 2]), &stop, &()).unwrap();
+    }
+    let snapshot = |dirs: &[std::path::PathBuf]| -> Vec<Vec<u8>> {
+        dirs.iter()
+            .flat_map(|d| {
+                ["runs.jsonl", "state.json", "campaign.toml", "base.toml"].map(|f| read(d, f))
+            })
+            .collect()
+    };
+    let before = snapshot(&shards);
+    let spelt_otherwise = tmp.path().join("shard-0/../shard-0/.");
+    for out in [shards[0].clone(), spelt_otherwise] {
+        for force in [false, true] {
+            let err = campaign::merge(&shards, &out, false, force, &()).unwrap_err();
+            assert!(err.to_string().contains("one of the shards"), "{err}");
+        }
+    }
+    // Incomplete: only one shard. Nothing is written, not even the folder.
+    let out = tmp.path().join("merged");
+    let err = campaign::merge(&shards[..1], &out, false, false, &()).unwrap_err();
+    assert!(err.to_string().contains("12 of the 24 runs"), "{err}");
+    assert!(!out.exists());
+    // A folder holding a campaign (here a finished one) needs --force; the merge then
+    // replaces it.
+    let other = tmp.path().join("other");
+    campaign::run(&c, &other, &opts(2, [0, 1]), &stop, &()).unwrap();
+    let err = campaign::merge(&shards, &other, false, false, &()).unwrap_err();
+    assert!(err.to_string().contains("holds a campaign"), "{err}");
+    assert!(
+        other.join("runs.jsonl").exists(),
+        "a refused merge deleted the folder's journal"
+    );
+    campaign::merge(&shards, &other, false, true, &()).unwrap();
+    campaign::merge(&shards, &out, false, false, &()).unwrap();
+    assert!(read(&out, "runs.csv") == read(&other, "runs.csv"));
+    // A merge into a folder with someone else's files is refused, and they stay.
+    let mixed = tmp.path().join("mixed");
+    std::fs::create_dir_all(&mixed).unwrap();
+    std::fs::write(mixed.join("notes.txt"), "mine").unwrap();
+    assert!(campaign::merge(&shards, &mixed, false, false, &()).is_err());
+    assert_eq!(
+        std::fs::read_to_string(mixed.join("notes.txt")).unwrap(),
+        "mine"
+    );
+    assert_eq!(snapshot(&shards), before, "the shards changed");
+}
+
+/// A campaign started into a folder that holds someone else's files is refused, and with
+/// --force it writes beside them but never over them: a user's `worst/` or `runs.csv` stays.
+#[test]
+fn a_campaign_never_deletes_or_overwrites_files_it_did_not_write() {
+    let c = load(RANDOM);
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("c");
+    std::fs::create_dir_all(dir.join("worst")).unwrap();
+    std::fs::write(dir.join("worst/mine.txt"), "mine").unwrap();
+    std::fs::write(dir.join("notes.txt"), "notes").unwrap();
+    let stop = AtomicBool::new(false);
+    let err = campaign::run(&c, &dir, &opts(2, [0, 1]), &stop, &()).unwrap_err();
+    assert!(err.to_string().contains("did not write"), "{err}");
+    let forced = Options {
+        force: true,
+        ..opts(2, [0, 1])
+    };
+    let err = campaign::run(&c, &dir, &forced, &stop, &()).unwrap_err();
+    assert!(err.to_string().contains("worst"), "{err}");
+    std::fs::remove_dir_all(dir.join("worst")).unwrap();
+    campaign::run(&c, &dir, &forced, &stop, &()).unwrap();
+    assert_eq!(
+        std::fs::read_to_string(dir.join("notes.txt")).unwrap(),
+        "notes"
+    );
+    assert!(dir.join("worst").is_dir() && dir.join("runs.csv").exists());
+    // Leftover temporary files of a killed mmauv are cleared on the next resume.
+    std::fs::write(dir.join(".runs.csv.tmp-424242"), "half").unwrap();
+    let resume = Options {
+        resume: true,
+        ..forced
+    };
+    campaign::run(&c, &dir, &resume, &stop, &()).unwrap();
+    assert!(!dir.join(".runs.csv.tmp-424242").exists());
+    assert_eq!(
+        std::fs::read_to_string(dir.join("notes.txt")).unwrap(),
+        "notes"
+    );
+}
+
+/// Worker threads are checked against the machine at once, not after spawning them.
+#[test]
+fn absurd_thread_counts_are_refused_at_once() {
+    let c = load(RANDOM);
+    let tmp = tempfile::tempdir().unwrap();
+    for n in [0, 5000, 100_000_000] {
+        let started = std::time::Instant::now();
+        let err = campaign::run(
+            &c,
+            tmp.path(),
+            &opts(n, [0, 1]),
+            &AtomicBool::new(false),
+            &(),
+        )
+        .unwrap_err();
+        assert!(err.to_string().contains(&format!("--threads {n}")), "{err}");
+        assert!(started.elapsed().as_secs() < 5);
+    }
+    assert!(!tmp.path().join("state.json").exists());
 }

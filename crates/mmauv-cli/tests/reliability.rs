@@ -1,0 +1,215 @@
+//! No result lost: output folders used by two processes at once, stale locks, leftovers of a
+//! killed process, malformed key paths and thread counts, through real `mmauv` processes.
+
+use std::path::Path;
+use std::process::{Child, Command, Output, Stdio};
+use std::time::{Duration, Instant};
+
+fn mmauv(args: &[&str], cwd: &Path) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_mmauv"))
+        .args(args)
+        .current_dir(cwd)
+        .env_remove("RUST_BACKTRACE")
+        .env_remove("RUST_LIB_BACKTRACE")
+        .output()
+        .expect("the binary runs")
+}
+
+fn spawn(args: &[&str], cwd: &Path) -> Child {
+    Command::new(env!("CARGO_BIN_EXE_mmauv"))
+        .args(args)
+        .current_dir(cwd)
+        .env_remove("RUST_BACKTRACE")
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("the binary starts")
+}
+
+fn text(b: &[u8]) -> String {
+    String::from_utf8_lossy(b).into_owned()
+}
+
+/// Waits until `child` holds the lock of `dir` (its PID is in the lock file).
+fn wait_for_lock(child: &Child, dir: &Path) {
+    let lock = dir.join(".mmauv.lock");
+    let me = format!("pid {}:", child.id());
+    let started = Instant::now();
+    while !std::fs::read_to_string(&lock).is_ok_and(|s| s.starts_with(&me)) {
+        assert!(started.elapsed() < Duration::from_secs(60), "no lock taken");
+        std::thread::sleep(Duration::from_millis(2));
+    }
+}
+
+const CAMPAIGN: &str = r#"
+name = "lock-mc"
+base = "paper-robustness"
+runs = 400
+seed = 5
+set = ["simulation.duration=1000"]
+[[vary]]
+key = "controller.model_error.m11"
+uniform = { low = -0.05, high = 0.05 }
+"#;
+
+/// Two `mmauv campaign --resume` on one folder at once: the second is refused at once with the
+/// first's PID and what to do, and the first's result is the uninterrupted one.
+#[test]
+fn a_second_campaign_on_a_folder_in_use_is_refused_with_the_holders_pid() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("c.toml"), CAMPAIGN).unwrap();
+    let args = [
+        "campaign",
+        "c.toml",
+        "--out",
+        "c",
+        "--no-plots",
+        "--resume",
+        "--threads",
+        "1",
+    ];
+    let mut first = spawn(&args, dir.path());
+    wait_for_lock(&first, &dir.path().join("c"));
+    let second = mmauv(&args, dir.path());
+    let err = text(&second.stderr);
+    assert_eq!(second.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("in use by another mmauv")
+            && err.contains(&format!("pid {}", first.id()))
+            && err.contains("wait for it to finish"),
+        "{err}"
+    );
+    assert!(first.wait().unwrap().success());
+    let alone = mmauv(
+        &["campaign", "c.toml", "--out", "alone", "--no-plots"],
+        dir.path(),
+    );
+    assert!(alone.status.success());
+    for f in ["runs.csv", "aggregate.json"] {
+        assert!(
+            std::fs::read(dir.path().join("c").join(f)).unwrap()
+                == std::fs::read(dir.path().join("alone").join(f)).unwrap(),
+            "{f}"
+        );
+    }
+    let journal = std::fs::read_to_string(dir.path().join("c/runs.jsonl")).unwrap();
+    assert_eq!(journal.lines().count(), 400, "every run done once");
+}
+
+/// Two `mmauv run` into one folder at once: the second is refused, so the files beside
+/// `summary.json` all come from one run (its scenario hash is that of `scenario.toml`).
+#[test]
+fn a_second_run_into_a_folder_in_use_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut first = spawn(
+        &[
+            "run",
+            "paper-robustness",
+            "--out",
+            "o",
+            "--set",
+            "simulation.duration=20000",
+            "--no-plots",
+        ],
+        dir.path(),
+    );
+    wait_for_lock(&first, &dir.path().join("o"));
+    let second = mmauv(&["run", "paper-nominal", "--out", "o"], dir.path());
+    assert_eq!(second.status.code(), Some(2), "{}", text(&second.stderr));
+    assert!(text(&second.stderr).contains(&format!("pid {}", first.id())));
+    assert!(first.wait().unwrap().success());
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("o/summary.json")).unwrap())
+            .unwrap();
+    assert_eq!(summary["t_end"], 20000.0);
+    let toml = std::fs::read_to_string(dir.path().join("o/scenario.toml")).unwrap();
+    assert!(toml.contains("duration = 20000.0"));
+    assert!(toml.contains("name = \"paper-robustness\""));
+}
+
+/// A lock file left by a killed mmauv is taken over: the OS released its lock, and the PID it
+/// names is overwritten. A killed run's temporary files are removed by the next run there.
+#[test]
+fn a_killed_runs_lock_and_temporary_files_are_taken_over() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("o");
+    let mut child = spawn(
+        &[
+            "run",
+            "paper-nominal",
+            "--out",
+            "o",
+            "--set",
+            "simulation.duration=100000",
+            "--no-plots",
+        ],
+        dir.path(),
+    );
+    wait_for_lock(&child, &out);
+    let tmp_csv = out.join(format!(".timeseries.csv.tmp-{}", child.id()));
+    let started = Instant::now();
+    while !tmp_csv.exists() {
+        assert!(started.elapsed() < Duration::from_secs(60));
+        std::thread::sleep(Duration::from_millis(2));
+    }
+    child.kill().unwrap();
+    child.wait().unwrap();
+    assert!(tmp_csv.exists(), "the killed run's temporary file is there");
+    let again = mmauv(
+        &["run", "paper-nominal", "--out", "o", "--no-plots"],
+        dir.path(),
+    );
+    assert!(again.status.success(), "{}", text(&again.stderr));
+    assert!(
+        text(&again.stderr).contains("left in") && text(&again.stderr).contains(".tmp-"),
+        "{}",
+        text(&again.stderr)
+    );
+    assert!(!tmp_csv.exists());
+    let lock = std::fs::read_to_string(out.join(".mmauv.lock")).unwrap();
+    assert!(!lock.contains(&format!("pid {}:", child.id())), "{lock}");
+    // A lock file naming a process that holds no lock (here a made-up one) is no obstacle.
+    std::fs::write(out.join(".mmauv.lock"), "pid 999999: mmauv run elsewhere\n").unwrap();
+    assert!(
+        mmauv(&["run", "--out", "o", "--no-plots"], dir.path())
+            .status
+            .success()
+    );
+}
+
+/// Key paths with empty parts, and thread counts far beyond the machine, are refused at once
+/// with exit code 2.
+#[test]
+fn malformed_key_paths_and_absurd_thread_counts_exit_2() {
+    let dir = tempfile::tempdir().unwrap();
+    for path in ["controller..k_e", ".controller.k_e", "controller.k_e."] {
+        let out = mmauv(
+            &["check", "paper-nominal", "--set", &format!("{path}=5")],
+            dir.path(),
+        );
+        assert_eq!(out.status.code(), Some(2), "{path}");
+        assert!(
+            text(&out.stderr).contains("dot"),
+            "{path}: {}",
+            text(&out.stderr)
+        );
+    }
+    for n in ["5000", "100000000"] {
+        let started = Instant::now();
+        let out = mmauv(
+            &[
+                "campaign",
+                "paper-robustness-mc",
+                "--threads",
+                n,
+                "--out",
+                "t",
+            ],
+            dir.path(),
+        );
+        assert_eq!(out.status.code(), Some(2), "{n}");
+        assert!(text(&out.stderr).contains(&format!("--threads {n}")));
+        assert!(started.elapsed() < Duration::from_secs(10));
+        assert!(!dir.path().join("t").exists());
+    }
+}

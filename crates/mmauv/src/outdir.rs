@@ -1,0 +1,534 @@
+//! Output folders that mmauv owns, safely: one process at a time, its own files only.
+//!
+//! An [`OutputDir`] is a folder mmauv writes a run, a campaign, a shard or a merge into:
+//! - **A lock** (`.mmauv.lock`, an OS file lock held for the whole write, with the holder's
+//!   PID and command inside): a second mmauv on the same folder is refused with the holder's
+//!   PID. The OS releases the lock of a killed process, so a stale lock file is simply taken
+//!   over (its PID is then overwritten).
+//! - **A manifest** (`.mmauv-files`): every file and folder mmauv wrote there, and what the
+//!   folder holds (a run or a campaign). mmauv removes or replaces only what the manifest
+//!   lists; a folder holding anything else is refused unless the caller forces it, and even then
+//!   mmauv writes beside those files, never over them.
+//! - **Leftovers**: temporary files of a killed mmauv (`.NAME.tmp-PID`) are removed when the
+//!   folder is opened: the lock guarantees no other mmauv is writing them.
+//!
+//! File locks are advisory and, on network file systems, only as good as the server's locking.
+
+use std::collections::BTreeSet;
+use std::fs::{self, File, OpenOptions, TryLockError};
+use std::io::{self, Read, Seek, Write};
+use std::path::{Path, PathBuf};
+
+use crate::output::{AtomicFile, write_atomic};
+
+/// The lock file.
+pub const LOCK: &str = ".mmauv.lock";
+/// The manifest.
+pub const MANIFEST: &str = ".mmauv-files";
+
+/// What an output folder holds.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Holds {
+    /// One run (`mmauv run`).
+    Run,
+    /// A campaign, a shard of one, or a merge.
+    Campaign,
+}
+
+impl Holds {
+    fn word(self) -> &'static str {
+        match self {
+            Holds::Run => "run",
+            Holds::Campaign => "campaign",
+        }
+    }
+}
+
+/// Why a folder cannot be used.
+#[derive(Debug, thiserror::Error)]
+pub enum DirError {
+    /// Another mmauv is writing it.
+    #[error(
+        "{} is in use by another mmauv ({holder}): wait for it to finish, or choose another --out",
+        path.display()
+    )]
+    Locked {
+        /// The folder.
+        path: PathBuf,
+        /// What the lock file says of its holder (`pid N: command`).
+        holder: String,
+    },
+    /// It holds files mmauv did not write.
+    #[error(
+        "{} holds files mmauv did not write ({}); choose another --out, or add --force to write beside them (mmauv never deletes or replaces files it did not write)",
+        path.display(),
+        list(names)
+    )]
+    Foreign {
+        /// The folder.
+        path: PathBuf,
+        /// The files.
+        names: Vec<String>,
+    },
+    /// Even with `--force`, a file mmauv must write has the name of one it did not write.
+    #[error(
+        "{}: {name} was not written by mmauv, and mmauv would have to replace it; move it away or choose another --out",
+        path.display()
+    )]
+    Collision {
+        /// The folder.
+        path: PathBuf,
+        /// The file.
+        name: String,
+    },
+    /// It holds the other kind of output.
+    #[error(
+        "{} holds a {} written by mmauv, not a {}: choose another --out",
+        path.display(),
+        found.word(),
+        wanted.word()
+    )]
+    Holds {
+        /// The folder.
+        path: PathBuf,
+        /// What it holds.
+        found: Holds,
+        /// What was to be written.
+        wanted: Holds,
+    },
+    /// An I/O error.
+    #[error("cannot write {}: {source}", path.display())]
+    Io {
+        /// The file or folder.
+        path: PathBuf,
+        /// The error.
+        source: io::Error,
+    },
+}
+
+fn list(names: &[String]) -> String {
+    let shown: Vec<&str> = names.iter().take(5).map(String::as_str).collect();
+    let more = names.len().saturating_sub(shown.len());
+    if more > 0 {
+        format!("{} and {more} more", shown.join(", "))
+    } else {
+        shown.join(", ")
+    }
+}
+
+fn at(path: &Path) -> impl FnOnce(io::Error) -> DirError + '_ {
+    move |source| DirError::Io {
+        path: path.to_path_buf(),
+        source,
+    }
+}
+
+/// True for the name of a temporary file of mmauv's: `.NAME.tmp-PID` or
+/// `.mmauv-write-test-PID`.
+pub fn is_leftover(name: &str) -> bool {
+    let pid_suffix = |rest: &str| !rest.is_empty() && rest.bytes().all(|b| b.is_ascii_digit());
+    name.starts_with('.')
+        && (name
+            .rsplit_once(".tmp-")
+            .is_some_and(|(head, pid)| head.len() > 1 && pid_suffix(pid))
+            || name
+                .strip_prefix(".mmauv-write-test-")
+                .is_some_and(pid_suffix))
+}
+
+/// An output folder held by this process.
+#[derive(Debug)]
+pub struct OutputDir {
+    path: PathBuf,
+    holds: Holds,
+    /// Held for the lifetime of the value: dropping it releases the lock.
+    _lock: File,
+    /// What mmauv wrote here (file and folder names relative to the folder).
+    own: BTreeSet<String>,
+    /// What was there and is not mmauv's (with `force`).
+    foreign: BTreeSet<String>,
+    /// Leftover temporary files removed on opening.
+    removed: Vec<String>,
+}
+
+impl OutputDir {
+    /// Creates `path` if needed and takes it for `holds`: locks it, removes leftovers of a killed
+    /// mmauv, and checks that it holds only mmauv's files of the same kind (or, with `force`,
+    /// that mmauv's own files are of the same kind; foreign files are then kept and never
+    /// written over) and that none of the files mmauv is about to write, `will_write`, is
+    /// taken by a foreign one. Refused, it leaves the folder as it was.
+    pub fn open(
+        path: &Path,
+        holds: Holds,
+        force: bool,
+        will_write: &[&str],
+    ) -> Result<Self, DirError> {
+        let existed = path.exists();
+        let had = |name: &str| path.join(name).exists();
+        let (had_lock, had_manifest) = (had(LOCK), had(MANIFEST));
+        let opened = Self::open_inner(path, holds, force, will_write);
+        if opened.is_err() && !matches!(opened, Err(DirError::Locked { .. })) {
+            // Refused: leave the folder as it was (no lock file, no folder if it was made here).
+            if !had_manifest {
+                let _ = fs::remove_file(path.join(MANIFEST));
+            }
+            if !had_lock {
+                let _ = fs::remove_file(path.join(LOCK));
+            }
+            if !existed {
+                let _ = fs::remove_dir(path);
+            }
+        }
+        opened
+    }
+
+    fn open_inner(
+        path: &Path,
+        holds: Holds,
+        force: bool,
+        will_write: &[&str],
+    ) -> Result<Self, DirError> {
+        fs::create_dir_all(path).map_err(at(path))?;
+        let lock_path = path.join(LOCK);
+        let mut lock = OpenOptions::new()
+            .read(true)
+            .write(true)
+            .create(true)
+            .truncate(false)
+            .open(&lock_path)
+            .map_err(at(&lock_path))?;
+        match lock.try_lock() {
+            Ok(()) => {}
+            Err(TryLockError::WouldBlock) => {
+                let mut holder = String::new();
+                let _ = lock.read_to_string(&mut holder);
+                let holder = holder.trim();
+                return Err(DirError::Locked {
+                    path: path.to_path_buf(),
+                    holder: if holder.is_empty() {
+                        "its PID is not written yet".into()
+                    } else {
+                        holder.to_string()
+                    },
+                });
+            }
+            Err(TryLockError::Error(e)) => return Err(at(&lock_path)(e)),
+        }
+        let me = format!(
+            "pid {}: {}\n",
+            std::process::id(),
+            std::env::args().collect::<Vec<_>>().join(" ")
+        );
+        lock.set_len(0)
+            .and_then(|_| lock.rewind())
+            .and_then(|_| lock.write_all(me.as_bytes()))
+            .and_then(|_| lock.flush())
+            .map_err(at(&lock_path))?;
+
+        let (found, own) = read_manifest(path)?;
+        if let Some(found) = found
+            && found != holds
+        {
+            return Err(DirError::Holds {
+                path: path.to_path_buf(),
+                found,
+                wanted: holds,
+            });
+        }
+        let mut removed = Vec::new();
+        let mut foreign = BTreeSet::new();
+        for entry in fs::read_dir(path).map_err(at(path))? {
+            let entry = entry.map_err(at(path))?;
+            let name = entry.file_name().to_string_lossy().into_owned();
+            if name == LOCK || name == MANIFEST {
+                continue;
+            }
+            if is_leftover(&name) {
+                if fs::remove_file(entry.path()).is_ok() {
+                    removed.push(name);
+                }
+                continue;
+            }
+            if !own.contains(&name) {
+                foreign.insert(name);
+            }
+        }
+        if !foreign.is_empty() && !force {
+            return Err(DirError::Foreign {
+                path: path.to_path_buf(),
+                names: foreign.into_iter().collect(),
+            });
+        }
+        let mut dir = OutputDir {
+            path: path.to_path_buf(),
+            holds,
+            _lock: lock,
+            own,
+            foreign,
+            removed,
+        };
+        dir.check_free(will_write)?;
+        // Entries of the manifest that are gone are forgotten.
+        dir.own.retain(|name| path.join(name).exists());
+        dir.save_manifest()?;
+        Ok(dir)
+    }
+
+    /// The folder.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// Leftover temporary files of a killed mmauv that opening removed.
+    pub fn removed(&self) -> &[String] {
+        &self.removed
+    }
+
+    /// True when mmauv wrote `name` here (an earlier run, or this one).
+    pub fn owns(&self, name: &str) -> bool {
+        self.own.contains(name)
+    }
+
+    /// What mmauv wrote here, by name.
+    pub fn own(&self) -> impl Iterator<Item = &str> {
+        self.own.iter().map(String::as_str)
+    }
+
+    fn save_manifest(&self) -> Result<(), DirError> {
+        let mut text = format!(
+            "# files mmauv wrote in this folder, which holds a {}\nholds {}\n",
+            self.holds.word(),
+            self.holds.word()
+        );
+        for name in &self.own {
+            text.push_str(name);
+            text.push('\n');
+        }
+        let path = self.path.join(MANIFEST);
+        write_atomic(&path, |f| f.write_all(text.as_bytes())).map_err(at(&path))
+    }
+
+    /// Fails when any of `names` is taken by a file mmauv did not write (with `force`), so that
+    /// nothing is started that could not be finished.
+    pub fn check_free(&self, names: &[&str]) -> Result<(), DirError> {
+        match names.iter().find(|n| self.foreign.contains(**n)) {
+            Some(name) => Err(DirError::Collision {
+                path: self.path.clone(),
+                name: name.to_string(),
+            }),
+            None => Ok(()),
+        }
+    }
+
+    /// Claims `name` for mmauv: recorded in the manifest before it is written, so that the
+    /// folder never holds a file of mmauv's the manifest does not list. Fails on a foreign file
+    /// of that name.
+    pub fn claim(&mut self, name: &str) -> Result<PathBuf, DirError> {
+        if self.foreign.contains(name) {
+            return Err(DirError::Collision {
+                path: self.path.clone(),
+                name: name.to_string(),
+            });
+        }
+        if self.own.insert(name.to_string()) {
+            self.save_manifest()?;
+        }
+        Ok(self.path.join(name))
+    }
+
+    /// Starts writing `name` atomically (claimed first).
+    pub fn create(&mut self, name: &str) -> Result<AtomicFile, DirError> {
+        let path = self.claim(name)?;
+        AtomicFile::create(&path).map_err(at(&path))
+    }
+
+    /// Writes `name` atomically (claimed first).
+    pub fn write(
+        &mut self,
+        name: &str,
+        write: impl FnOnce(&mut File) -> io::Result<()>,
+    ) -> Result<PathBuf, DirError> {
+        let path = self.claim(name)?;
+        write_atomic(&path, write).map_err(at(&path))?;
+        Ok(path)
+    }
+
+    /// Removes `name` if mmauv wrote it (a file or a folder); does nothing for anything else.
+    pub fn remove(&mut self, name: &str) -> Result<(), DirError> {
+        if !self.own.contains(name) {
+            return Ok(());
+        }
+        let path = self.path.join(name);
+        let gone = match fs::symlink_metadata(&path) {
+            Ok(m) if m.is_dir() => fs::remove_dir_all(&path),
+            Ok(_) => fs::remove_file(&path),
+            Err(e) if e.kind() == io::ErrorKind::NotFound => Ok(()),
+            Err(e) => Err(e),
+        };
+        gone.map_err(at(&path))?;
+        self.own.remove(name);
+        self.save_manifest()
+    }
+
+    /// Removes every file and folder mmauv wrote here except `keep`.
+    pub fn remove_all_but(&mut self, keep: &[&str]) -> Result<(), DirError> {
+        let names: Vec<String> = self
+            .own
+            .iter()
+            .filter(|n| !keep.contains(&n.as_str()))
+            .cloned()
+            .collect();
+        for name in names {
+            self.remove(&name)?;
+        }
+        Ok(())
+    }
+}
+
+/// What the manifest of `dir` says: what the folder holds and the names mmauv wrote.
+fn read_manifest(dir: &Path) -> Result<(Option<Holds>, BTreeSet<String>), DirError> {
+    let path = dir.join(MANIFEST);
+    let text = match fs::read_to_string(&path) {
+        Ok(t) => t,
+        Err(e) if e.kind() == io::ErrorKind::NotFound => return Ok((None, BTreeSet::new())),
+        Err(e) => return Err(at(&path)(e)),
+    };
+    let mut holds = None;
+    let mut own = BTreeSet::new();
+    for line in text.lines() {
+        if line.starts_with('#') || line.is_empty() {
+            continue;
+        }
+        match line.strip_prefix("holds ") {
+            Some("run") => holds = Some(Holds::Run),
+            Some("campaign") => holds = Some(Holds::Campaign),
+            // A name is one path component: anything else is not mmauv's manifest entry.
+            _ if !line.contains('/') && line != "." && line != ".." => {
+                own.insert(line.to_string());
+            }
+            _ => {}
+        }
+    }
+    Ok((holds, own))
+}
+
+/// What `dir` holds according to its manifest, if it has one.
+pub fn holds(dir: &Path) -> Option<Holds> {
+    read_manifest(dir).ok().and_then(|(h, _)| h)
+}
+
+/// A shared lock on a folder mmauv wrote, to read it while no mmauv writes it (a merge reads
+/// its shards so). Released when dropped.
+#[derive(Debug)]
+pub struct ReadLock {
+    _file: Option<File>,
+}
+
+/// Takes a shared lock on `dir`, refused while an mmauv holds it for writing. A folder without a
+/// lock file (written by an older mmauv, or copied) is read without one.
+pub fn read_lock(dir: &Path) -> Result<ReadLock, DirError> {
+    let path = dir.join(LOCK);
+    let mut file = match File::open(&path) {
+        Ok(f) => f,
+        Err(e) if e.kind() == io::ErrorKind::NotFound => return Ok(ReadLock { _file: None }),
+        Err(e) => return Err(at(&path)(e)),
+    };
+    match file.try_lock_shared() {
+        Ok(()) => Ok(ReadLock { _file: Some(file) }),
+        Err(TryLockError::WouldBlock) => {
+            let mut holder = String::new();
+            let _ = file.read_to_string(&mut holder);
+            Err(DirError::Locked {
+                path: dir.to_path_buf(),
+                holder: holder.trim().to_string(),
+            })
+        }
+        Err(TryLockError::Error(e)) => Err(at(&path)(e)),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn leftovers_are_recognised_by_their_names_only() {
+        assert!(is_leftover(".timeseries.csv.tmp-1234"));
+        assert!(is_leftover(".mmauv-write-test-77"));
+        assert!(!is_leftover("timeseries.csv"));
+        assert!(!is_leftover(".tmp-12"));
+        assert!(!is_leftover(".notes.tmp-draft"));
+        assert!(!is_leftover("x.tmp-12"));
+    }
+
+    #[test]
+    fn a_folder_is_held_by_one_owner_and_released_on_drop() {
+        let tmp = tempfile::tempdir().unwrap();
+        let a = OutputDir::open(tmp.path(), Holds::Run, false, &[]).unwrap();
+        // The lock is per open file description: a second open in the same process conflicts
+        // like another process's would.
+        match OutputDir::open(tmp.path(), Holds::Run, false, &[]) {
+            Err(DirError::Locked { holder, .. }) => {
+                assert!(
+                    holder.contains(&format!("pid {}", std::process::id())),
+                    "{holder}"
+                )
+            }
+            other => panic!("expected Locked, got {other:?}"),
+        }
+        drop(a);
+        OutputDir::open(tmp.path(), Holds::Run, false, &[]).unwrap();
+    }
+
+    #[test]
+    fn foreign_files_are_refused_and_never_replaced() {
+        let tmp = tempfile::tempdir().unwrap();
+        std::fs::write(tmp.path().join("notes.txt"), "mine").unwrap();
+        std::fs::write(tmp.path().join("summary.json"), "mine too").unwrap();
+        std::fs::write(tmp.path().join(".x.csv.tmp-99"), "left over").unwrap();
+        match OutputDir::open(tmp.path(), Holds::Run, false, &[]) {
+            Err(e @ DirError::Foreign { .. }) => {
+                let msg = e.to_string();
+                assert!(
+                    msg.contains("notes.txt") && msg.contains("--force"),
+                    "{msg}"
+                );
+            }
+            other => panic!("expected Foreign, got {other:?}"),
+        }
+        // The leftover went at the first opening already (the lock was held).
+        assert!(!tmp.path().join(".x.csv.tmp-99").exists());
+        std::fs::write(tmp.path().join(".y.csv.tmp-98"), "left over").unwrap();
+        let mut d = OutputDir::open(tmp.path(), Holds::Run, true, &[]).unwrap();
+        assert_eq!(d.removed(), [".y.csv.tmp-98"]);
+        d.write("timeseries.csv", |f| f.write_all(b"t\n")).unwrap();
+        assert!(matches!(
+            d.write("summary.json", |f| f.write_all(b"{}")),
+            Err(DirError::Collision { .. })
+        ));
+        d.remove("notes.txt").unwrap();
+        d.remove_all_but(&[]).unwrap();
+        assert_eq!(
+            std::fs::read_to_string(tmp.path().join("notes.txt")).unwrap(),
+            "mine"
+        );
+        assert!(!tmp.path().join("timeseries.csv").exists());
+    }
+
+    #[test]
+    fn a_folder_of_one_kind_is_refused_for_the_other() {
+        let tmp = tempfile::tempdir().unwrap();
+        let mut d = OutputDir::open(tmp.path(), Holds::Campaign, false, &[]).unwrap();
+        d.write("runs.jsonl", |_| Ok(())).unwrap();
+        drop(d);
+        assert!(matches!(
+            OutputDir::open(tmp.path(), Holds::Run, true, &[]),
+            Err(DirError::Holds {
+                found: Holds::Campaign,
+                ..
+            })
+        ));
+        let d = OutputDir::open(tmp.path(), Holds::Campaign, false, &[]).unwrap();
+        assert!(d.owns("runs.jsonl"));
+    }
+}
