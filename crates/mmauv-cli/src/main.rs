@@ -11,6 +11,50 @@ use std::sync::atomic::{AtomicBool, Ordering};
 
 use clap::{Parser, Subcommand};
 
+/// `println!` to stdout that survives a closed pipe (`mmauv run | head`): once stdout is
+/// gone, the rest is dropped and the command still ends with its own exit code.
+macro_rules! outln {
+    ($($arg:tt)*) => { crate::output::line(crate::output::Stream::Out, format_args!($($arg)*)) };
+}
+
+/// `eprintln!` to stderr, the same way.
+macro_rules! errln {
+    ($($arg:tt)*) => { crate::output::line(crate::output::Stream::Err, format_args!($($arg)*)) };
+}
+
+mod output {
+    use std::io::Write;
+    use std::sync::atomic::{AtomicBool, Ordering};
+
+    /// Where a line goes.
+    pub enum Stream {
+        Out,
+        Err,
+    }
+
+    static CLOSED: [AtomicBool; 2] = [AtomicBool::new(false), AtomicBool::new(false)];
+
+    /// Writes one line; a write error (a reader that went away) silences that stream.
+    pub fn line(stream: Stream, args: std::fmt::Arguments) {
+        let k = stream as usize;
+        if CLOSED[k].load(Ordering::Relaxed) {
+            return;
+        }
+        let written = if k == 0 {
+            let mut out = std::io::stdout().lock();
+            out.write_fmt(args)
+                .and_then(|_| out.write_all(b"\n"))
+                .and_then(|_| out.flush())
+        } else {
+            let mut err = std::io::stderr().lock();
+            err.write_fmt(args).and_then(|_| err.write_all(b"\n"))
+        };
+        if written.is_err() {
+            CLOSED[k].store(true, Ordering::Relaxed);
+        }
+    }
+}
+
 use mmauv::campaign::{self, Aggregate, Ended, Progress};
 use mmauv::metrics::Summary;
 use mmauv::scenario::{self, Override, presets};
@@ -58,9 +102,10 @@ enum Command {
         #[arg(long)]
         force: bool,
     },
-    /// Validate a scenario without running it.
+    /// Validate a scenario, or a campaign (a dry run: every entry tried at its extremes), without
+    /// running it.
     Check {
-        /// Preset name or TOML path.
+        /// Preset name or TOML path of a scenario or a campaign.
         scenario: String,
         /// Override a key, as for `run`.
         #[arg(long = "set", value_name = "KEY=VALUE")]
@@ -141,7 +186,7 @@ fn main() -> ExitCode {
         Some(Command::Run(args)) => run(args),
         Some(Command::Presets) => {
             for p in presets::PRESETS.iter().chain(campaign::PRESETS) {
-                println!("{:<28} {}", p.name, p.summary);
+                outln!("{:<28} {}", p.name, p.summary);
             }
             Ok(0)
         }
@@ -156,11 +201,12 @@ fn main() -> ExitCode {
             .or_else(|| campaign::PRESETS.iter().find(|p| p.name == preset))
         {
             Some(p) => {
-                print!("{}", p.toml);
+                outln!("{}", p.toml.trim_end());
                 Ok(0)
             }
             None => Err(Failure::input(format!(
-                "no preset `{preset}`; presets: {}, {}",
+                "no preset `{preset}`{}; presets: {}, {}",
+                scenario::load::preset_hint(std::path::Path::new(&preset)),
                 presets::names().join(", "),
                 campaign::PRESETS
                     .iter()
@@ -174,7 +220,7 @@ fn main() -> ExitCode {
     match result {
         Ok(code) => ExitCode::from(code),
         Err(f) => {
-            eprintln!("error: {}", f.message);
+            errln!("error: {}", f.message);
             ExitCode::from(f.code)
         }
     }
@@ -183,15 +229,42 @@ fn main() -> ExitCode {
 fn load(spec: &str, set: &[Override]) -> Result<scenario::Loaded, Failure> {
     let loaded = scenario::load(spec, set).map_err(Failure::input)?;
     for w in &loaded.warnings {
-        eprintln!("warning: {w}");
+        errln!("warning: {w}");
     }
     Ok(loaded)
 }
 
+/// True when `spec` names a campaign (a campaign preset, or a file with a `base` key).
+fn is_campaign(spec: &str) -> bool {
+    campaign::PRESETS.iter().any(|p| p.name == spec)
+        || (presets::get(spec).is_none()
+            && scenario::read_input_file(std::path::Path::new(spec))
+                .ok()
+                .and_then(|text| text.parse::<toml::Table>().ok())
+                .is_some_and(|t| t.contains_key("base")))
+}
+
 fn check(spec: &str, set: &[Override]) -> Result<u8, Failure> {
+    if is_campaign(spec) {
+        // A dry run of a campaign: the file, its base and every [[vary]] entry tried at its
+        // extremes, all problems at once; nothing is run.
+        let loaded = campaign::load(spec, set).map_err(Failure::input)?;
+        let c = &loaded.campaign;
+        outln!(
+            "{spec}: valid campaign `{}`: {} run{} of base scenario `{}` ({} s each), {} [[vary]] entr{}; nothing was run",
+            c.name,
+            c.total_runs(),
+            if c.total_runs() == 1 { "" } else { "s" },
+            c.base.name,
+            c.base.simulation.duration,
+            c.vary.len(),
+            if c.vary.len() == 1 { "y" } else { "ies" }
+        );
+        return Ok(0);
+    }
     let loaded = load(spec, set)?;
     let s = &loaded.scenario;
-    println!(
+    outln!(
         "{}: valid scenario `{}` ({} s, step {} s, control period {} s, {} rows)",
         loaded.origin,
         s.name,
@@ -215,7 +288,7 @@ fn run(args: RunArgs) -> Result<u8, Failure> {
     };
     let result = mmauv::run_to_dir(s, &dir, options).map_err(Failure::input)?;
     for name in &result.leftovers {
-        eprintln!(
+        errln!(
             "note: removed {}, left in {} by an interrupted mmauv",
             name,
             dir.display()
@@ -227,16 +300,16 @@ fn run(args: RunArgs) -> Result<u8, Failure> {
         .iter()
         .filter_map(|p| p.file_name().map(|n| n.to_string_lossy().into_owned()))
         .collect();
-    println!("wrote {}/: {}", dir.display(), names.join(" "));
+    outln!("wrote {}/: {}", dir.display(), names.join(" "));
     if !result.replaced.is_empty() {
-        println!(
+        outln!(
             "  (replacing the earlier run in {}/; none of its files are left)",
             dir.display()
         );
     }
     match &result.outcome.divergence {
         Some(d) => {
-            eprintln!(
+            errln!(
                 "error: the simulation {d}; the outputs up to t = {} s are written",
                 result.outcome.t_end
             );
@@ -252,11 +325,12 @@ fn print_summary(name: &str, settle: f64, s: &Summary) {
         mmauv::metrics::Status::Ok => "ok",
         mmauv::metrics::Status::Diverged => "DIVERGED",
     };
-    println!(
+    outln!(
         "{name}: {status}, {} samples to t = {} s",
-        s.samples, s.t_end
+        s.samples,
+        s.t_end
     );
-    println!(
+    outln!(
         "  {:<22} {:>10} {:>12}",
         "",
         "all t",
@@ -271,10 +345,10 @@ fn print_summary(name: &str, settle: f64, s: &Summary) {
         ("max |e2| (m)", s.max_abs_e2, s.max_abs_e2_settled),
     ];
     for (label, all, settled) in rows {
-        println!("  {label:<22} {:>10} {:>12}", f(all), f(settled));
+        outln!("  {label:<22} {:>10} {:>12}", f(all), f(settled));
     }
     let pct = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{:.1}%", 100.0 * v));
-    println!(
+    outln!(
         "  max |s| {} m, max |w1| {} N; F in [{}, {}] N; F saturated {}, s_c saturated {}, w1c saturated {}",
         f(s.max_abs_s),
         f(s.max_abs_w1),
@@ -289,7 +363,7 @@ fn print_summary(name: &str, settle: f64, s: &Summary) {
         .iter()
         .map(|(name, n)| format!("{name} {n}"))
         .collect();
-    println!(
+    outln!(
         "  end-stop contacts {}, time at a stop {:.1} s{}",
         s.end_stop_contacts,
         s.time_at_stop,
@@ -341,7 +415,7 @@ fn stop_flag() -> &'static AtomicBool {
         if STOP.swap(true, Ordering::SeqCst) {
             std::process::exit(130);
         }
-        eprintln!(
+        errln!(
             "\ninterrupted: finishing the runs under way and saving them (Ctrl-C again to quit at once)"
         );
     });
@@ -373,16 +447,21 @@ fn run_campaign(args: CampaignArgs) -> Result<u8, Failure> {
     };
     let total = c.total_runs();
     let mine = (0..total).filter(|i| i % shard[1] == shard[0]).count();
-    eprintln!(
-        "{}: {} runs{}, {} threads",
+    let threads = args
+        .threads
+        .unwrap_or_else(rayon::current_num_threads)
+        .min(mine.max(1));
+    errln!(
+        "{}: {} run{}{}, {threads} thread{}",
         c.name,
         total,
+        if total == 1 { "" } else { "s" },
         if shard[1] > 1 {
             format!(" ({mine} in shard {}/{})", shard[0], shard[1])
         } else {
             String::new()
         },
-        args.threads.unwrap_or_else(rayon::current_num_threads)
+        if threads == 1 { "" } else { "s" }
     );
     let started = std::time::Instant::now();
     let ended = campaign::run(&loaded, &dir, &opts, stop_flag(), &Bar::default())
@@ -390,11 +469,10 @@ fn run_campaign(args: CampaignArgs) -> Result<u8, Failure> {
     let secs = started.elapsed().as_secs_f64();
     match ended {
         Ended::Interrupted { done, total } => {
-            eprintln!(
-                "interrupted after {done} of {total} runs; they are saved in {}/runs.jsonl. Continue with the same command and options plus --resume: mmauv campaign {} --out {} --resume",
+            errln!(
+                "interrupted after {done} of {total} runs; they are saved in {}/runs.jsonl. Continue with: {}",
                 dir.display(),
-                args.campaign,
-                dir.display()
+                resume_command(&dir)
             );
             Ok(130)
         }
@@ -402,7 +480,7 @@ fn run_campaign(args: CampaignArgs) -> Result<u8, Failure> {
             ran,
             aggregate: None,
         } => {
-            println!(
+            outln!(
                 "shard {}/{}: {ran} runs in {secs:.1} s written to {}; combine the shards with: mmauv merge DIR...",
                 shard[0],
                 shard[1],
@@ -414,10 +492,10 @@ fn run_campaign(args: CampaignArgs) -> Result<u8, Failure> {
             ran,
             aggregate: Some(a),
         } => {
-            println!("{ran} runs in {secs:.1} s");
+            outln!("{ran} runs in {secs:.1} s");
             print_aggregate(c, &a);
             let plots = if opts.plots { " and plots" } else { "" };
-            println!(
+            outln!(
                 "wrote {}/: runs.csv aggregate.json runs.jsonl{plots}",
                 dir.display()
             );
@@ -426,19 +504,58 @@ fn run_campaign(args: CampaignArgs) -> Result<u8, Failure> {
     }
 }
 
+/// The command line that continues this campaign: the same arguments as given (shard, --set,
+/// threads, --no-plots, ...), with the output folder named and `--resume` in place of
+/// `--force`, quoted for a POSIX shell.
+fn resume_command(dir: &std::path::Path) -> String {
+    let mut args: Vec<String> = std::env::args()
+        .skip(1)
+        .filter(|a| a != "--force")
+        .collect();
+    let names_out = args.iter().any(|a| a == "--out" || a.starts_with("--out="));
+    if !names_out {
+        args.push("--out".into());
+        args.push(dir.display().to_string());
+    }
+    if !args.iter().any(|a| a == "--resume") {
+        args.push("--resume".into());
+    }
+    std::iter::once("mmauv".to_string())
+        .chain(args.iter().map(|a| shell_quote(a)))
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
+/// `word` as one word for a POSIX shell: unchanged when it is safe, else in single quotes.
+fn shell_quote(word: &str) -> String {
+    let safe = !word.is_empty()
+        && word
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || "-_./=:,+@%".contains(c));
+    if safe {
+        word.to_string()
+    } else {
+        format!("'{}'", word.replace('\'', "'\\''"))
+    }
+}
+
 fn merge(dirs: &[PathBuf], out: Option<PathBuf>, plots: bool, force: bool) -> Result<u8, Failure> {
     let (loaded, _) = campaign::load_dir(&dirs[0]).map_err(Failure::input)?;
     let out = out.unwrap_or_else(|| PathBuf::from("out").join(&loaded.campaign.name));
     let a = campaign::merge(dirs, &out, plots, force, &Bar::default()).map_err(Failure::input)?;
     print_aggregate(&loaded.campaign, &a);
-    println!("wrote {}/", out.display());
+    outln!("wrote {}/", out.display());
     Ok(0)
 }
 
 fn print_aggregate(c: &campaign::Campaign, a: &Aggregate) {
-    println!(
+    outln!(
         "{}: {} runs: {} ok, {} diverged, {} invalid",
-        a.name, a.runs, a.ok, a.diverged, a.invalid
+        a.name,
+        a.runs,
+        a.ok,
+        a.diverged,
+        a.invalid
     );
     if !a.success.criterion.is_empty() {
         let crit = a
@@ -451,22 +568,30 @@ fn print_aggregate(c: &campaign::Campaign, a: &Aggregate) {
         let ci = a.success.ci95.map_or(String::new(), |[lo, hi]| {
             format!(" (95% CI {:.1}% to {:.1}%)", 100.0 * lo, 100.0 * hi)
         });
-        println!(
+        outln!(
             "  success ({crit}): {} of {} = {:.1}%{ci}",
             a.success.count,
             a.runs,
             100.0 * a.success.rate
         );
     }
-    let f = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{v:.4}"));
-    println!(
-        "  {:<22} {:>10} {:>10} {:>10} {:>10}",
-        "metric (ok runs)", "p5", "p50", "p95", "max"
+    outln!(
+        "  {:<22} {:>6} {:>10} {:>10} {:>10} {:>10} {:>10}",
+        "metric",
+        "runs",
+        "min",
+        "p5",
+        "p50",
+        "p95",
+        "max"
     );
     for m in &c.metrics {
         if let Some(s) = a.metrics.get(*m) {
-            println!(
-                "  {m:<22} {:>10} {:>10} {:>10} {:>10}",
+            let f = |v: Option<f64>| number(m, v);
+            outln!(
+                "  {m:<22} {:>6} {:>10} {:>10} {:>10} {:>10} {:>10}",
+                s.count,
+                f(s.min),
                 f(s.p5),
                 f(s.p50),
                 f(s.p95),
@@ -474,14 +599,36 @@ fn print_aggregate(c: &campaign::Campaign, a: &Aggregate) {
             );
         }
     }
+    let with_value = a.metrics.values().map(|s| s.count).min().unwrap_or(0);
+    if (with_value as u64) < a.ok {
+        outln!(
+            "  (\"runs\": the runs that reached their end with a value of the metric; t_converged has none for a run still outside its band at the end)"
+        );
+    }
     for w in &a.worst {
-        println!(
+        outln!(
             "  kept run {} ({} = {}) in {}",
             w.index,
             c.keep_by,
-            f(w.value),
+            number(c.keep_by, w.value),
             w.folder
         );
+    }
+}
+
+/// A metric's value for a table: counts as whole numbers (a percentile of counts may fall
+/// between two), other metrics to four decimals.
+fn number(metric: &str, v: Option<f64>) -> String {
+    match v {
+        None => "-".to_string(),
+        Some(x) if mmauv::metrics::Summary::is_count(metric) => {
+            if x.fract() == 0.0 {
+                format!("{x:.0}")
+            } else {
+                format!("{x:.1}")
+            }
+        }
+        Some(x) => format!("{x:.4}"),
     }
 }
 
@@ -501,8 +648,14 @@ impl Progress for Bar {
         };
         let bar = indicatif::ProgressBar::with_draw_target(Some(total), target);
         if let Ok(style) = indicatif::ProgressStyle::with_template(
-            "{elapsed_precise} [{wide_bar}] {pos}/{len} runs, {per_sec}, {eta} left",
+            "{elapsed_precise} [{wide_bar}] {pos}/{len} runs, {rate} runs/s, {eta} left",
         ) {
+            let style = style.with_key(
+                "rate",
+                |state: &indicatif::ProgressState, w: &mut dyn std::fmt::Write| {
+                    let _ = write!(w, "{:.0}", state.per_sec());
+                },
+            );
             bar.set_style(style.progress_chars("=> "));
         }
         let _ = self.bar.set(bar);
@@ -522,8 +675,8 @@ impl Progress for Bar {
 
     fn warning(&self, message: &str) {
         match self.bar.get() {
-            Some(bar) => bar.suspend(|| eprintln!("warning: {message}")),
-            None => eprintln!("warning: {message}"),
+            Some(bar) => bar.suspend(|| errln!("warning: {message}")),
+            None => errln!("warning: {message}"),
         }
     }
 }

@@ -514,3 +514,169 @@ fn a_run_over_an_earlier_run_replaces_it_whole_and_says_so() {
     assert!(!dir.path().join("o/mass.png").exists());
     assert!(dir.path().join("o/summary.json").exists());
 }
+
+/// A reader that goes away (`mmauv run | true`) ends the printing, not the program: no panic,
+/// the command's own exit code, and the outputs written.
+#[test]
+fn a_closed_stdout_is_not_a_crash() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut child = Command::new(env!("CARGO_BIN_EXE_mmauv"))
+        .args(["run", "--out", "o", "--no-plots"])
+        .current_dir(dir.path())
+        .env_remove("RUST_BACKTRACE")
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take());
+    let out = child.wait_with_output().unwrap();
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+    assert!(!text(&out.stderr).contains("panicked"));
+    assert!(dir.path().join("o/summary.json").exists());
+}
+
+/// The resume command printed after Ctrl-C keeps every option the campaign was started with
+/// (shard, --set, threads, --no-plots), and pasted into a shell it finishes the campaign.
+#[test]
+fn the_resume_hint_after_ctrl_c_is_the_whole_command() {
+    let dir = tempfile::tempdir().unwrap();
+    let long = SMALL_CAMPAIGN.replace("runs = 120", "runs = 2000");
+    std::fs::write(dir.path().join("c.toml"), &long).unwrap();
+    let args = [
+        "campaign",
+        "c.toml",
+        "--shard",
+        "1/2",
+        "--threads",
+        "1",
+        "--set",
+        "controller.k_w=14.0",
+        "--set",
+        "trajectory.x0=0.2",
+        "--no-plots",
+    ];
+    let mut child = Command::new(env!("CARGO_BIN_EXE_mmauv"))
+        .args(args)
+        .current_dir(dir.path())
+        .env_remove("RUST_BACKTRACE")
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let journal = dir.path().join("out/cli-mc-shard1of2/runs.jsonl");
+    let started = std::time::Instant::now();
+    while std::fs::read(&journal).map_or(0, |b| b.len()) < 5000 {
+        assert!(started.elapsed().as_secs() < 60);
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    let out = child.wait_with_output().unwrap();
+    assert_eq!(out.status.code(), Some(130));
+    let err = text(&out.stderr);
+    let hint = err
+        .lines()
+        .find_map(|l| l.split_once("Continue with: ").map(|(_, c)| c.to_string()))
+        .unwrap_or_else(|| panic!("no resume command in {err}"));
+    for part in [
+        "--shard 1/2",
+        "--threads 1",
+        "--set controller.k_w=14.0",
+        "--set trajectory.x0=0.2",
+        "--no-plots",
+        "--out out/cli-mc-shard1of2",
+        "--resume",
+    ] {
+        assert!(hint.contains(part), "`{hint}` lacks `{part}`");
+    }
+    let bin = env!("CARGO_BIN_EXE_mmauv");
+    let resumed = Command::new("sh")
+        .args(["-c", &hint.replacen("mmauv", bin, 1)])
+        .current_dir(dir.path())
+        .env_remove("RUST_BACKTRACE")
+        .output()
+        .unwrap();
+    assert!(resumed.status.success(), "{}", text(&resumed.stderr));
+}
+
+/// Small things a newcomer meets first: a misspelt preset gets a suggestion; `check` checks a
+/// campaign file without running it, all its problems at once; counts print as whole numbers
+/// and times as the decimals they are; a tied `keys` entry shows every key in runs.csv.
+#[test]
+fn the_first_hour_has_no_stumbles() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = mmauv(&["run", "paper-nomnal"], dir.path());
+    assert_eq!(out.status.code(), Some(2));
+    assert!(text(&out.stderr).contains("did you mean the preset `paper-nominal`?"));
+    let out = mmauv(&["show", "paper-robustnes-mc"], dir.path());
+    assert!(text(&out.stderr).contains("`paper-robustness-mc`"));
+
+    std::fs::write(
+        dir.path().join("c.toml"),
+        "name = 'bad'\nbase = 'paper-nominal'\nruns = 10\nmetrics = ['max_abs_eyy']\n\
+         [[vary]]\nkey = 'controller.k_e'\nvalues = [-1.0]\n",
+    )
+    .unwrap();
+    let out = mmauv(&["check", "c.toml"], dir.path());
+    let err = text(&out.stderr);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        err.contains("2 problems") && err.contains("max_abs_eyy") && err.contains("vary[0]"),
+        "{err}"
+    );
+    let out = mmauv(&["check", "paper-gain-sweep"], dir.path());
+    assert!(
+        text(&out.stdout).contains("41 runs"),
+        "{}",
+        text(&out.stdout)
+    );
+    assert!(!dir.path().join("out").exists(), "check ran something");
+
+    std::fs::write(
+        dir.path().join("tied.toml"),
+        "name = 'tied'\nbase = 'paper-nominal'\nset = ['simulation.duration=40']\n\
+         metrics = ['end_stop_contacts']\n\
+         [[vary]]\nkeys = ['controller.k_e', 'controller.k_z']\nvalues = [20.0, 40.0]\n",
+    )
+    .unwrap();
+    let out = mmauv(
+        &["campaign", "tied.toml", "--out", "t", "--no-plots"],
+        dir.path(),
+    );
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let table = text(&out.stdout);
+    let counts = table
+        .lines()
+        .find(|l| l.trim_start().starts_with("end_stop_contacts"))
+        .unwrap_or_else(|| panic!("{table}"));
+    assert!(!counts.contains(".0000"), "counts printed as {counts}");
+    let csv = std::fs::read_to_string(dir.path().join("t/runs.csv")).unwrap();
+    let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    assert_eq!(&header[1..3], ["controller.k_e", "controller.k_z"]);
+    let row: Vec<&str> = csv.lines().nth(2).unwrap().split(',').collect();
+    assert_eq!(&row[1..3], ["40.0", "40.0"]);
+    let contacts = header
+        .iter()
+        .position(|h| *h == "end_stop_contacts")
+        .unwrap();
+    assert!(!row[contacts].contains('.'), "a count as {}", row[contacts]);
+
+    assert!(
+        mmauv(&["run", "--out", "o", "--no-plots"], dir.path())
+            .status
+            .success()
+    );
+    let ts = std::fs::read_to_string(dir.path().join("o/timeseries.csv")).unwrap();
+    let t: Vec<&str> = ts
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').next().unwrap())
+        .collect();
+    assert_eq!(&t[..5], ["0.0", "0.1", "0.2", "0.3", "0.4"]);
+    assert!(
+        t.iter().all(|t| t.len() <= 6),
+        "a time stamp with float noise"
+    );
+}

@@ -299,6 +299,13 @@ impl Summary {
     pub const TAIL: [&'static str; 4] =
         ["samples", "diverged_at", "max_abs_w1", "frac_w1c_saturated"];
 
+    /// True for the metrics that count something (impacts, samples, the controller's
+    /// counters): whole numbers, written without a decimal point.
+    pub fn is_count(name: &str) -> bool {
+        matches!(name, "end_stop_contacts" | "samples")
+            || !(Self::METRICS.contains(&name) || Self::TAIL.contains(&name))
+    }
+
     /// The metric called `name` (one of [`Summary::METRICS`], [`Summary::TAIL`] or a counter),
     /// `None` when it does not apply.
     pub fn metric(&self, name: &str) -> Option<f64> {

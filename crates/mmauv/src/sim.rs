@@ -23,7 +23,8 @@ use crate::scenario::Scenario;
 /// Everything known at one control sample.
 #[derive(Clone, Copy, Debug)]
 pub struct Sample<'a> {
-    /// Time, s.
+    /// Time stamp, s: the sample's time as the decimal it is (`0.3`, not the
+    /// `0.30000000000000004` that `3 * 0.1` computes; see [`TimeStamps`]).
     pub t: f64,
     /// Measured state.
     pub state: State,
@@ -158,6 +159,64 @@ impl<R: Recorder + ?Sized> Recorder for &mut R {
     fn record(&mut self, sample: &Sample) {
         (**self).record(sample);
     }
+}
+
+/// Time stamps that read back as the decimals they are.
+///
+/// The simulation computes a sample's time as `index * h` (never accumulated), and that is the
+/// time the reference, the controller and the integrator see: `3 * 0.1` is
+/// `0.30000000000000004` in binary floating point. What is recorded and printed is that time
+/// rounded to the decimals of the step `h` (here one): `0.3`, the double nearest the decimal
+/// `3 x 0.1`, so that `t == 0.3` holds where a user expects it. The two differ by at most an ulp
+/// or two; nothing simulated changes.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TimeStamps {
+    /// `10^d`, with `d` the decimals of the step; `None` when the step has too many (more than
+    /// 15) for the rounding to be exact, and times are then kept as computed.
+    scale: Option<f64>,
+}
+
+impl TimeStamps {
+    /// Stamps for a step of `h` seconds.
+    pub fn new(h: f64) -> Self {
+        TimeStamps {
+            scale: decimals(h)
+                .filter(|d| *d <= 15)
+                .map(|d| libm::pow(10.0, d as f64)),
+        }
+    }
+
+    /// The stamp of the computed time `t`.
+    #[inline]
+    pub fn stamp(&self, t: f64) -> f64 {
+        match self.scale {
+            Some(scale) => {
+                let n = (t * scale).round();
+                // `n / scale` of two exact doubles is correctly rounded: the double nearest the
+                // decimal, as long as `n` is an exact integer.
+                if n.abs() < 9.0e15 { n / scale } else { t }
+            }
+            None => t,
+        }
+    }
+}
+
+/// The decimals of the shortest decimal that reads back as `h` (`0.1` -> 1, `0.025` -> 3,
+/// `1e-5` -> 5, `2.0` -> 0).
+fn decimals(h: f64) -> Option<u32> {
+    if !h.is_finite() {
+        return None;
+    }
+    let mut buf = ryu::Buffer::new();
+    let text = buf.format_finite(h);
+    let (mantissa, exponent) = match text.split_once(['e', 'E']) {
+        Some((m, e)) => (m, e.parse::<i32>().ok()?),
+        None => (text, 0),
+    };
+    let after_point = mantissa
+        .split_once('.')
+        .map_or(0, |(_, f)| f.trim_end_matches('0').len() as i32);
+    u32::try_from((after_point - exponent).max(0)).ok()
 }
 
 /// Bounds no real vehicle of this kind reaches; beyond them a run is declared diverged.
@@ -299,6 +358,7 @@ pub struct Simulation {
     samples: usize,
     t_end: f64,
     signals: Vec<f64>,
+    stamps: TimeStamps,
 }
 
 impl std::fmt::Debug for Simulation {
@@ -343,12 +403,20 @@ impl Simulation {
             divergence: None,
             samples: 0,
             t_end: 0.0,
+            stamps: TimeStamps::new(sim.step),
         }
     }
 
-    /// Time of the current sample, s.
+    /// Time stamp of the current sample, s ([`TimeStamps`]).
     #[inline]
     pub fn t(&self) -> f64 {
+        self.stamps.stamp(self.time())
+    }
+
+    /// Time of the current sample as the simulation computes it, `index * h`: what the
+    /// reference, the controller and the integrator see.
+    #[inline]
+    fn time(&self) -> f64 {
         (self.k * self.substeps) as f64 * self.h
     }
 
@@ -400,7 +468,7 @@ impl Simulation {
     /// The scenario's controller's command at the current sample.
     pub fn command(&mut self) -> Command {
         self.controller
-            .command(self.t(), &self.state, &self.current)
+            .command(self.time(), &self.state, &self.current)
     }
 
     /// Hands the current sample with `command` to `recorder`. `from_controller` says whether the
@@ -462,7 +530,7 @@ impl Simulation {
         self.stops.time_at_stop += done.time_at_stop;
         if let Some((step, reason)) = done.diverged {
             let d = Divergence {
-                t: step as f64 * self.h,
+                t: self.stamps.stamp(step as f64 * self.h),
                 state: self.state,
                 reason,
             };
@@ -470,7 +538,7 @@ impl Simulation {
             return Err(d);
         }
         self.k += 1;
-        self.current = self.reference.sample(self.t());
+        self.current = self.reference.sample(self.time());
         Ok(())
     }
 
@@ -512,4 +580,37 @@ pub fn simulate<R: Recorder + ?Sized>(
     recorder: &mut R,
 ) -> Result<Outcome, SetupError> {
     Ok(Simulation::new(scenario)?.run(recorder))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn time_stamps_read_back_as_the_decimals_they_are() {
+        assert_eq!(decimals(0.1), Some(1));
+        assert_eq!(decimals(0.025), Some(3));
+        assert_eq!(decimals(1e-5), Some(5));
+        assert_eq!(decimals(2.0), Some(0));
+        assert_eq!(decimals(1.5e-7), Some(8));
+        let s = TimeStamps::new(0.1);
+        assert_ne!(3.0 * 0.1, 0.3);
+        assert_eq!(s.stamp(3.0 * 0.1), 0.3);
+        assert_eq!(s.stamp(39.0 * 0.1), 3.9);
+        for k in 0..20_000u32 {
+            let t = f64::from(k) * 0.1;
+            let stamp = s.stamp(t);
+            // The stamp is the double nearest the decimal k/10, within an ulp or two of t.
+            assert_eq!(
+                stamp,
+                format!("{}.{}", k / 10, k % 10).parse::<f64>().unwrap()
+            );
+            assert!((stamp - t).abs() <= 2.0 * f64::EPSILON * t.max(1.0), "{k}");
+        }
+        let s = TimeStamps::new(0.05);
+        assert_eq!(s.stamp(7.0 * 0.05), 0.35);
+        // A step with too many decimals keeps the computed times.
+        let odd = TimeStamps::new(1.0 / 3.0);
+        assert_eq!(odd.stamp(7.0 * (1.0 / 3.0)), 7.0 * (1.0 / 3.0));
+    }
 }

@@ -327,7 +327,8 @@ pub fn finish(
 fn write_runs_csv(f: &mut File, c: &Campaign, records: &[RunRecord]) -> io::Result<()> {
     let mut w = io::BufWriter::new(f);
     let mut header = vec!["index".to_string()];
-    header.extend(c.vary.iter().map(|v| v.name.clone()));
+    // One column per varied key: a tied entry (`keys = [...]`) shows its value under each.
+    header.extend(c.vary.iter().flat_map(|v| v.keys.iter().cloned()));
     header.extend(["status".to_string(), "success".to_string()]);
     header.extend(metric_names(records));
     header.push("reason".into());
@@ -335,15 +336,16 @@ fn write_runs_csv(f: &mut File, c: &Campaign, records: &[RunRecord]) -> io::Resu
     let mut buf = ryu::Buffer::new();
     for r in records {
         let mut fields = vec![r.i.to_string()];
-        fields.extend(r.values.iter().map(|v| {
-            match v {
+        for (v, entry) in r.values.iter().zip(&c.vary) {
+            let text = match v {
                 serde_json::Value::Number(n) => n
                     .as_f64()
                     .map_or(n.to_string(), |x| buf.format(x).to_string()),
                 serde_json::Value::String(s) => csv_quote(s),
                 other => other.to_string(),
-            }
-        }));
+            };
+            fields.extend(std::iter::repeat_n(text, entry.keys.len()));
+        }
         let status = match r.status {
             RunStatus::Ok => "ok",
             RunStatus::Diverged => "diverged",
@@ -351,9 +353,13 @@ fn write_runs_csv(f: &mut File, c: &Campaign, records: &[RunRecord]) -> io::Resu
         };
         fields.push(status.into());
         fields.push(r.success(c).to_string());
-        fields.extend(metric_names(records).iter().map(|m| {
-            r.metric(m)
-                .map_or(String::new(), |x| buf.format(x).to_string())
+        fields.extend(metric_names(records).iter().map(|m| match r.metric(m) {
+            None => String::new(),
+            // Counts as whole numbers (178, not 178.0).
+            Some(x) if Summary::is_count(m) && x.fract() == 0.0 && x.abs() < 9e15 => {
+                format!("{}", x as i64)
+            }
+            Some(x) => buf.format(x).to_string(),
         }));
         fields.push(r.reason.as_deref().map(csv_quote).unwrap_or_default());
         writeln!(w, "{}", fields.join(","))?;

@@ -133,7 +133,7 @@ impl Campaign {
 #[derive(Debug, thiserror::Error)]
 pub enum CampaignError {
     /// Not readable.
-    #[error("cannot read campaign `{}`: {source}", path.display())]
+    #[error("cannot read campaign `{}`: {source}{} (campaign presets: {})", path.display(), scenario::load::preset_hint(path), super::PRESETS.iter().map(|p| p.name).collect::<Vec<_>>().join(", "))]
     Io {
         /// The path.
         path: PathBuf,
@@ -404,12 +404,29 @@ pub fn parse(
     if runs == 0 {
         d.error("runs", "= 0: expected at least 1");
     }
+    // Every problem of the file is reported at once: the base's own (located in the base's
+    // file), the campaign file's, and the probes of its entries when the base is valid.
+    let mut base_problems: Vec<Problem> = Vec::new();
     let base = match base {
         Some(Ok(loaded)) => Some(loaded.scenario),
-        Some(Err(e)) => return Err(CampaignError::Base(e)),
+        Some(Err(scenario::ScenarioError::Invalid { problems, .. })) => {
+            base_problems = problems
+                .into_iter()
+                .map(|p| Problem {
+                    message: format!("(in the base scenario) {}", p.message),
+                    ..p
+                })
+                .collect();
+            None
+        }
+        Some(Err(e)) if d.errors.is_empty() => return Err(CampaignError::Base(e)),
+        Some(Err(e)) => {
+            d.error("base", e.to_string());
+            None
+        }
         None => None,
     };
-    let invalid = |d: Diagnostics| CampaignError::Invalid {
+    let invalid = |d: Diagnostics, base_problems: Vec<Problem>| CampaignError::Invalid {
         origin: origin.into(),
         problems: d
             .errors
@@ -419,10 +436,11 @@ pub fn parse(
                     reader::locate(text, &p.path).map(|(l, c)| format!("{origin}:{l}:{c}"));
                 p
             })
+            .chain(base_problems)
             .collect(),
     };
-    let Some(base) = base.filter(|_| d.errors.is_empty()) else {
-        return Err(invalid(d));
+    let Some(base) = base else {
+        return Err(invalid(d, base_problems));
     };
     // The base as a tree, and each varied key tried at its extreme values on it.
     let base_table: Table = toml::from_str(&base.to_toml()).map_err(|e| CampaignError::Syntax {
@@ -444,7 +462,7 @@ pub fn parse(
             "runs",
             format!("the campaign has {total:.3e} runs; at most {MAX_RUNS:.0e}"),
         );
-        return Err(invalid(d));
+        return Err(invalid(d, base_problems));
     }
     for (i, v) in vary.iter().enumerate() {
         let i = entry_of[i];
@@ -487,7 +505,7 @@ pub fn parse(
         }
     }
     if !d.errors.is_empty() {
-        return Err(invalid(d));
+        return Err(invalid(d, base_problems));
     }
     Ok(Campaign {
         name,

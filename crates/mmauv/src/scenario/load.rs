@@ -69,7 +69,7 @@ impl std::str::FromStr for Override {
 #[derive(Debug, thiserror::Error)]
 pub enum ScenarioError {
     /// Neither a preset nor a readable file.
-    #[error("cannot read scenario `{}`: {source} (presets: {})", path.display(), presets::names().join(", "))]
+    #[error("cannot read scenario `{}`: {source}{} (presets: {})", path.display(), preset_hint(path), presets::names().join(", "))]
     Io {
         /// The path tried.
         path: PathBuf,
@@ -92,6 +92,19 @@ pub enum ScenarioError {
         /// Every problem found.
         problems: Vec<Problem>,
     },
+}
+
+/// `; did you mean `P`?` when `path` is not a file and looks like a misspelt preset `P`.
+pub fn preset_hint(path: &Path) -> String {
+    let given = path.to_string_lossy();
+    if path.exists() {
+        return String::new();
+    }
+    let mut names = presets::names();
+    names.extend(crate::campaign::PRESETS.iter().map(|p| p.name));
+    reader::suggestion(&given, &names)
+        .map(|s| format!("; did you mean the preset `{s}`?"))
+        .unwrap_or_default()
 }
 
 fn list(problems: &[Problem]) -> String {
@@ -178,7 +191,26 @@ pub fn parse(
         message: e.to_string().trim_end().to_string(),
     })?;
     let mut d = Diagnostics::default();
-    for o in overrides {
+    // An override that changes a table's kind (`trajectory.kind`, `controller.kind`) starts the
+    // table afresh: the base's other keys there belong to the kind it replaces. Such overrides
+    // go first, so that keys set for the new kind are kept, in any order on the command line.
+    let changes_kind = |o: &Override| {
+        KIND_TABLES.iter().any(|t| {
+            o.path == format!("{t}.kind")
+                && root
+                    .get(*t)
+                    .and_then(|v| v.get("kind"))
+                    .is_none_or(|k| *k != o.value)
+        })
+    };
+    let (kinds, rest): (Vec<&Override>, Vec<&Override>) =
+        overrides.iter().partition(|o| changes_kind(o));
+    for o in &kinds {
+        if let Some((table, _)) = o.path.split_once('.') {
+            root.insert(table.to_string(), Value::Table(Table::new()));
+        }
+    }
+    for o in kinds.iter().chain(&rest) {
         apply_override(&mut root, o, &mut d);
     }
     let checked = from_table(&root, base);
@@ -191,7 +223,20 @@ pub fn parse(
     };
     d.warnings.extend(warnings);
     let locate = |mut p: Problem| {
-        p.location = match overrides.iter().rev().find(|o| covers(&o.path, &p.path)) {
+        // A key of a table whose kind an override changed is that override's doing.
+        let by_kind = || {
+            kinds.iter().rev().find(|o| {
+                o.path
+                    .split_once('.')
+                    .is_some_and(|(table, _)| p.path.starts_with(&format!("{table}.")))
+            })
+        };
+        let set = overrides
+            .iter()
+            .rev()
+            .find(|o| covers(&o.path, &p.path))
+            .or_else(|| by_kind().copied());
+        p.location = match set {
             Some(o) => Some(format!("--set {}", o.text)),
             None => reader::locate(text, &p.path).map(|(line, col)| match &origin {
                 Origin::File(path) => format!("{}:{line}:{col}", path.display()),
@@ -215,6 +260,9 @@ pub fn parse(
         }
     }
 }
+
+/// The tables whose keys depend on their `kind`.
+const KIND_TABLES: [&str; 2] = ["trajectory", "controller"];
 
 /// Reads and validates a parsed scenario tree: the scenario and its warnings, or every error.
 /// Problems carry key paths but no locations (see [`parse`] for those). Relative CSV paths are
