@@ -555,7 +555,7 @@ fn the_resume_hint_after_ctrl_c_is_the_whole_command() {
         "trajectory.x0=0.2",
         "--no-plots",
     ];
-    let mut child = Command::new(env!("CARGO_BIN_EXE_mmauv"))
+    let child = Command::new(env!("CARGO_BIN_EXE_mmauv"))
         .args(args)
         .current_dir(dir.path())
         .env_remove("RUST_BACKTRACE")
