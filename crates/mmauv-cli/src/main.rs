@@ -622,11 +622,9 @@ fn number(metric: &str, v: Option<f64>) -> String {
     match v {
         None => "-".to_string(),
         Some(x) if mmauv::metrics::Summary::is_count(metric) => {
-            if x.fract() == 0.0 {
-                format!("{x:.0}")
-            } else {
-                format!("{x:.1}")
-            }
+            // Two decimals at most, and none for a whole number: 222, 221.95, 221.5.
+            let s = format!("{x:.2}");
+            s.trim_end_matches('0').trim_end_matches('.').to_string()
         }
         Some(x) => format!("{x:.4}"),
     }

@@ -3,6 +3,9 @@
 //! buckets that keep each signal's least and greatest value (min-max decimation), so that a
 //! million-step run still shows its peaks and its bands.
 
+use std::collections::VecDeque;
+
+use crate::scenario::SimulationSettings;
 use crate::sim::{Recorder, Sample};
 
 /// The time-series channels the run plots draw.
@@ -93,23 +96,60 @@ pub struct PlotBuffer {
     /// Path points `(x, y)` and `(x_d, y_d)`, one per bucket (the first sample of each).
     path: Vec<[f64; 4]>,
     samples: usize,
+    /// The last `tail_len` samples at full resolution: `t` and every channel.
+    tail: VecDeque<(f64, [f64; CHANNELS])>,
+    tail_len: usize,
 }
 
 impl Default for PlotBuffer {
+    /// A buffer without a zoom window.
     fn default() -> Self {
-        PlotBuffer {
-            stride: 1,
-            filling: 0,
-            channels: Default::default(),
-            path: Vec::new(),
-            samples: 0,
-        }
+        PlotBuffer::with_tail(0)
     }
 }
 
 impl PlotBuffer {
     /// The most buckets kept per channel (twice as many points are drawn at most).
     pub const CAPACITY: usize = 1 << 15;
+
+    /// A buffer that also keeps the last `tail_len` samples (at most [`Self::CAPACITY`]) at
+    /// full resolution, for a zoomed panel.
+    pub fn with_tail(tail_len: usize) -> Self {
+        let tail_len = tail_len.min(Self::CAPACITY);
+        PlotBuffer {
+            stride: 1,
+            filling: 0,
+            channels: Default::default(),
+            path: Vec::new(),
+            samples: 0,
+            tail: VecDeque::with_capacity(tail_len),
+            tail_len,
+        }
+    }
+
+    /// The points of `channel` in the zoom window, every sample: the last samples recorded,
+    /// as many as the buffer was made to keep.
+    pub fn tail_points(&self, channel: Channel) -> Vec<(f64, f64)> {
+        self.tail
+            .iter()
+            .map(|(t, v)| (*t, v[channel as usize]))
+            .collect()
+    }
+
+    /// The buffer of a run with `settings`: a zoom window of the last [`Self::ZOOM_SECONDS`].
+    pub fn for_run(settings: &SimulationSettings) -> Self {
+        // One sample per control period and one at the window's start.
+        Self::with_tail((Self::ZOOM_SECONDS / settings.control_period).round() as usize + 1)
+    }
+
+    /// The span of a run's zoomed panels, s.
+    pub const ZOOM_SECONDS: f64 = 10.0;
+
+    /// True when the zoom window is a small part of the run (under a fifth of its samples), so
+    /// that a zoomed panel shows something the full panel cannot.
+    pub fn tail_is_detail(&self) -> bool {
+        self.tail_len > 0 && self.samples >= 5 * self.tail_len
+    }
 
     /// Samples recorded.
     pub fn samples(&self) -> usize {
@@ -177,6 +217,13 @@ impl Recorder for PlotBuffer {
     fn record(&mut self, sample: &Sample) {
         self.samples += 1;
         let t = sample.t;
+        if self.tail_len > 0 {
+            if self.tail.len() == self.tail_len {
+                self.tail.pop_front();
+            }
+            self.tail
+                .push_back((t, Channel::ALL.map(|c| c.value(sample))));
+        }
         if self.filling == 0 {
             if self.path.len() == Self::CAPACITY {
                 self.compact();
@@ -260,5 +307,20 @@ mod tests {
         );
         assert_eq!(b.samples(), n);
         assert!(b.path().len() <= PlotBuffer::CAPACITY);
+    }
+
+    #[test]
+    fn the_tail_keeps_the_last_samples_at_full_resolution() {
+        let mut b = PlotBuffer::with_tail(100);
+        for i in 0..499 {
+            b.record(&sample(i as f64, 2.0 * i as f64));
+        }
+        assert!(!b.tail_is_detail(), "499 samples, a window of 100");
+        b.record(&sample(499.0, 998.0));
+        assert!(b.tail_is_detail());
+        let tail = b.tail_points(Channel::S);
+        let expected: Vec<(f64, f64)> = (400..500).map(|i| (i as f64, 2.0 * i as f64)).collect();
+        assert_eq!(tail, expected);
+        assert!(PlotBuffer::default().tail_points(Channel::S).is_empty());
     }
 }

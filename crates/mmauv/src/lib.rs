@@ -129,11 +129,16 @@ pub fn run_to_dir(
         return Err(RunError::NoPlots);
     }
     let simulation = Simulation::new(scenario)?;
-    let mut names = vec!["timeseries.csv", "scenario.toml", "summary.json"];
+    let names = ["timeseries.csv", "scenario.toml", "summary.json"].into_iter();
     #[cfg(feature = "plots")]
-    if options.plots {
-        names.extend(plot::RUN_PLOT_FILES);
-    }
+    let names = names.chain(
+        options
+            .plots
+            .then_some(plot::RUN_PLOT_FILES)
+            .into_iter()
+            .flatten(),
+    );
+    let names: Vec<&str> = names.collect();
     let mut out = OutputDir::open(dir, Holds::Run, options.force, &names)?;
     let leftovers = out.removed().to_vec();
     let replaced: Vec<String> = out.own().map(str::to_string).collect();
@@ -144,7 +149,9 @@ pub fn run_to_dir(
     let mut recorder = (
         CsvWriter::new(csv_file),
         Metrics::new(scenario),
-        options.plots.then(PlotBuffer::default),
+        options
+            .plots
+            .then(|| PlotBuffer::for_run(&scenario.simulation)),
     );
     let outcome = simulation.run(&mut recorder);
     let (csv, metrics, buffer) = recorder;

@@ -306,6 +306,41 @@ impl Summary {
             || !(Self::METRICS.contains(&name) || Self::TAIL.contains(&name))
     }
 
+    /// The SI unit of the metric called `name`, `""` for fractions and counts.
+    pub fn unit(name: &str) -> &'static str {
+        match name {
+            "t_end" | "t_converged" | "time_at_stop" | "diverged_at" => "s",
+            "f_min" | "f_max" | "max_abs_w1" => "N",
+            n if n.starts_with("frac_") || Self::is_count(n) => "",
+            // The tracking errors and the mass offset.
+            n if n.starts_with("max_abs_") || n.starts_with("rms_") || n.starts_with("final_") => {
+                "m"
+            }
+            _ => "",
+        }
+    }
+
+    /// An axis label for the metric called `name`: the name and its unit, `max_abs_ey (m)`.
+    pub fn label(name: &str) -> String {
+        match Self::unit(name) {
+            "" if name.starts_with("frac_") => format!("{name} (fraction)"),
+            "" => name.to_string(),
+            unit => format!("{name} ({unit})"),
+        }
+    }
+
+    /// What it means when the metric called `name` has no value in a run that completed:
+    /// `t_converged` when the errors never stayed in the band, `diverged_at` when the run did
+    /// not diverge, `frac_w1c_saturated` without a servo limit.
+    pub fn undefined_means(name: &str) -> &'static str {
+        match name {
+            "t_converged" => "never converged",
+            "diverged_at" => "did not diverge",
+            "frac_w1c_saturated" => "no servo limit",
+            _ => "no value",
+        }
+    }
+
     /// The metric called `name` (one of [`Summary::METRICS`], [`Summary::TAIL`] or a counter),
     /// `None` when it does not apply.
     pub fn metric(&self, name: &str) -> Option<f64> {

@@ -58,14 +58,17 @@ impl RunRecord {
 
 /// The files and folders a campaign writes in its folder, with its plots when `plots`.
 pub fn own_files(plots: bool) -> Vec<&'static str> {
-    let mut names = OWN_FILES.to_vec();
+    let names = OWN_FILES.iter();
     #[cfg(feature = "plots")]
-    if plots {
-        names.extend(plots::PLOT_FILES);
-    }
+    let names = names.chain(
+        plots
+            .then_some(plots::PLOT_FILES.iter())
+            .into_iter()
+            .flatten(),
+    );
     #[cfg(not(feature = "plots"))]
     let _ = plots;
-    names
+    names.copied().collect()
 }
 
 /// The files and folders a campaign writes in its folder (besides its plots).

@@ -5,13 +5,21 @@
 
 use std::path::{Path, PathBuf};
 
-use plotters::style::RGBColor;
+use plotters::style::{BLACK, RGBColor};
 
 use super::stats::Envelope;
 use super::{Campaign, Dist, RunRecord, RunStatus};
+use crate::metrics::Summary;
 use crate::output::OutputError;
 use crate::plot::colors::{BLUE, GREY, VERMILLION};
 use crate::plot::{Band, Cells, Figure, Panel, Series, save};
+use crate::scenario;
+
+/// The shading of sweep points where a run fails the success criterion.
+const FAILED: RGBColor = RGBColor(250, 222, 210);
+
+/// Heat-map cells where no run has a value of the metric.
+const NO_VALUE: RGBColor = RGBColor(200, 200, 200);
 
 /// Every file [`campaign_plots`] may write.
 pub const PLOT_FILES: [&str; 8] = [
@@ -142,6 +150,7 @@ fn histogram_figure(c: &Campaign, records: &[RunRecord]) -> Figure {
                         ([x0, x0 + 0.92 * width, 0.0, *n as f64], BLUE)
                     })
                     .collect(),
+                ..Cells::default()
             };
             if values.is_empty() {
                 cells.cells.clear();
@@ -149,7 +158,7 @@ fn histogram_figure(c: &Campaign, records: &[RunRecord]) -> Figure {
             let bound = c.success.iter().find(|(s, _)| s == m).map(|(_, b)| *b);
             let top = counts.iter().copied().max().unwrap_or(1).max(1) as f64;
             Panel {
-                x_label: m.to_string(),
+                x_label: Summary::label(m),
                 y_label: "runs".into(),
                 cells: Some(cells),
                 series: bound
@@ -202,14 +211,43 @@ fn short(key: &str) -> &str {
     }
 }
 
+/// The unit of each key the campaign varies, from the base scenario's own descriptions of its
+/// keys (`"the slot length, m"`); `""` for a key without one.
+fn key_unit(c: &Campaign, key: &str) -> String {
+    // An item of an array of numbers (`controller.delta[0]`) has its array's unit.
+    let key = match key.strip_suffix(']').and_then(|k| k.rsplit_once('[')) {
+        Some((array, _)) => array,
+        None => key,
+    };
+    scenario::load::key_meanings(&c.base_table, Path::new("."))
+        .iter()
+        .find(|(path, _)| path == key)
+        .and_then(|(_, what)| scenario::reader::unit_of(what))
+        .unwrap_or("")
+        .to_string()
+}
+
+/// An axis label for the `k`-th varied entry: its key path and unit, `initial.theta (rad)`, or
+/// for tied keys their short names and units, `k_e = k_z = k_s (kg/s, kg^2/s, kg m^2/s)`.
 fn axis_label(c: &Campaign, k: usize) -> String {
-    match c.vary[k].keys.as_slice() {
+    let keys = &c.vary[k].keys;
+    let units: Vec<String> = keys.iter().map(|key| key_unit(c, key)).collect();
+    let name = match keys.as_slice() {
         [one] => one.clone(),
         many => many
             .iter()
             .map(|k| short(k))
             .collect::<Vec<_>>()
             .join(" = "),
+    };
+    let mut distinct = units.clone();
+    distinct.dedup();
+    if units.iter().all(String::is_empty) {
+        name
+    } else if distinct.len() == 1 {
+        format!("{name} ({})", distinct[0])
+    } else {
+        format!("{name} ({})", units.join(", "))
     }
 }
 
@@ -234,7 +272,8 @@ fn sweep_figure(c: &Campaign, records: &[RunRecord], k: usize, values: &[toml::V
         .metrics
         .iter()
         .take(6)
-        .map(|m| {
+        .enumerate()
+        .map(|(panel, m)| {
             let mut mean = Vec::new();
             let mut band = Vec::new();
             let mut failed = Vec::new();
@@ -265,7 +304,7 @@ fn sweep_figure(c: &Campaign, records: &[RunRecord], k: usize, values: &[toml::V
             } else {
                 (lo - 1.0, lo + 1.0)
             };
-            let label = if per_point > 1 { "mean over runs" } else { *m };
+            let label = if per_point > 1 { "mean over runs" } else { "" };
             let series = vec![Series::line(label, BLUE, mean)];
             // Points where a run fails the criterion: shaded behind the curve.
             let half = if xs.len() > 1 {
@@ -274,16 +313,24 @@ fn sweep_figure(c: &Campaign, records: &[RunRecord], k: usize, values: &[toml::V
                 0.5
             };
             let pad = 0.05 * (hi - lo);
+            // The axis spans the swept values exactly, so that its end ticks are the first and
+            // last value; the shading stops there too.
+            let x_range = (xs.len() > 1).then(|| {
+                let (a, b) = (x_of(xs[0]), x_of(xs[xs.len() - 1]));
+                (a.min(b), a.max(b))
+            });
+            let clip = |v: f64| x_range.map_or(v, |(a, b)| v.clamp(a, b));
             let cells = Cells {
                 cells: failed
                     .iter()
-                    .map(|x| {
-                        (
-                            [x - half, x + half, lo - pad, hi + pad],
-                            RGBColor(250, 222, 210),
-                        )
-                    })
+                    .map(|x| ([clip(x - half), clip(x + half), lo - pad, hi + pad], FAILED))
                     .collect(),
+                // Said once, in the first panel.
+                legend: if failed.is_empty() || panel > 0 {
+                    Vec::new()
+                } else {
+                    vec![("a run fails the success criterion".into(), FAILED)]
+                },
             };
             let hlines = c
                 .success
@@ -293,7 +340,7 @@ fn sweep_figure(c: &Campaign, records: &[RunRecord], k: usize, values: &[toml::V
                 .collect();
             Panel {
                 x_label: x_label.clone(),
-                y_label: m.to_string(),
+                y_label: Summary::label(m),
                 series,
                 bands: if per_point > 1 {
                     vec![Band {
@@ -307,6 +354,7 @@ fn sweep_figure(c: &Campaign, records: &[RunRecord], k: usize, values: &[toml::V
                 hlines,
                 cells: Some(cells),
                 y_range: Some((lo - pad, hi + pad)),
+                x_range,
                 x_log10: log_x,
                 ..Panel::default()
             }
@@ -425,7 +473,7 @@ fn heatmap_figure(
     let mut cells = Vec::new();
     for i in 0..nx {
         for j in 0..ny {
-            let color = value[i][j].map_or(RGBColor(200, 200, 200), |v| viridis(scale(v)));
+            let color = value[i][j].map_or(NO_VALUE, |v| viridis(scale(v)));
             cells.push(([ex[i], ex[i + 1], ey[j], ey[j + 1]], color));
         }
     }
@@ -435,21 +483,21 @@ fn heatmap_figure(
             if i + 1 < nx && ok[i][j] != ok[i + 1][j] {
                 boundary.push(Series::line(
                     "",
-                    RGBColor(255, 255, 255),
+                    BLACK,
                     vec![(ex[i + 1], ey[j]), (ex[i + 1], ey[j + 1])],
                 ));
             }
             if j + 1 < ny && ok[i][j] != ok[i][j + 1] {
                 boundary.push(Series::line(
                     "",
-                    RGBColor(255, 255, 255),
+                    BLACK,
                     vec![(ex[i], ey[j + 1]), (ex[i + 1], ey[j + 1])],
                 ));
             }
         }
     }
     if let Some(first) = boundary.first_mut() {
-        first.label = "success boundary".into();
+        first.label = "success boundary (half of a cell's runs succeed)".into();
     }
     let colorbar = {
         let n = 60;
@@ -485,48 +533,63 @@ fn heatmap_figure(
             (0.0, 1.0)
         };
         Panel {
-            x_label: if log {
-                format!("{}, mean per cell (log scale)", c.plot_metric)
-            } else {
-                format!("{}, mean per cell", c.plot_metric)
-            },
+            x_label: format!(
+                "{}, mean per cell{}",
+                Summary::label(c.plot_metric),
+                if log { " (log scale)" } else { "" }
+            ),
             y_label: " ".into(),
             x_log10: log,
             hide_y_ticks: true,
-            cells: Some(Cells { cells }),
+            cells: Some(Cells {
+                cells,
+                ..Cells::default()
+            }),
             x_range: Some((a, b)),
             y_range: Some((0.0, 1.0)),
             weight: 1,
             ..Panel::default()
         }
     };
+    let empty_cells = nx * ny - finite.len();
+    // What each cell's colour averages: the runs of the cell that have a value.
     let others = axes[2..]
         .iter()
-        .map(|(k, _)| axis_label(c, *k))
+        .map(|(k, v)| format!("the {} values of {}", v.len(), c.vary[*k].keys.join(" = ")))
+        .chain((c.runs > 1).then(|| format!("{} runs", c.runs)))
         .collect::<Vec<_>>();
     let over = if others.is_empty() {
         String::new()
     } else {
-        format!(" (mean over {})", others.join(", "))
+        format!(
+            ", mean over {} (the runs with a value)",
+            others.join(" and ")
+        )
     };
     Figure {
-        title: format!(
-            "{}: {}{over}{}",
-            c.name,
-            c.plot_metric,
-            if finite.len() < nx * ny {
-                "; grey: no value"
-            } else {
-                ""
-            }
-        ),
+        title: format!("{}: {}{over}", c.name, c.plot_metric),
         size: (1300, 1200),
         panels: vec![
             Panel {
                 x_label: axis_label(c, kx),
                 y_label: axis_label(c, ky),
-                cells: Some(Cells { cells }),
+                cells: Some(Cells {
+                    cells,
+                    legend: if empty_cells > 0 {
+                        vec![(
+                            format!(
+                                "{} in every run: {empty_cells} of {} cells",
+                                Summary::undefined_means(c.plot_metric),
+                                nx * ny
+                            ),
+                            NO_VALUE,
+                        )]
+                    } else {
+                        Vec::new()
+                    },
+                }),
                 series: boundary,
+                legend_over_data: true,
                 x_range: Some((ex[0], ex[nx])),
                 y_range: Some((ey[0], ey[ny])),
                 weight: 5,
@@ -539,6 +602,50 @@ fn heatmap_figure(
 
 #[cfg(test)]
 mod tests {
+    use super::*;
+
+    fn campaign(text: &str) -> Campaign {
+        super::super::spec::parse(text, "test", Path::new("."), &[]).expect("a valid campaign")
+    }
+
+    #[test]
+    fn axes_carry_the_units_of_their_keys() {
+        let c = campaign(
+            r#"
+            name = "units"
+            base = "paper-robustness"
+            [[vary]]
+            key = "initial.theta"
+            values = [0.0, 0.1]
+            [[vary]]
+            keys = ["controller.k_e", "controller.k_z"]
+            values = [10.0, 20.0]
+            [[vary]]
+            key = "disturbance.surge[0].phase"
+            values = [0.0, 1.0]
+            [[vary]]
+            key = "controller.delta[0]"
+            values = [-0.02, -0.01]
+            [[vary]]
+            key = "moving_mass.restitution"
+            values = [0.0, 0.5]
+            [[vary]]
+            keys = ["vehicle.m11", "vehicle.m22"]
+            values = [300.0, 400.0]
+            "#,
+        );
+        assert_eq!(axis_label(&c, 0), "initial.theta (rad)");
+        assert_eq!(axis_label(&c, 1), "k_e = k_z (kg/s, kg^2/s)");
+        assert_eq!(axis_label(&c, 2), "disturbance.surge[0].phase (rad)");
+        assert_eq!(axis_label(&c, 3), "controller.delta[0] (m/s)");
+        assert_eq!(
+            axis_label(&c, 4),
+            "moving_mass.restitution",
+            "a pure number"
+        );
+        assert_eq!(axis_label(&c, 5), "m11 = m22 (kg)", "one unit said once");
+    }
+
     #[test]
     fn key_paths_shorten_to_their_last_name() {
         assert_eq!(super::short("controller.k_e"), "k_e");

@@ -250,6 +250,7 @@ pub(super) fn read(root: &Table, base: &Path, d: &mut Diagnostics) -> Option<Sce
 
 /// A limit that is a number `> 0` or `inf` (none, the default).
 fn read_limit(sec: &mut Section, d: &mut Diagnostics, key: &'static str, what: &str) -> f64 {
+    d.describe(&sec.key_path(key), what);
     match sec.get(key) {
         Some(toml::Value::Float(x)) if *x == f64::INFINITY => f64::INFINITY,
         Some(_) => sec.num(

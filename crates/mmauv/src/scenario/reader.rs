@@ -37,9 +37,29 @@ pub struct Diagnostics {
     pub errors: Vec<Problem>,
     /// Problems worth knowing about that do not stop a run.
     pub warnings: Vec<Problem>,
+    /// When recording ([`Diagnostics::recording`]): what each numeric key read is, as
+    /// `(path, what)`, in reading order, the first description of a path only.
+    pub meanings: Option<Vec<(String, String)>>,
 }
 
 impl Diagnostics {
+    /// Diagnostics that also record what each numeric key is ([`Diagnostics::meanings`]).
+    pub fn recording() -> Self {
+        Diagnostics {
+            meanings: Some(Vec::new()),
+            ..Diagnostics::default()
+        }
+    }
+
+    /// Records, when recording, that the key at `path` is `what` ("the slot length, m").
+    pub fn describe(&mut self, path: &str, what: &str) {
+        if let Some(m) = &mut self.meanings
+            && !m.iter().any(|(p, _)| p == path)
+        {
+            m.push((path.to_string(), what.to_string()));
+        }
+    }
+
     /// Records an error at `path`.
     pub fn error(&mut self, path: impl Into<String>, message: impl Into<String>) {
         self.errors.push(Problem {
@@ -57,6 +77,20 @@ impl Diagnostics {
             location: None,
         });
     }
+}
+
+/// The unit at the end of a key's description, `"the slot length, m"` -> `"m"`: the text after
+/// the last comma when it is made of SI unit symbols (`kg`, `m`, `s`, `N`, `rad`, powers and
+/// `/`); `None` for a description without one ("a restitution coefficient").
+pub fn unit_of(what: &str) -> Option<&str> {
+    let (_, unit) = what.rsplit_once(", ")?;
+    let symbols = ["kg", "rad", "m", "s", "N", "1"];
+    let ok = unit.split([' ', '/']).all(|factor| {
+        let base = factor.split('^').next().unwrap_or("");
+        let power = factor.split_once('^').map_or("", |(_, p)| p);
+        symbols.contains(&base) && power.chars().all(|c| c.is_ascii_digit() || c == '-')
+    });
+    ok.then_some(unit)
 }
 
 /// What a number must satisfy besides being finite.
@@ -234,6 +268,7 @@ impl<'a> Section<'a> {
         what: &str,
     ) -> f64 {
         let path = self.key_path(key);
+        d.describe(&path, what);
         match self.get(key) {
             Some(v) => check_number(d, &path, v, rule, what).unwrap_or(f64::NAN),
             None => default.unwrap_or_else(|| {
@@ -254,6 +289,7 @@ impl<'a> Section<'a> {
         what: &str,
     ) -> u64 {
         let path = self.key_path(key);
+        d.describe(&path, what);
         let Some(v) = self.get(key) else {
             return default;
         };
@@ -408,6 +444,7 @@ impl<'a> Section<'a> {
         what: &str,
     ) -> [f64; N] {
         let path = self.key_path(key);
+        d.describe(&path, what);
         match self.get(key) {
             None => default.unwrap_or_else(|| {
                 d.error(path, format!("missing; expected {N} numbers ({what})"));
@@ -627,6 +664,19 @@ pub fn split_path(path: &str) -> Vec<PathPart<'_>> {
 
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn units_are_read_from_the_end_of_a_description() {
+        assert_eq!(unit_of("the slot length, m"), Some("m"));
+        assert_eq!(unit_of("a damping coefficient, kg m^2/s"), Some("kg m^2/s"));
+        assert_eq!(
+            unit_of("the gravitational acceleration, m/s^2"),
+            Some("m/s^2")
+        );
+        assert_eq!(unit_of("a gain, 1/s"), Some("1/s"));
+        assert_eq!(unit_of("a restitution coefficient"), None);
+        assert_eq!(unit_of("a limit, N: a number > 0, or inf for none"), None);
+    }
+
     use super::*;
 
     fn parse(s: &str) -> Table {
