@@ -89,6 +89,23 @@ pub const HAS_PLOTS: bool = cfg!(feature = "plots");
 /// the plots when `plots`, and `summary.json` last. A run that diverges writes everything up to
 /// the divergence and says so in `summary.json`.
 pub fn run_to_dir(scenario: &Scenario, dir: &Path, plots: bool) -> Result<RunResult, RunError> {
+    run_to_dir_with(scenario, dir, plots, |simulation, recorder| {
+        simulation.run(recorder)
+    })
+}
+
+/// [`run_to_dir`] with the closed loop driven by the caller: `drive` gets the scenario's
+/// [`Simulation`] at `t = 0` and the recorder that writes the outputs, drives the loop
+/// ([`Simulation::start`], then [`Simulation::record`] and [`Simulation::advance`] per sample,
+/// or [`Simulation::run`]) and returns its [`Simulation::outcome`]. This is how a run whose
+/// commands came from outside (the Python module's `Simulation.step`) is written, by replaying
+/// its commands.
+pub fn run_to_dir_with(
+    scenario: &Scenario,
+    dir: &Path,
+    plots: bool,
+    drive: impl FnOnce(Simulation, &mut dyn sim::Recorder) -> Outcome,
+) -> Result<RunResult, RunError> {
     if plots && !HAS_PLOTS {
         return Err(RunError::NoPlots);
     }
@@ -103,7 +120,7 @@ pub fn run_to_dir(scenario: &Scenario, dir: &Path, plots: bool) -> Result<RunRes
         Metrics::new(scenario),
         plots.then(PlotBuffer::default),
     );
-    let outcome = simulation.run(&mut recorder);
+    let outcome = drive(simulation, &mut recorder);
     let (csv, metrics, buffer) = recorder;
     csv.finish()
         .and_then(AtomicFile::commit)

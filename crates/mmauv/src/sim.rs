@@ -474,13 +474,20 @@ impl Simulation {
         Ok(())
     }
 
-    /// Runs to the end (or to divergence) with the scenario's controller, feeding every sample
-    /// to `recorder`.
-    pub fn run<R: Recorder + ?Sized>(mut self, recorder: &mut R) -> Outcome {
+    /// Tells `recorder` what the run will record ([`Recorder::start`]): what [`Simulation::run`]
+    /// does before its first sample, and what a caller driving the loop itself with
+    /// [`Simulation::record`] and [`Simulation::advance`] does first.
+    pub fn start<R: Recorder + ?Sized>(&self, recorder: &mut R) {
         recorder.start(&RunInfo {
             signals: self.controller.signals(),
             samples: self.periods + 1,
         });
+    }
+
+    /// Runs to the end (or to divergence) with the scenario's controller, feeding every sample
+    /// to `recorder`.
+    pub fn run<R: Recorder + ?Sized>(mut self, recorder: &mut R) -> Outcome {
+        self.start(recorder);
         loop {
             let command = self.command();
             self.record(&command, true, recorder);

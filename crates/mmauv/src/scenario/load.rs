@@ -16,6 +16,10 @@ pub enum Origin {
     File(PathBuf),
     /// An embedded preset.
     Preset(&'static str),
+    /// Text or a tree handed over by a caller rather than read from a file (the Python
+    /// module's TOML strings and dicts), named as messages should show it: `<string>`,
+    /// `<dict>`.
+    Text(String),
 }
 
 impl std::fmt::Display for Origin {
@@ -23,6 +27,7 @@ impl std::fmt::Display for Origin {
         match self {
             Origin::File(p) => write!(f, "{}", p.display()),
             Origin::Preset(name) => write!(f, "preset {name}"),
+            Origin::Text(name) => write!(f, "{name}"),
         }
     }
 }
@@ -172,10 +177,34 @@ pub fn parse(
     base: &Path,
     overrides: &[Override],
 ) -> Result<Loaded, ScenarioError> {
-    let mut root: Table = toml::from_str(text).map_err(|e| ScenarioError::Syntax {
+    let root: Table = toml::from_str(text).map_err(|e| ScenarioError::Syntax {
         origin: origin.clone(),
         message: e.to_string().trim_end().to_string(),
     })?;
+    resolve(root, Some(text), origin, base, overrides)
+}
+
+/// [`parse`] for a tree a caller built rather than text (the Python module's dicts): the same
+/// overrides, checks and messages, but problems are located only when an override set their
+/// key (a tree has no lines to point at).
+pub fn parse_table(
+    root: Table,
+    origin: Origin,
+    base: &Path,
+    overrides: &[Override],
+) -> Result<Loaded, ScenarioError> {
+    resolve(root, None, origin, base, overrides)
+}
+
+/// Applies `overrides` to `root`, reads and validates it, and locates every problem: at its
+/// override, or else at its line in `text` when there is one.
+fn resolve(
+    mut root: Table,
+    text: Option<&str>,
+    origin: Origin,
+    base: &Path,
+    overrides: &[Override],
+) -> Result<Loaded, ScenarioError> {
     let mut d = Diagnostics::default();
     for o in overrides {
         apply_override(&mut root, o, &mut d);
@@ -192,10 +221,13 @@ pub fn parse(
     let locate = |mut p: Problem| {
         p.location = match overrides.iter().rev().find(|o| covers(&o.path, &p.path)) {
             Some(o) => Some(format!("--set {}", o.text)),
-            None => reader::locate(text, &p.path).map(|(line, col)| match &origin {
-                Origin::File(path) => format!("{}:{line}:{col}", path.display()),
-                Origin::Preset(name) => format!("{name}:{line}:{col}"),
-            }),
+            None => text
+                .and_then(|text| reader::locate(text, &p.path))
+                .map(|(line, col)| match &origin {
+                    Origin::File(path) => format!("{}:{line}:{col}", path.display()),
+                    Origin::Preset(name) => format!("{name}:{line}:{col}"),
+                    Origin::Text(name) => format!("{name}:{line}:{col}"),
+                }),
         };
         p
     };

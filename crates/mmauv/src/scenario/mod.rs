@@ -37,7 +37,7 @@ use crate::trajectories::TrajectorySpec;
 
 pub use load::{
     Loaded, MAX_INPUT_BYTES, MAX_PATH_PARTS, Origin, Override, ScenarioError, apply_override,
-    check_input_file, from_table, load, parse, read_input_file,
+    check_input_file, from_table, load, parse, parse_table, read_input_file,
 };
 pub use read::ReadContext;
 pub use reader::{Diagnostics, Problem};

@@ -611,3 +611,59 @@ y = [{ kind = "sine", amplitude = 0.02, omega = 0.03, phase = 0.04 }]
     assert_eq!(back["controller"]["w1c"].as_float(), Some(0.2));
     assert_eq!(parse_str(&s.to_toml()).unwrap().scenario, s);
 }
+
+#[test]
+fn text_origins_are_named_and_located_like_files() {
+    let text = "name = \"t\"\n[controller]\nk_e = -1.0\n";
+    match parse(text, Origin::Text("<string>".into()), Path::new("."), &[]) {
+        Err(e @ ScenarioError::Invalid { .. }) => {
+            let msg = e.to_string();
+            assert!(msg.starts_with("<string>: 1 problem found:"), "{msg}");
+            assert!(msg.contains("<string>:3:1: controller.k_e: "), "{msg}");
+        }
+        other => panic!("expected a problem, got {other:?}"),
+    }
+}
+
+#[test]
+fn a_parsed_table_is_read_like_its_text_and_located_only_at_overrides() {
+    let text = preset_text("paper-nominal");
+    let table: toml::Table = toml::from_str(text).unwrap();
+    let from_text = parse(text, Origin::Preset("paper-nominal"), Path::new("."), &[]).unwrap();
+    let from_table = parse_table(
+        table.clone(),
+        Origin::Text("<dict>".into()),
+        Path::new("."),
+        &[],
+    )
+    .unwrap();
+    assert_eq!(from_text.scenario, from_table.scenario);
+    assert_eq!(from_table.origin, Origin::Text("<dict>".into()));
+
+    let mut bad = table;
+    bad["thruster"]
+        .as_table_mut()
+        .unwrap()
+        .insert("f_maxx".into(), Value::Float(1.0));
+    let set: Override = "controller.k_e=-2".parse().unwrap();
+    match parse_table(bad, Origin::Text("<dict>".into()), Path::new("."), &[set]) {
+        Err(ScenarioError::Invalid { problems, .. }) => {
+            let f_max = problems
+                .iter()
+                .find(|p| p.path == "thruster.f_maxx")
+                .unwrap();
+            assert!(f_max.message.contains("unknown key"), "{}", f_max.message);
+            assert_eq!(f_max.location, None);
+            let k_e = problems
+                .iter()
+                .find(|p| p.path == "controller.k_e")
+                .unwrap();
+            assert_eq!(k_e.location.as_deref(), Some("--set controller.k_e=-2"));
+        }
+        other => panic!("expected problems, got {other:?}"),
+    }
+}
+
+fn preset_text(name: &str) -> &'static str {
+    presets::get(name).unwrap().toml
+}

@@ -220,3 +220,55 @@ fn random_disturbances_are_reproducible_and_independent_of_the_step() {
         "another seed moved it by only {d_seed} m"
     );
 }
+
+/// A loop driven from outside (record, then advance, with commands from elsewhere) writes the
+/// same files as `run_to_dir` when its commands are the controller's; with other commands the
+/// files differ and say so (NaN signals, no offset).
+#[test]
+fn run_to_dir_with_an_outside_driver_writes_what_run_to_dir_writes() {
+    let s = scenario("paper-nominal", &["simulation.duration=50"]);
+    let dir = tempfile::tempdir().unwrap();
+    let (a, b, c) = (
+        dir.path().join("a"),
+        dir.path().join("b"),
+        dir.path().join("c"),
+    );
+    let plain = mmauv::run_to_dir(&s, &a, false).unwrap();
+    let driven = mmauv::run_to_dir_with(&s, &b, false, |mut sim, rec| {
+        sim.start(rec);
+        loop {
+            let command = sim.command();
+            sim.record(&command, true, rec);
+            if sim.finished() || sim.advance(&command).is_err() {
+                break;
+            }
+        }
+        sim.outcome()
+    })
+    .unwrap();
+    assert_eq!(plain.outcome, driven.outcome);
+    for name in ["timeseries.csv", "summary.json", "scenario.toml"] {
+        let read = |d: &std::path::Path| std::fs::read(d.join(name)).unwrap();
+        assert_eq!(read(&a), read(&b), "{name}");
+    }
+    let outside = mmauv::run_to_dir_with(&s, &c, false, |mut sim, rec| {
+        sim.start(rec);
+        loop {
+            let mut command = sim.command();
+            command.offset = None;
+            sim.record(&command, false, rec);
+            if sim.finished() || sim.advance(&command).is_err() {
+                break;
+            }
+        }
+        sim.outcome()
+    })
+    .unwrap();
+    assert_eq!(outside.summary.frac_s_saturated, None);
+    assert_eq!(outside.summary.max_abs_ex, plain.summary.max_abs_ex);
+    let csv = std::fs::read_to_string(c.join("timeseries.csv")).unwrap();
+    assert!(
+        csv.lines().nth(1).unwrap().contains(",NaN,"),
+        "signals are NaN"
+    );
+}
