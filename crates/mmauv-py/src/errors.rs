@@ -178,7 +178,7 @@ pub fn warn_all(py: Python<'_>, warnings: &[LibProblem]) -> PyResult<()> {
     for w in warnings {
         let text = CString::new(w.to_string().replace('\0', " "))
             .unwrap_or_else(|_| CString::from(c"warning"));
-        PyErr::warn(py, category.as_any(), &text, 2)?;
+        PyErr::warn(py, category.as_any(), &text, 1)?;
     }
     Ok(())
 }

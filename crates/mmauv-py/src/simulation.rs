@@ -61,8 +61,14 @@ fn finite(name: &str, unit: &str, v: f64) -> PyResult<f64> {
     if v.is_finite() {
         Ok(v)
     } else {
+        // As Python writes them: nan, inf, -inf.
+        let shown = if v.is_nan() {
+            "nan".to_string()
+        } else {
+            v.to_string()
+        };
         Err(PyValueError::new_err(format!(
-            "{name} = {v}: expected a finite number, {unit}"
+            "{name} = {shown}: expected a finite number, {unit}"
         )))
     }
 }

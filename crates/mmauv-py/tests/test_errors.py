@@ -1,0 +1,115 @@
+"""Bad input: ScenarioError with the CLI's messages, one Problem per problem; divergence is a
+status, not an exception."""
+
+import warnings
+
+import pytest
+
+import mmauv
+from conftest import run_cli
+
+
+def cli_error(cli, *args):
+    p = run_cli(cli, *args, check=False)
+    assert p.returncode == 2, p.stderr
+    assert p.stderr.startswith("error: ")
+    return p.stderr[len("error: "):].rstrip("\n")
+
+
+def test_scenario_error_is_a_value_error_with_the_clis_message(cli):
+    with pytest.raises(mmauv.ScenarioError) as e:
+        mmauv.check("paper-nominal", set={"controller.k_e": -1, "controller.k_ee": 3})
+    assert isinstance(e.value, ValueError)
+    assert str(e.value) == cli_error(
+        cli, "check", "paper-nominal", "--set", "controller.k_e=-1", "--set", "controller.k_ee=3"
+    )
+    p = e.value.problems
+    assert [x.path for x in p] == ["controller.k_e", "controller.k_ee"]
+    assert p[0].location == "--set controller.k_e=-1"
+    assert p[0].message.startswith("= -1: expected a gain, kg/s")
+    assert "did you mean `k_e`?" in p[1].message
+    assert str(p[0]) == "--set controller.k_e=-1: controller.k_e: " + p[0].message
+
+
+def test_a_file_with_problems_has_the_clis_message_with_lines(cli, tmp_path):
+    text = mmauv.show("paper-nominal").replace("k_e = 30.0", "k_e = -30.0")
+    text = text.replace("f_max = 500.0", 'f_max = "fast"')
+    assert "-30.0" in text and '"fast"' in text
+    path = tmp_path / "bad.toml"
+    path.write_text(text)
+    with pytest.raises(mmauv.ScenarioError) as e:
+        mmauv.run(str(path))
+    assert str(e.value) == cli_error(cli, "check", str(path))
+    assert len(e.value.problems) == 2
+    assert all(p.location.startswith(f"{path}:") for p in e.value.problems)
+    # The same text as a string: located in it, named <string>.
+    with pytest.raises(mmauv.ScenarioError) as s:
+        mmauv.run(text)
+    assert str(s.value) == str(e.value).replace(str(path), "<string>")
+
+
+def test_dicts_name_the_key_path_of_bad_values():
+    with pytest.raises(mmauv.ScenarioError) as e:
+        mmauv.run({"name": "x", "controller": {"k_e": None, "delta": [0.1, object()]}})
+    paths = [p.path for p in e.value.problems]
+    assert paths == ["controller.k_e"] or paths == ["controller.k_e", "controller.delta[1]"]
+    assert "= None: a NoneType is not a scenario value" in str(e.value)
+    with pytest.raises(mmauv.ScenarioError) as e:
+        mmauv.run({"name": "x", "controller": {"k_ee": 1.0}})
+    assert e.value.problems[0].path == "controller.k_ee"
+    assert e.value.problems[0].location is None
+    assert str(e.value).startswith("<dict>: ")
+
+
+def test_bad_set_values_and_types():
+    with pytest.raises(mmauv.ScenarioError) as e:
+        mmauv.run("paper-nominal", set={"controller.k_e": None})
+    assert e.value.problems[0].location == "--set controller.k_e=None"
+    with pytest.raises(mmauv.ScenarioError) as e:
+        mmauv.run("paper-nominal", set={"simulation.duration": 10**30})
+    assert "out of the range of a TOML integer" in str(e.value)
+    with pytest.raises(TypeError):
+        mmauv.run("paper-nominal", set=["controller.k_e=5"])
+    with pytest.raises(TypeError):
+        mmauv.run(42)
+
+
+def test_unknown_presets_and_unreadable_files(cli):
+    with pytest.raises(mmauv.ScenarioError) as e:
+        mmauv.run("paper-nominl")
+    assert str(e.value) == cli_error(cli, "check", "paper-nominl")
+    assert "presets: paper-nominal" in str(e.value)
+    with pytest.raises(mmauv.ScenarioError) as e:
+        mmauv.show("nope")
+    assert str(e.value) == cli_error(cli, "show", "nope")
+    with pytest.raises(mmauv.ScenarioError) as e:
+        mmauv.run("name = 'x'\n[controller\n")
+    assert "not valid TOML" in str(e.value)
+
+
+def test_warnings_are_scenario_warnings():
+    with pytest.warns(mmauv.ScenarioWarning, match="sampled servo loop"):
+        r = mmauv.run("paper-nominal", set={"controller.k_w": 40, "simulation.duration": 20, "simulation.settle_time": 10})
+    assert len(r.warnings) == 1 and r.warnings[0].path == "controller.k_w"
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", mmauv.ScenarioWarning)
+        with pytest.raises(mmauv.ScenarioWarning):
+            mmauv.check("paper-nominal", set={"controller.k_w": 40})
+
+
+def test_a_divergence_is_a_status_not_an_exception(cli, tmp_path):
+    with pytest.warns(mmauv.ScenarioWarning):
+        r = mmauv.run("paper-nominal", set={"controller.k_w": 40})
+    assert r.status == "diverged"
+    assert r.summary["status"] == "diverged"
+    p = run_cli(cli, "run", "paper-nominal", "--set", "controller.k_w=40", "--out", tmp_path, "--no-plots")
+    assert p.returncode == 1
+    import json
+
+    cli_summary = json.loads((tmp_path / "summary.json").read_text())
+    assert r.summary == cli_summary
+    d = r.divergence
+    assert d["t"] == r.summary["diverged_at"]
+    assert d["message"] in p.stderr
+    assert set(d["state"]) == set(mmauv.STATE_NAMES)
+    assert len(r) == r.summary["samples"] and r.timeseries["t"][-1] < d["t"]
