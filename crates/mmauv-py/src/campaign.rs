@@ -175,7 +175,10 @@ fn runs_table<'py>(
     for (k, vary) in c.vary.iter().enumerate() {
         let values: Vec<&serde_json::Value> = records.iter().map(|r| &r.values[k]).collect();
         if values.iter().all(|v| v.is_number()) {
-            let xs: Vec<f64> = values.iter().map(|v| v.as_f64().unwrap_or(f64::NAN)).collect();
+            let xs: Vec<f64> = values
+                .iter()
+                .map(|v| v.as_f64().unwrap_or(f64::NAN))
+                .collect();
             d.set_item(&vary.name, PyArray1::from_vec(py, xs))?;
         } else {
             let objs = values
@@ -231,7 +234,13 @@ pub fn run(
     let tmp = tempfile::Builder::new()
         .prefix("mmauv-campaign-")
         .tempdir()
-        .map_err(|e| errors::os_error(&std::env::temp_dir(), &e, format!("cannot make a temporary folder: {e}")))?;
+        .map_err(|e| {
+            errors::os_error(
+                &std::env::temp_dir(),
+                &e,
+                format!("cannot make a temporary folder: {e}"),
+            )
+        })?;
     let opts = campaign::Options {
         threads,
         shard: [0, 1],

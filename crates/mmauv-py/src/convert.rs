@@ -49,9 +49,10 @@ pub fn to_toml(v: &Bound<'_, PyAny>, depth: usize) -> Result<Value, Bad> {
         return Ok(Value::Boolean(v.is_truthy().unwrap_or(false)));
     }
     if v.is_instance_of::<PyInt>() {
-        return v.extract::<i64>().map(Value::Integer).map_err(|_| {
-            Bad::here(format!("= {}: out of the range of a TOML integer", repr(v)))
-        });
+        return v
+            .extract::<i64>()
+            .map(Value::Integer)
+            .map_err(|_| Bad::here(format!("= {}: out of the range of a TOML integer", repr(v))));
     }
     if v.is_instance_of::<PyFloat>() {
         return v

@@ -116,8 +116,7 @@ fn list_presets(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
 /// ``mmauv.ScenarioError`` for an unknown name.
 #[pyfunction]
 fn show(py: Python<'_>, name: &str) -> PyResult<&'static str> {
-    match presets::get(name).or_else(|| mmauv::campaign::PRESETS.iter().find(|p| p.name == name))
-    {
+    match presets::get(name).or_else(|| mmauv::campaign::PRESETS.iter().find(|p| p.name == name)) {
         Some(p) => Ok(p.toml),
         None => {
             let all: Vec<&str> = presets::PRESETS
@@ -155,6 +154,38 @@ fn run_campaign(
     campaign::run(py, spec, set, threads)
 }
 
+/// For BENCHMARKS.md only (not API): seconds per call of what ``run`` does in Rust alone,
+/// GIL released: load the preset ``name``, simulate it with ``record`` (the time series and
+/// metrics ``run`` records, the summary, its SHA-256 and resolved TOML) or with no recorder.
+#[pyfunction]
+#[pyo3(signature = (name, repeat, record = true))]
+fn _bench_library(py: Python<'_>, name: &str, repeat: usize, record: bool) -> PyResult<Vec<f64>> {
+    let name = name.to_string();
+    let times = py.detach(move || {
+        errors::guarded(move || {
+            let mut times = Vec::with_capacity(repeat);
+            for _ in 0..repeat {
+                let started = std::time::Instant::now();
+                let Ok(loaded) = mmauv::scenario::load(&name, &[]) else {
+                    return Err(format!("cannot load {name}"));
+                };
+                let s = loaded.scenario;
+                let sim = mmauv::sim::Simulation::new(&s).map_err(|e| e.to_string())?;
+                if record {
+                    let mut rec = (TimeSeries::default(), Metrics::new(&s));
+                    let outcome = sim.run(&mut rec);
+                    std::hint::black_box(Finished::new(&s, rec.0, &rec.1, outcome));
+                } else {
+                    std::hint::black_box(sim.run(&mut ()));
+                }
+                times.push(started.elapsed().as_secs_f64());
+            }
+            Ok(times)
+        })
+    })?;
+    times.map_err(pyo3::exceptions::PyValueError::new_err)
+}
+
 /// The native part of the ``mmauv`` package.
 #[pymodule]
 fn _mmauv(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -172,5 +203,6 @@ fn _mmauv(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(list_presets, m)?)?;
     m.add_function(wrap_pyfunction!(show, m)?)?;
     m.add_function(wrap_pyfunction!(run_campaign, m)?)?;
+    m.add_function(wrap_pyfunction!(_bench_library, m)?)?;
     Ok(())
 }
