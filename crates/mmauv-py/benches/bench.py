@@ -68,6 +68,19 @@ def case_run():
     return time.perf_counter() - t0
 
 
+SHORT = {"simulation.duration": 0.1, "simulation.settle_time": 0.0}
+
+
+def case_library_short():
+    return _mmauv._bench_library(PRESET, 1, True, [f"{k}={v}" for k, v in SHORT.items()])[0]
+
+
+def case_run_short():
+    t0 = time.perf_counter()
+    mmauv.run(PRESET, set=SHORT)
+    return time.perf_counter() - t0
+
+
 def case_step_builtin():
     sim = mmauv.Simulation(PRESET)
     step = sim.step
@@ -179,6 +192,8 @@ def main():
         ("Rust library: load + 1000 s run recording every column and the metrics", case_library_record, "ms"),
         ("Rust library: load + 1000 s run, no recording", case_library_bare, "ms"),
         ("mmauv.run(\"paper-nominal\") from Python", case_run, "ms"),
+        ("Rust library: the same, 0.1 s run (2 samples): the fixed costs", case_library_short, "us"),
+        ("mmauv.run of the 0.1 s run from Python", case_run_short, "us"),
         ("Simulation.step() (built-in controller)", case_step_builtin, "us"),
         ("controller_command() + step(thrust, w1c)", case_step_python_controller, "us"),
         ("state + reference read + step()", case_step_reading_state, "us"),
@@ -209,7 +224,9 @@ def main():
         s = scale[unit]
         print(f"| {name} | {min(t) * s:.3g} {unit} | {statistics.median(t) * s:.3g} {unit} |")
     lib, run = min(times[cases[0][0]]), min(times[cases[2][0]])
-    print(f"\nmmauv.run over the Rust library: +{(run - lib) * 1e3:.3g} ms ({run / lib:.2f}x)")
+    print(f"\nmmauv.run over the Rust library, 1000 s run: {(run - lib) * 1e3:+.3g} ms ({run / lib:.2f}x)")
+    lib, run = min(times[cases[3][0]]), min(times[cases[4][0]])
+    print(f"mmauv.run over the Rust library, 0.1 s run: {(run - lib) * 1e6:+.3g} us ({run / lib:.2f}x)")
 
 
 if __name__ == "__main__":

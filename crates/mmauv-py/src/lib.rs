@@ -156,17 +156,29 @@ fn run_campaign(
 
 /// For BENCHMARKS.md only (not API): seconds per call of what ``run`` does in Rust alone,
 /// GIL released: load the preset ``name``, simulate it with ``record`` (the time series and
-/// metrics ``run`` records, the summary, its SHA-256 and resolved TOML) or with no recorder.
+/// metrics ``run`` records, the summary, its SHA-256 and resolved TOML) or with no recorder;
+/// ``set``: ``KEY=VALUE`` overrides as the CLI's.
 #[pyfunction]
-#[pyo3(signature = (name, repeat, record = true))]
-fn _bench_library(py: Python<'_>, name: &str, repeat: usize, record: bool) -> PyResult<Vec<f64>> {
+#[pyo3(signature = (name, repeat, record = true, set = Vec::new()))]
+fn _bench_library(
+    py: Python<'_>,
+    name: &str,
+    repeat: usize,
+    record: bool,
+    set: Vec<String>,
+) -> PyResult<Vec<f64>> {
     let name = name.to_string();
+    let overrides = set
+        .iter()
+        .map(|s| s.parse::<mmauv::scenario::Override>())
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(pyo3::exceptions::PyValueError::new_err)?;
     let times = py.detach(move || {
         errors::guarded(move || {
             let mut times = Vec::with_capacity(repeat);
             for _ in 0..repeat {
                 let started = std::time::Instant::now();
-                let Ok(loaded) = mmauv::scenario::load(&name, &[]) else {
+                let Ok(loaded) = mmauv::scenario::load(&name, &overrides) else {
                     return Err(format!("cannot load {name}"));
                 };
                 let s = loaded.scenario;
