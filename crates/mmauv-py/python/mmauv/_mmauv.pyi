@@ -1,6 +1,7 @@
 """Type stub of the native module ``mmauv._mmauv`` (re-exported by ``mmauv``)."""
 
 from os import PathLike
+from pathlib import Path
 from typing import Any, Dict, List, Mapping, Optional, Tuple, TypedDict, Union
 
 import numpy as np
@@ -62,7 +63,7 @@ class Result:
     warnings: List[Problem]
     def to_pandas(self) -> Any:
         """The time series as a pandas.DataFrame (units in df.attrs["units"])."""
-    def write(self, dir: Union[str, "PathLike[str]"], plots: bool = True) -> List[str]:
+    def write(self, dir: Union[str, "PathLike[str]"], plots: bool = True) -> List[Path]:
         """Writes the files of ``mmauv run`` into ``dir``; returns their paths."""
     def __len__(self) -> int: ...
 

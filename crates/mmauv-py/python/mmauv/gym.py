@@ -37,7 +37,8 @@ and ``ey = y - y_d`` (m) at the new sample and ``w1c`` the applied servo command
 ``-divergence_penalty`` instead when the run diverges.
 
 **Episode end**: ``terminated`` when the simulation diverges (``info["status"] ==
-"diverged"``); ``truncated`` when it reaches the scenario's ``duration`` (the final sample is
+"diverged"``; the observation is then the first bad state, which may hold ``inf`` or
+``nan``); ``truncated`` when it reaches the scenario's ``duration`` (the final sample is
 then recorded with the last action, and ``env.simulation.result()`` holds the whole episode
 as a ``mmauv.Result``).
 
