@@ -55,7 +55,7 @@ def test_a_campaign_equals_the_clis_runs_csv_and_aggregate(cli, tmp_path):
 
 
 def test_thread_count_and_form_do_not_change_the_results():
-    import tomllib
+    tomllib = pytest.importorskip("tomllib")
 
     one = mmauv.campaign(SPEC, threads=1)
     two = mmauv.campaign(tomllib.loads(SPEC), threads=2)
