@@ -97,6 +97,14 @@ def test_write_refuses_a_folder_it_cannot_create(tmp_path):
     assert "cannot write" in str(e.value)
 
 
+def test_the_columns_are_the_recorders_buffers_not_copies():
+    r = mmauv.run("paper-nominal", set={"simulation.duration": 10})
+    for name, a in r.timeseries.items():
+        # numpy does not own the data: it is the Rust Vec, kept alive by the array's base.
+        assert not a.flags["OWNDATA"] and a.base is not None, name
+        assert a.flags["C_CONTIGUOUS"] and a.flags["WRITEABLE"], name
+
+
 def test_arrays_are_float64_units_and_pandas():
     r = mmauv.run("paper-nominal", set={"simulation.duration": 10})
     assert all(a.dtype == np.float64 and a.shape == (101,) for a in r.timeseries.values())
