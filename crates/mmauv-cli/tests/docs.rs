@@ -28,6 +28,15 @@ const NOT_RUN: &[(&str, &str)] = &[
         "puts the binary on PATH; .ci/run builds the same binary",
     ),
     ("cargo bench", "benchmarks, measured for BENCHMARKS.md"),
+    (
+        "pip install",
+        "the Python module: .ci/run's Python step installs it as written, and its \
+         test_readme.py runs the README's Python examples",
+    ),
+    (
+        "cd crates/mmauv-py",
+        "the Python module's development loop (.ci/run's Python step)",
+    ),
 ];
 
 fn repo() -> PathBuf {
@@ -134,7 +143,7 @@ fn script(block: &Block) -> String {
         } else if code.starts_with("mmauv ") || code == "mmauv" {
             out.push_str(line);
         } else if let Some((_, why)) = NOT_RUN.iter().find(|(c, _)| code.starts_with(c)) {
-            out.push_str(&format!(": not run: {why}"));
+            out.push_str(&format!("# not run: {why}"));
             continued = false;
         } else {
             panic!(
@@ -185,7 +194,10 @@ fn is_synopsis(command: &str) -> bool {
     // A subcommand's name alone (`mmauv campaign runs ...`), where it needs an argument.
     let name_only = matches!(
         command.split(' ').collect::<Vec<_>>().as_slice(),
-        ["mmauv", "campaign" | "merge" | "show" | "compare" | "tune"]
+        [
+            "mmauv",
+            "campaign" | "merge" | "show" | "check" | "compare" | "tune"
+        ]
     );
     name_only
         || command.contains('<')
@@ -329,7 +341,7 @@ fn the_parsers_find_blocks_spans_and_synopses() {
     };
     assert_eq!(
         script(&block),
-        "mmauv   # comment\nmmauv run x\n: not run: the test command itself: it runs this test\n\
+        "mmauv   # comment\nmmauv run x\n# not run: the test command itself: it runs this test\n\
          mmauv show a \\\n  --flag\n"
     );
 }

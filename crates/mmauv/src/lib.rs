@@ -125,6 +125,23 @@ pub fn run_to_dir(
     dir: &Path,
     options: RunOptions,
 ) -> Result<RunResult, RunError> {
+    run_to_dir_with(scenario, dir, options, |simulation, recorder| {
+        simulation.run(recorder)
+    })
+}
+
+/// [`run_to_dir`] with the closed loop driven by the caller: `drive` gets the scenario's
+/// [`Simulation`] at `t = 0` and the recorder that writes the outputs, drives the loop
+/// ([`Simulation::start`], then [`Simulation::record`] and [`Simulation::advance`] per sample,
+/// or [`Simulation::run`]) and returns its [`Simulation::outcome`]. This is how a run whose
+/// commands came from outside (the Python module's `Simulation.step`) is written, by replaying
+/// its commands.
+pub fn run_to_dir_with(
+    scenario: &Scenario,
+    dir: &Path,
+    options: RunOptions,
+    drive: impl FnOnce(Simulation, &mut dyn sim::Recorder) -> Outcome,
+) -> Result<RunResult, RunError> {
     if options.plots && !HAS_PLOTS {
         return Err(RunError::NoPlots);
     }
@@ -153,7 +170,7 @@ pub fn run_to_dir(
             .plots
             .then(|| PlotBuffer::for_run(&scenario.simulation)),
     );
-    let outcome = simulation.run(&mut recorder);
+    let outcome = drive(simulation, &mut recorder);
     let (csv, metrics, buffer) = recorder;
     let csv_path = dir.join("timeseries.csv");
     csv.finish()
