@@ -259,6 +259,12 @@ fn print_summary(name: &str, settle: f64, s: &Summary) {
         pct(s.frac_s_saturated),
         pct(s.frac_w1c_saturated)
     );
+    println!(
+        "  effort: integral F^2 dt {} N^2 s, mass travel {} m, integral |w1| dt {} N s",
+        f(s.int_f2),
+        f(s.travel_s),
+        f(s.int_abs_w1)
+    );
     let counters: Vec<String> = s
         .counters
         .iter()

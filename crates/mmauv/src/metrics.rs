@@ -61,6 +61,34 @@ pub struct Metrics {
     f_saturated: u64,
     offset_samples: u64,
     s_saturated: u64,
+    effort: Effort,
+}
+
+/// The control effort of a run, integrated between samples.
+#[derive(Clone, Copy, Debug, Default)]
+struct Effort {
+    /// The previous sample: `(t, applied F, s, |w1|)`.
+    last: Option<(f64, f64, f64, f64)>,
+    /// `sum F_k^2 (t_{k+1} - t_k)`: exact for the zero-order hold of `F`.
+    f2: f64,
+    /// `sum |s_{k+1} - s_k|`.
+    travel: f64,
+    /// `sum (|w1_k| + |w1_{k+1}|) / 2 (t_{k+1} - t_k)` (trapezoids: `w1` is a state).
+    w1: f64,
+}
+
+impl Effort {
+    #[inline]
+    fn add(&mut self, t: f64, f: f64, s: f64, w1: f64) {
+        let w1 = w1.abs();
+        if let Some((t0, f0, s0, w0)) = self.last {
+            let dt = t - t0;
+            self.f2 += f0 * f0 * dt;
+            self.travel += (s - s0).abs();
+            self.w1 += 0.5 * (w0 + w1) * dt;
+        }
+        self.last = Some((t, f, s, w1));
+    }
 }
 
 impl Metrics {
@@ -82,6 +110,7 @@ impl Metrics {
             f_saturated: 0,
             offset_samples: 0,
             s_saturated: 0,
+            effort: Effort::default(),
         }
     }
 
@@ -133,6 +162,9 @@ impl Metrics {
                 .collect(),
             max_abs_w1: (self.samples > 0).then_some(self.max_w1),
             frac_w1c_saturated: (self.samples > 0).then(|| self.w1c_saturated as f64 / n),
+            int_f2: (self.samples > 0).then_some(self.effort.f2),
+            travel_s: (self.samples > 0).then_some(self.effort.travel),
+            int_abs_w1: (self.samples > 0).then_some(self.effort.w1),
             mmauv_version: env!("CARGO_PKG_VERSION").to_string(),
             scenario_sha256: None,
         }
@@ -169,6 +201,8 @@ impl Recorder for Metrics {
         if f != sample.command.thrust {
             self.f_saturated += 1;
         }
+        self.effort
+            .add(sample.t, f, sample.state.s, sample.state.w1);
         if let Some(offset) = sample.command.offset {
             self.offset_samples += 1;
             if offset.saturated() {
@@ -258,6 +292,14 @@ pub struct Summary {
     pub max_abs_w1: Option<f64>,
     /// Fraction of samples whose servo command was beyond `moving_mass.w1_max`.
     pub frac_w1c_saturated: Option<f64>,
+    /// Thrust effort `integral of F^2 dt` over the run, N^2 s (the applied thrust, held over
+    /// each control period, so the sum over periods is exact).
+    pub int_f2: Option<f64>,
+    /// Travel of the point mass `integral of |s_dot| dt`, m, as the total variation of `s`
+    /// over the control samples (exact when `s` is monotonic within each period).
+    pub travel_s: Option<f64>,
+    /// Servo effort `integral of |w1| dt`, N s (trapezoids between samples).
+    pub int_abs_w1: Option<f64>,
     /// The mmauv version that made the run.
     pub mmauv_version: String,
     /// SHA-256 of the resolved scenario (`scenario.toml`), hexadecimal: set where a run is
@@ -296,8 +338,15 @@ impl Summary {
     ];
 
     /// The last numeric metrics of `runs.csv`, after the controller's counters.
-    pub const TAIL: [&'static str; 4] =
-        ["samples", "diverged_at", "max_abs_w1", "frac_w1c_saturated"];
+    pub const TAIL: [&'static str; 7] = [
+        "samples",
+        "diverged_at",
+        "max_abs_w1",
+        "frac_w1c_saturated",
+        "int_f2",
+        "travel_s",
+        "int_abs_w1",
+    ];
 
     /// The metric called `name` (one of [`Summary::METRICS`], [`Summary::TAIL`] or a counter),
     /// `None` when it does not apply.
@@ -330,7 +379,74 @@ impl Summary {
             "time_at_stop" => self.time_at_stop,
             "max_abs_w1" => return self.max_abs_w1,
             "frac_w1c_saturated" => return self.frac_w1c_saturated,
+            "int_f2" => return self.int_f2,
+            "travel_s" => return self.travel_s,
+            "int_abs_w1" => return self.int_abs_w1,
             counter => return self.counters.get(counter).map(|n| *n as f64),
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use mmauv_core::{Command, PlantInput, RefSample, SlotContact, State};
+
+    fn sample(t: f64, f: f64, s: f64, w1: f64) -> Sample<'static> {
+        Sample {
+            t,
+            state: State {
+                s,
+                w1,
+                ..State::default()
+            },
+            reference: RefSample::default(),
+            e_q: [0.0; 2],
+            command: Command {
+                thrust: f,
+                ..Command::default()
+            },
+            applied: PlantInput {
+                thrust: f,
+                w1c: 0.0,
+            },
+            contact: SlotContact::Free,
+            contacts: 0,
+            signals: &[],
+        }
+    }
+
+    /// The effort integrals by hand: F held over each period (the last sample's F is never
+    /// applied), |s| travel summed over both directions, |w1| by trapezoids.
+    #[test]
+    fn effort_integrals_follow_the_zero_order_hold_and_the_samples() {
+        let s = crate::scenario::load("paper-nominal", &[])
+            .unwrap()
+            .scenario;
+        let mut m = Metrics::new(&s);
+        for (t, f, pos, w1) in [
+            (0.0, 2.0, 0.0, 0.0),
+            (0.1, 3.0, 0.05, -1.0),
+            (0.2, 100.0, 0.02, 1.0),
+        ] {
+            m.record(&sample(t, f, pos, w1));
+        }
+        let outcome = Outcome {
+            divergence: None,
+            t_end: 0.2,
+            samples: 3,
+            stops: Default::default(),
+            counters: Vec::new(),
+        };
+        let sum = m.summary(&outcome);
+        let close = |a: Option<f64>, b: f64| assert!((a.unwrap() - b).abs() < 1e-12, "{a:?} {b}");
+        close(sum.int_f2, 4.0 * 0.1 + 9.0 * 0.1);
+        close(sum.travel_s, 0.05 + 0.03);
+        close(
+            sum.int_abs_w1,
+            0.5 * (0.0 + 1.0) * 0.1 + 0.5 * (1.0 + 1.0) * 0.1,
+        );
+        assert_eq!(sum.metric("travel_s"), sum.travel_s);
+        assert_eq!(Summary::TAIL[4..], ["int_f2", "travel_s", "int_abs_w1"]);
     }
 }

@@ -9,6 +9,8 @@
 //! - [`PointMassServo`]: the point-mass positioning law of Section 3 (eqs. (20)-(23)), the part
 //!   every controller that commands an offset `s_c` reuses.
 //! - [`Backstepping`]: the tracking controller of Section 2 on that servo.
+//! - [`Pid`]: a cascaded PID baseline (speed PI on thrust; depth to pitch to offset), on the
+//!   same servo; the errors are taken in the reference's path frame ([`PathErrors`]).
 //! - [`OpenLoop`]: prescribed `F(t)` and `w1c(t)`, to validate the plant against recorded data.
 //!
 //! Each controller publishes its internal signals by name ([`Signal`], read with
@@ -18,10 +20,14 @@
 
 mod backstepping;
 mod open_loop;
+pub mod path;
+mod pid;
 pub mod servo;
 
 pub use backstepping::{AlphaDotMode, Backstepping, BacksteppingGains, GainError, TrackingSignals};
 pub use open_loop::{InputSchedule, OpenLoop};
+pub use path::PathErrors;
+pub use pid::{Pid, PidGains, PidIntegrators, PidSignals};
 pub use servo::{PointMassServo, ServoCommand, ServoContext, ServoGains, ServoLaw};
 
 use crate::{RefSample, State};

@@ -52,6 +52,10 @@ impl ControllerKind for Kind {
         Backstepping::COUNTERS
     }
 
+    fn shared_keys(&self) -> &'static [&'static str] {
+        super::SHARED_KEYS
+    }
+
     fn read(
         &self,
         sec: &mut Section,

@@ -6,6 +6,7 @@
 //! line in [`KINDS`] (ARCHITECTURE.md walks through it).
 //!
 //! - [`backstepping`]: Sections 2 and 3 of the paper (the default).
+//! - [`pid`]: a cascaded PID baseline on the same servo.
 //! - [`open_loop`]: prescribed inputs.
 //!
 //! [`servo`] and [`model_error`] read and write the parts that several kinds share: the
@@ -14,6 +15,7 @@
 pub mod backstepping;
 pub mod model_error;
 pub mod open_loop;
+pub mod pid;
 pub mod servo;
 #[cfg(test)]
 mod test_hold;
@@ -44,6 +46,13 @@ pub trait ControllerKind: Sync {
     fn counters(&self) -> &'static [Signal] {
         &[]
     }
+    /// The keys of another kind's `[controller]` table this kind takes over when it replaces
+    /// that controller in an experiment (`mmauv compare`, `mmauv tune`): the point-mass servo
+    /// and the controller's model errors ([`SHARED_KEYS`]), which belong to the vehicle and the
+    /// experiment rather than to the law.
+    fn shared_keys(&self) -> &'static [&'static str] {
+        &[]
+    }
     /// Reads the `[controller]` table (its `kind` is read already). Invalid values are recorded
     /// in `d`; the spec returned then holds placeholders and is never run.
     fn read(
@@ -72,11 +81,14 @@ pub trait ControllerSpec: Debug + Send + Sync + 'static {
     fn as_any(&self) -> &dyn Any;
 }
 
+/// The keys every controller on the point-mass servo shares ([`ControllerKind::shared_keys`]).
+pub const SHARED_KEYS: &[&str] = &["k_d", "k_p", "k_w", "servo", "model_error"];
+
 /// The kind a scenario gets when it names none.
 pub const DEFAULT: &str = "backstepping";
 
 /// Every controller kind, in the order messages and `mmauv compare` list them.
-pub const KINDS: &[&dyn ControllerKind] = &[&backstepping::KIND, &open_loop::KIND];
+pub const KINDS: &[&dyn ControllerKind] = &[&backstepping::KIND, &pid::KIND, &open_loop::KIND];
 
 /// Kinds that exist only in the unit tests (the seam's own test: a trivial controller).
 #[cfg(test)]
