@@ -64,8 +64,8 @@ pub mod rk4;
 pub mod state;
 
 pub use control::{
-    Backstepping, BacksteppingGains, Command, Controller, Offset, OpenLoop, Pid, PidGains,
-    PointMassServo, ServoGains, ServoLaw, Signal, saturate,
+    Backstepping, BacksteppingGains, Command, Controller, Lqr, Offset, OpenLoop, PathErrors, Pid,
+    PidGains, PointMassServo, ServoGains, ServoLaw, Signal, saturate,
 };
 pub use disturbance::{Disturbance, DisturbanceTerm, EnvSample, Environment};
 pub use params::{Model, ModelError, ModelParams, MovingMassParams, ThrusterLimits, VehicleParams};

@@ -11,6 +11,9 @@
 //! - [`Backstepping`]: the tracking controller of Section 2 on that servo.
 //! - [`Pid`]: a cascaded PID baseline (speed PI on thrust; depth to pitch to offset), on the
 //!   same servo; the errors are taken in the reference's path frame ([`PathErrors`]).
+//! - [`Lqr`]: a linear-quadratic regulator on the model linearised about straight-line
+//!   tracking in the path frame, gain-scheduled on the path's angle and speed, its Riccati
+//!   equation solved by doubling ([`riccati`]), on the same servo.
 //! - [`OpenLoop`]: prescribed `F(t)` and `w1c(t)`, to validate the plant against recorded data.
 //!
 //! Each controller publishes its internal signals by name ([`Signal`], read with
@@ -19,12 +22,18 @@
 //! knowing the controller.
 
 mod backstepping;
+mod lqr;
 mod open_loop;
 pub mod path;
 mod pid;
+pub mod riccati;
 pub mod servo;
 
 pub use backstepping::{AlphaDotMode, Backstepping, BacksteppingGains, GainError, TrackingSignals};
+pub use lqr::{Lqr, NU as LQR_INPUTS, NX as LQR_STATES};
+pub use lqr::{
+    LqrDesign, LqrWeights, Schedule as LqrSchedule, design as lqr_design, discretise, linear_model,
+};
 pub use open_loop::{InputSchedule, OpenLoop};
 pub use path::PathErrors;
 pub use pid::{Pid, PidGains, PidIntegrators, PidSignals};

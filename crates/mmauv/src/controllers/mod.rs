@@ -7,12 +7,14 @@
 //!
 //! - [`backstepping`]: Sections 2 and 3 of the paper (the default).
 //! - [`pid`]: a cascaded PID baseline on the same servo.
+//! - [`lqr`]: a linear-quadratic regulator, gain-scheduled on the path angle, on the same servo.
 //! - [`open_loop`]: prescribed inputs.
 //!
 //! [`servo`] and [`model_error`] read and write the parts that several kinds share: the
 //! point-mass servo's gains and the controller's model errors.
 
 pub mod backstepping;
+pub mod lqr;
 pub mod model_error;
 pub mod open_loop;
 pub mod pid;
@@ -88,7 +90,12 @@ pub const SHARED_KEYS: &[&str] = &["k_d", "k_p", "k_w", "servo", "model_error"];
 pub const DEFAULT: &str = "backstepping";
 
 /// Every controller kind, in the order messages and `mmauv compare` list them.
-pub const KINDS: &[&dyn ControllerKind] = &[&backstepping::KIND, &pid::KIND, &open_loop::KIND];
+pub const KINDS: &[&dyn ControllerKind] = &[
+    &backstepping::KIND,
+    &pid::KIND,
+    &lqr::KIND,
+    &open_loop::KIND,
+];
 
 /// Kinds that exist only in the unit tests (the seam's own test: a trivial controller).
 #[cfg(test)]

@@ -1,0 +1,614 @@
+//! A linear-quadratic regulator on the paper's model linearised about straight-line tracking,
+//! gain-scheduled on the path angle and speed, on the shared point-mass servo.
+//!
+//! **State** (the error in the reference's path frame, [`PathErrors`]), inputs and model: with
+//! the path angle `chi` and speed `V`, the trim is `theta = chi`, `u = V`, `v = r = s = 0` and
+//! the thrust `F0 = X_u V + X_uu V |V|` (the controller's model of eq. (2)). The state is
+//!
+//! ```text
+//! x = [e_at, e_ct, e_th, e_u, v, e_r, s, s_dot]
+//!     e_at, e_ct: along- and cross-track errors (m); e_th = theta - chi (rad);
+//!     e_u = u - V (m/s); v (m/s); e_r = r - chi_dot (rad/s); s (m), s_dot (m/s)
+//! ```
+//!
+//! and the inputs `[F - F0, s_c]` (N, m). Linearising eqs. (1), (2), (4) and (19) about the trim,
+//! with the point-mass servo closing `s'' = -k_d s' - k_p (s - s_c)` (eq. (20)) and so
+//! `w1 = -m s''` (eq. (4)):
+//!
+//! ```text
+//! e_at' = e_u                     e_ct' = V e_th + v                 e_th' = e_r
+//! m11 e_u' = -(X_u + 2 X_uu V) e_u + (F - F0) - m s''
+//! m22 v'   = -Y_v v - m11 V e_r
+//! m33 e_r' = (m11 - m22) V v - N_r e_r - m g cos(chi) s
+//! s' = s_dot,                     s_dot' = -k_d s_dot - k_p (s - s_c)
+//! ```
+//!
+//! The model is discretised with the zero-order hold over the control period
+//! (`A_d = exp(A P)`, `B_d = integral of exp(A tau) B`, from the exponential of the augmented
+//! matrix `[[A, B], [0, 0]] P`), and the gain is `K` of the discrete-time Riccati equation
+//! ([`super::riccati::dare`]) with the diagonal weights `Q`, `R` ([`LqrWeights`]). The command
+//! is `[F - F0, s_c] = -K x`, `s_c` saturated to the slot.
+//!
+//! **Scheduling.** The linear model depends on the path through `cos(chi)` (the mass's lever)
+//! and `V`. The paper's dive changes its slope from 0 to -63 degrees and back, and its speed
+//! from 0.010 to 0.022 m/s; a gain designed for level flight would ask the mass for less than
+//! half the moment it needs on the steep part. The gain is therefore recomputed at the first
+//! sample and whenever the path angle has moved by more than `reschedule` (rad) or the speed by
+//! more than the same fraction since the last design ([`Schedule::Recompute`]), or designed once
+//! at the first sample ([`Schedule::Fixed`]).
+
+use crate::control::path::{PathErrors, wrap};
+use crate::control::riccati::{self, DareError, Mat};
+use crate::control::{
+    Command, Controller, GainError, Offset, PointMassServo, ServoGains, ServoLaw, Signal, saturate,
+};
+use crate::math::cos;
+use crate::{Model, RefSample, State};
+
+/// States of the linear model.
+pub const NX: usize = 8;
+/// Inputs of the linear model.
+pub const NU: usize = 2;
+
+/// Diagonal weights of the quadratic cost `sum x^T Q x + u^T R u` over the samples.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LqrWeights {
+    /// Diagonal of `Q` for `[e_at, e_ct, e_th, e_u, v, e_r, s, s_dot]`, in 1/m^2, 1/m^2,
+    /// 1/rad^2, s^2/m^2, s^2/m^2, s^2/rad^2, 1/m^2, s^2/m^2 (Bryson's rule: one over the
+    /// square of the largest acceptable value). Each `>= 0`.
+    pub q: [f64; NX],
+    /// Diagonal of `R` for `[F - F0, s_c]`, in 1/N^2 and 1/m^2. Each `> 0`.
+    pub r: [f64; NU],
+}
+
+impl LqrWeights {
+    /// mmauv's default weights (README, *Controllers compared*): errors of 0.1 m along and
+    /// 0.05 m across the path, 0.3 rad of pitch, 0.01 m/s of speed; 1 N of thrust and 0.1 m
+    /// of offset.
+    pub fn baseline() -> Self {
+        LqrWeights {
+            q: [100.0, 400.0, 10.0, 1e4, 0.0, 0.0, 0.0, 0.0],
+            r: [1.0, 100.0],
+        }
+    }
+}
+
+/// When the gain is designed.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Schedule {
+    /// At the first sample and whenever the path angle moved by more than this (rad), or the
+    /// path speed by more than this fraction, since the last design.
+    Recompute(f64),
+    /// Once, at the first sample.
+    Fixed,
+}
+
+/// The discrete-time design at one operating point.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LqrDesign {
+    /// Path angle of the operating point, rad.
+    pub chi: f64,
+    /// Path speed, m/s.
+    pub speed: f64,
+    /// `A_d`.
+    pub a: Mat<NX, NX>,
+    /// `B_d`.
+    pub b: Mat<NX, NU>,
+    /// `Q`.
+    pub q: Mat<NX, NX>,
+    /// `R`.
+    pub r: Mat<NU, NU>,
+    /// The Riccati solution `P`.
+    pub p: Mat<NX, NX>,
+    /// The gain `K`.
+    pub k: Mat<NU, NX>,
+}
+
+/// The continuous-time linear model `(A, B)` at path angle `chi` and speed `speed`.
+pub fn linear_model(
+    model: &Model,
+    servo: &ServoGains,
+    chi: f64,
+    speed: f64,
+) -> (Mat<NX, NX>, Mat<NX, NU>) {
+    let p = model.vehicle();
+    let m = model.mass();
+    let mut a = [[0.0; NX]; NX];
+    let mut b = [[0.0; NU]; NX];
+    let (k_p, k_d) = (servo.k_p, servo.k_d);
+    a[0][3] = 1.0;
+    a[1][2] = speed;
+    a[1][4] = 1.0;
+    a[2][5] = 1.0;
+    // Surge, with w1 = -m s'' = m (k_d s_dot + k_p s - k_p s_c).
+    let d_u = p.x_u + 2.0 * p.x_uu * speed.abs();
+    a[3][3] = -d_u / p.m11;
+    a[3][6] = m * k_p / p.m11;
+    a[3][7] = m * k_d / p.m11;
+    b[3][0] = 1.0 / p.m11;
+    b[3][1] = -m * k_p / p.m11;
+    // Heave and pitch at s = 0 (the 2x2 coupling through m s vanishes there).
+    a[4][4] = -p.y_v / p.m22;
+    a[4][5] = -p.m11 * speed / p.m22;
+    a[5][4] = (p.m11 - p.m22) * speed / p.m33;
+    a[5][5] = -p.n_r / p.m33;
+    a[5][6] = -model.mg * cos(chi) / p.m33;
+    // The mass under the servo's PD.
+    a[6][7] = 1.0;
+    a[7][6] = -k_p;
+    a[7][7] = -k_d;
+    b[7][1] = k_p;
+    (a, b)
+}
+
+/// The zero-order-hold discretisation of `(a, b)` over `period`.
+pub fn discretise(a: &Mat<NX, NX>, b: &Mat<NX, NU>, period: f64) -> (Mat<NX, NX>, Mat<NX, NU>) {
+    const N: usize = NX + NU;
+    let mut aug = [[0.0; N]; N];
+    for i in 0..NX {
+        for j in 0..NX {
+            aug[i][j] = a[i][j] * period;
+        }
+        for j in 0..NU {
+            aug[i][NX + j] = b[i][j] * period;
+        }
+    }
+    let e = riccati::expm(&aug);
+    (
+        core::array::from_fn(|i| core::array::from_fn(|j| e[i][j])),
+        core::array::from_fn(|i| core::array::from_fn(|j| e[i][NX + j])),
+    )
+}
+
+/// The LQR design at path angle `chi` and speed `speed` for a control period `period`.
+pub fn design(
+    model: &Model,
+    servo: &ServoGains,
+    weights: &LqrWeights,
+    chi: f64,
+    speed: f64,
+    period: f64,
+) -> Result<LqrDesign, DareError> {
+    let (ac, bc) = linear_model(model, servo, chi, speed);
+    let (a, b) = discretise(&ac, &bc, period);
+    let q: Mat<NX, NX> =
+        core::array::from_fn(|i| core::array::from_fn(|j| if i == j { weights.q[i] } else { 0.0 }));
+    let r: Mat<NU, NU> =
+        core::array::from_fn(|i| core::array::from_fn(|j| if i == j { weights.r[i] } else { 0.0 }));
+    let sol = riccati::dare(&a, &b, &q, &r)?;
+    Ok(LqrDesign {
+        chi,
+        speed,
+        a,
+        b,
+        q,
+        r,
+        p: sol.p,
+        k: sol.k,
+    })
+}
+
+const SIGNALS: [Signal; 8] = [
+    Signal {
+        name: "e_at",
+        unit: "m",
+        description: "along-track error, positive ahead of the reference",
+    },
+    Signal {
+        name: "e_ct",
+        unit: "m",
+        description: "cross-track error, positive above the path",
+    },
+    Signal {
+        name: "e_th",
+        unit: "rad",
+        description: "pitch error theta - chi_d against the path angle",
+    },
+    Signal {
+        name: "chi_K",
+        unit: "rad",
+        description: "path angle of the gain in use (its last design)",
+    },
+    Signal {
+        name: "J",
+        unit: "-",
+        description: "quadratic cost-to-go x^T P x of the gain in use (mixed units)",
+    },
+    Signal {
+        name: "F_cmd",
+        unit: "N",
+        description: "thrust demand F0 - K_1 x, before the thruster's limits",
+    },
+    Signal {
+        name: "s_raw",
+        unit: "m",
+        description: "point-mass offset demand -K_2 x, before the slot's limits",
+    },
+    Signal {
+        name: "w1d",
+        unit: "N",
+        description: "desired servo force w1^d of eq. (20)",
+    },
+];
+
+const COUNTERS: [Signal; 2] = [
+    Signal {
+        name: "lqr_designs",
+        unit: "samples",
+        description: "samples at which the LQR gain was (re)designed",
+    },
+    Signal {
+        name: "lqr_failures",
+        unit: "samples",
+        description: "designs whose Riccati equation could not be solved (the previous gain was kept)",
+    },
+];
+
+/// The LQR on the point-mass servo.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Lqr {
+    model: Model,
+    servo_gains: ServoGains,
+    servo: PointMassServo,
+    weights: LqrWeights,
+    schedule: Schedule,
+    period: f64,
+    gain: Option<(f64, f64, Mat<NU, NX>, Mat<NX, NX>)>,
+    designs: u64,
+    failures: u64,
+    last: [f64; 8],
+}
+
+impl Lqr {
+    /// The signals it publishes.
+    pub const SIGNALS: &'static [Signal] = &SIGNALS;
+    /// The counters it keeps.
+    pub const COUNTERS: &'static [Signal] = &COUNTERS;
+
+    /// An LQR designed on `model` (the controller's copy of the parameters) with the servo's
+    /// gains, for the control `period` (s).
+    pub fn new(
+        model: Model,
+        weights: LqrWeights,
+        schedule: Schedule,
+        servo: ServoGains,
+        law: ServoLaw,
+        period: f64,
+    ) -> Result<Self, GainError> {
+        let named = [
+            ("q", weights.q.iter().fold(0.0, |a, v| a + v)),
+            ("r", weights.r.iter().fold(0.0, |a, v| a + v)),
+            ("k_d", servo.k_d),
+            ("k_p", servo.k_p),
+            ("k_w", servo.k_w),
+            ("control_period", period),
+        ];
+        if let Some((name, _)) = named.iter().find(|(_, v)| !v.is_finite()) {
+            return Err(GainError::NotFinite(name));
+        }
+        Ok(Lqr {
+            model,
+            servo_gains: servo,
+            servo: PointMassServo::new(model, servo, law),
+            weights,
+            schedule,
+            period,
+            gain: None,
+            designs: 0,
+            failures: 0,
+            last: [f64::NAN; 8],
+        })
+    }
+
+    /// The design at a path angle and speed, with this controller's model, weights and period.
+    pub fn design_at(&self, chi: f64, speed: f64) -> Result<LqrDesign, DareError> {
+        design(
+            &self.model,
+            &self.servo_gains,
+            &self.weights,
+            chi,
+            speed,
+            self.period,
+        )
+    }
+
+    fn needs_design(&self, chi: f64, speed: f64) -> bool {
+        match (self.gain, self.schedule) {
+            (None, _) => true,
+            (Some(_), Schedule::Fixed) => false,
+            (Some((chi0, v0, _, _)), Schedule::Recompute(tol)) => {
+                (chi - chi0).abs() > tol || (speed - v0).abs() > tol * v0.abs().max(1e-6)
+            }
+        }
+    }
+}
+
+impl Controller for Lqr {
+    fn command(&mut self, _t: f64, st: &State, rf: &RefSample) -> Command {
+        let pe = PathErrors::new(st, rf);
+        if self.needs_design(pe.chi, pe.speed) {
+            self.designs += 1;
+            match self.design_at(pe.chi, pe.speed) {
+                Ok(d) => self.gain = Some((pe.chi, pe.speed, d.k, d.p)),
+                Err(_) => {
+                    self.failures += 1;
+                    if self.gain.is_none() {
+                        self.gain = Some((pe.chi, pe.speed, [[0.0; NX]; NU], [[0.0; NX]; NX]));
+                    }
+                }
+            }
+        }
+        let (chi_k, _, k, p) = self
+            .gain
+            .unwrap_or((0.0, 0.0, [[0.0; NX]; NU], [[0.0; NX]; NX]));
+        let e_th = wrap(st.theta - pe.chi);
+        let x = [
+            pe.along,
+            pe.cross,
+            e_th,
+            st.u - pe.speed,
+            st.v,
+            st.r - pe.chi_dot,
+            st.s,
+            st.s_dot,
+        ];
+        let u: [f64; NU] = core::array::from_fn(|i| -(0..NX).map(|j| k[i][j] * x[j]).sum::<f64>());
+        let v = self.model.vehicle();
+        let trim = (v.x_u + v.x_uu * pe.speed.abs()) * pe.speed;
+        let thrust = trim + u[0];
+        let half = self.model.half_slot;
+        let s_c = saturate(u[1], -half, half);
+        let servo = self.servo.command(st, s_c, thrust);
+        let px: [f64; NX] = core::array::from_fn(|i| (0..NX).map(|j| p[i][j] * x[j]).sum());
+        let cost = (0..NX).map(|i| x[i] * px[i]).sum();
+        self.last = [
+            pe.along, pe.cross, e_th, chi_k, cost, thrust, u[1], servo.w1d,
+        ];
+        Command {
+            thrust,
+            w1c: servo.w1c,
+            offset: Some(Offset { demand: u[1], s_c }),
+        }
+    }
+
+    fn signals(&self) -> &'static [Signal] {
+        &SIGNALS
+    }
+
+    fn read_signals(&self, out: &mut [f64]) {
+        out.copy_from_slice(&self.last);
+    }
+
+    fn counters(&self) -> &'static [Signal] {
+        &COUNTERS
+    }
+
+    fn read_counters(&self, out: &mut [u64]) {
+        out.copy_from_slice(&[self.designs, self.failures]);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::ModelParams;
+    use crate::control::riccati::{add, max_abs, mul, residual};
+
+    fn model() -> Model {
+        Model::new(ModelParams::default())
+    }
+
+    fn rho<const N: usize>(m: &Mat<N, N>) -> f64 {
+        crate::control::riccati::tests_support::spectral_radius(m)
+    }
+
+    /// The linear model's columns are the derivatives of the paper's plant along the trim:
+    /// central differences of the nonlinear right-hand side (with the servo's PD standing in
+    /// for the servo) against `A`.
+    #[test]
+    fn the_linear_model_matches_finite_differences_of_the_plant() {
+        let model = model();
+        let servo = ServoGains::paper_nominal();
+        let (chi, speed) = (-0.6, 0.02);
+        let (a, b) = linear_model(&model, &servo, chi, speed);
+        // The nonlinear error dynamics at error x and input u, with the reference moving at
+        // `speed` along `chi` in a straight line.
+        let f = |x: &[f64; NX], u: &[f64; NU]| -> [f64; NX] {
+            let p = model.vehicle();
+            let m = model.mass();
+            let theta = chi + x[2];
+            let (uu, v, r, s, sd) = (speed + x[3], x[4], x[5], x[6], x[7]);
+            let (sn, cs) = (libm::sin(x[2]), libm::cos(x[2]));
+            let s_ddot = -servo.k_d * sd - servo.k_p * (s - u[1]);
+            let w1 = -m * (s_ddot - s * r * r);
+            let f0 = (p.x_u + p.x_uu * speed) * speed;
+            let u_dot = (p.m22 * v * r - (p.x_u + p.x_uu * uu.abs()) * uu + f0 + u[0] + w1) / p.m11;
+            let st = State {
+                theta,
+                u: uu,
+                v,
+                r,
+                s,
+                s_dot: sd,
+                ..State::default()
+            };
+            let (v_dot, r_dot) =
+                model.heave_pitch_accel(&st, (libm::sin(theta), libm::cos(theta)), v, 0.0, 0.0);
+            [
+                uu * cs - v * sn - speed,
+                uu * sn + v * cs,
+                r,
+                u_dot,
+                v_dot,
+                r_dot,
+                sd,
+                s_ddot,
+            ]
+        };
+        let eps = 1e-7;
+        for j in 0..NX {
+            let mut xp = [0.0; NX];
+            let mut xm = [0.0; NX];
+            xp[j] = eps;
+            xm[j] = -eps;
+            let (fp, fm) = (f(&xp, &[0.0; NU]), f(&xm, &[0.0; NU]));
+            for i in 0..NX {
+                let fd = (fp[i] - fm[i]) / (2.0 * eps);
+                assert!(
+                    (fd - a[i][j]).abs() < 1e-6,
+                    "A[{i}][{j}]: fd {fd} vs {}",
+                    a[i][j]
+                );
+            }
+        }
+        for j in 0..NU {
+            let mut up = [0.0; NU];
+            let mut um = [0.0; NU];
+            up[j] = eps;
+            um[j] = -eps;
+            let (fp, fm) = (f(&[0.0; NX], &up), f(&[0.0; NX], &um));
+            for i in 0..NX {
+                let fd = (fp[i] - fm[i]) / (2.0 * eps);
+                assert!(
+                    (fd - b[i][j]).abs() < 1e-6,
+                    "B[{i}][{j}]: fd {fd} vs {}",
+                    b[i][j]
+                );
+            }
+        }
+    }
+
+    /// The design solves the DARE, with a symmetric P and a stabilising gain, on the level
+    /// path and on the steepest part of the dive.
+    #[test]
+    fn designs_are_riccati_solutions_with_stable_closed_loops() {
+        let model = model();
+        for (chi, speed) in [(0.0, 0.01), (-1.107, 0.0224), (0.5, 0.015)] {
+            let d = design(
+                &model,
+                &ServoGains::paper_nominal(),
+                &LqrWeights::baseline(),
+                chi,
+                speed,
+                0.1,
+            )
+            .unwrap();
+            let res = residual(&d.a, &d.b, &d.q, &d.r, &d.p).unwrap();
+            assert!(
+                max_abs(&res) < 1e-8 * max_abs(&d.p),
+                "residual {}",
+                max_abs(&res)
+            );
+            for i in 0..NX {
+                for j in 0..NX {
+                    assert_eq!(d.p[i][j], d.p[j][i]);
+                }
+            }
+            let cl = add(&d.a, &mul(&d.b, &d.k).map(|row| row.map(|v| -v)));
+            let r = rho(&cl);
+            assert!(r < 1.0, "spectral radius {r} at chi {chi}");
+            // The open loop has the along-track integrator (an eigenvalue at 1).
+            assert!(rho(&d.a) >= 1.0 - 1e-9);
+        }
+    }
+
+    /// Above the path the offset demand is forward (nose down); behind the reference the
+    /// thrust rises above trim.
+    #[test]
+    fn the_gain_points_the_right_way() {
+        let mut c = Lqr::new(
+            model(),
+            LqrWeights::baseline(),
+            Schedule::Recompute(0.02),
+            ServoGains::paper_nominal(),
+            ServoLaw::Paper,
+            0.1,
+        )
+        .unwrap();
+        let rf = RefSample {
+            q: [0.0, 0.0],
+            q_dot: [0.01, 0.0],
+            q_ddot: [0.0, 0.0],
+        };
+        let cmd = c.command(
+            0.0,
+            &State {
+                y: 0.05,
+                u: 0.01,
+                ..State::default()
+            },
+            &rf,
+        );
+        assert!(cmd.offset.unwrap().demand > 0.0, "{cmd:?}");
+        let cmd = c.command(
+            0.1,
+            &State {
+                x: -0.05,
+                u: 0.01,
+                ..State::default()
+            },
+            &rf,
+        );
+        assert!(cmd.thrust > 0.71, "{cmd:?}");
+        let mut n = [0; 2];
+        c.read_counters(&mut n);
+        assert_eq!(n, [1, 0]);
+        // A steeper path: a new design.
+        let steep = RefSample {
+            q_dot: [0.01, -0.01],
+            ..rf
+        };
+        c.command(0.2, &State::default(), &steep);
+        c.read_counters(&mut n);
+        assert_eq!(n, [2, 0]);
+    }
+
+    /// Pinned against scipy: `cargo run --release --example lqr_design > lqr.json &&
+    /// validation/lqr_check.py lqr.json --pin` prints `K` of `scipy.linalg.solve_discrete_are`
+    /// for the level path at 0.01 m/s, period 0.1 s, default weights, the paper's parameters and
+    /// servo gains (scipy 1.17.1; mmauv's solution agreed with it to 6e-14 relative).
+    #[test]
+    fn regress_the_level_gain_matches_scipy() {
+        let d = design(
+            &model(),
+            &ServoGains::paper_nominal(),
+            &LqrWeights::baseline(),
+            0.0,
+            0.01,
+            0.1,
+        )
+        .unwrap();
+        for (i, row) in SCIPY_K.iter().enumerate() {
+            for (j, want) in row.iter().enumerate() {
+                let got = d.k[i][j];
+                assert!(
+                    (got - want).abs() <= 1e-7 * want.abs().max(1e-3),
+                    "K[{i}][{j}] = {got:e}, scipy {want:e}"
+                );
+            }
+        }
+    }
+
+    const SCIPY_K: [[f64; NX]; NU] = [
+        [
+            9.843887359577854,
+            -0.12503566160882948,
+            -0.042926693513941794,
+            65.90225677180123,
+            -0.32951898965005283,
+            -0.06094522704408818,
+            0.08617167049170889,
+            0.2733726699488468,
+        ],
+        [
+            -0.00597412160378183,
+            -1.9894118562893073,
+            -0.6452995678895626,
+            -0.07172059777620686,
+            -5.2344797739542965,
+            -0.9049833643526219,
+            0.1380262788646782,
+            0.13152680251310384,
+        ],
+    ];
+}

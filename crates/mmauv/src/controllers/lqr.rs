@@ -1,0 +1,181 @@
+//! `controller.kind = "lqr"`: a linear-quadratic regulator on the paper's model linearised about
+//! straight-line tracking in the path frame ([`mmauv_core::Lqr`]), gain-scheduled on the path
+//! angle and speed, on the shared point-mass servo.
+
+use std::any::Any;
+use std::sync::Arc;
+
+use mmauv_core::control::{LqrSchedule, LqrWeights};
+use mmauv_core::{Controller, Lqr, Model, ModelError, ModelParams, ServoGains, Signal};
+use toml::{Table, Value};
+
+use super::servo::{self, ServoSpec};
+use super::{ControllerKind, ControllerSpec, SHARED_KEYS, model_error};
+use crate::scenario::reader::{Diagnostics, Rule, Section};
+use crate::scenario::write::float;
+use crate::scenario::{ReadContext, Scenario};
+use crate::sim::SetupError;
+
+/// The LQR's settings.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LqrSpec {
+    /// The weights of the quadratic cost.
+    pub weights: LqrWeights,
+    /// When the gain is designed.
+    pub schedule: LqrSchedule,
+    /// The point-mass servo.
+    pub servo: ServoSpec,
+    /// Relative errors of the controller's copy of the parameters.
+    pub model_error: ModelError,
+}
+
+/// The kind.
+pub struct Kind;
+
+/// The kind, for [`super::KINDS`].
+pub const KIND: Kind = Kind;
+
+/// The default `reschedule`, rad (and relative change of speed).
+pub const RESCHEDULE: f64 = 0.02;
+
+impl ControllerKind for Kind {
+    fn name(&self) -> &'static str {
+        "lqr"
+    }
+
+    fn description(&self) -> &'static str {
+        "a linear-quadratic regulator on the model linearised about straight-line tracking, scheduled on the path angle, on the point-mass servo"
+    }
+
+    fn counters(&self) -> &'static [Signal] {
+        Lqr::COUNTERS
+    }
+
+    fn shared_keys(&self) -> &'static [&'static str] {
+        SHARED_KEYS
+    }
+
+    fn read(
+        &self,
+        sec: &mut Section,
+        _cx: &ReadContext,
+        d: &mut Diagnostics,
+    ) -> Arc<dyn ControllerSpec> {
+        let w = LqrWeights::baseline();
+        let q = sec.numbers(
+            d,
+            "q",
+            Some(w.q),
+            Rule::NonNegative,
+            "the diagonal of Q for [e_at, e_ct, e_th, e_u, v, e_r, s, s_dot], 1/m^2, 1/m^2, 1/rad^2, s^2/m^2, s^2/m^2, s^2/rad^2, 1/m^2, s^2/m^2",
+        );
+        let r = sec.numbers(
+            d,
+            "r",
+            Some(w.r),
+            Rule::Positive,
+            "the diagonal of R for [F - F0, s_c], 1/N^2, 1/m^2",
+        );
+        let schedule = match sec.get("reschedule") {
+            None => LqrSchedule::Recompute(RESCHEDULE),
+            Some(Value::String(s)) if s == "fixed" => LqrSchedule::Fixed,
+            Some(v) => {
+                let path = sec.key_path("reschedule");
+                match crate::scenario::reader::check_number(
+                    d,
+                    &path,
+                    v,
+                    Rule::Positive,
+                    "a change of path angle, rad, after which the gain is designed again (or \"fixed\": designed once)",
+                ) {
+                    Some(x) => LqrSchedule::Recompute(x),
+                    None => LqrSchedule::Fixed,
+                }
+            }
+        };
+        let servo = servo::read(sec, d, ServoGains::paper_nominal());
+        let model_error = model_error::read(sec, d);
+        Arc::new(LqrSpec {
+            weights: LqrWeights { q, r },
+            schedule,
+            servo,
+            model_error,
+        })
+    }
+}
+
+impl ControllerSpec for LqrSpec {
+    fn kind(&self) -> &'static str {
+        KIND.name()
+    }
+
+    fn check(&self, s: &Scenario, d: &mut Diagnostics) {
+        servo::check(s, d, &self.servo, self.model_error.lag);
+        // The design at the first sample's operating point must exist.
+        if let Ok(lqr) = self.lqr(s) {
+            let rf = s.trajectory.build().sample(0.0);
+            let pe = mmauv_core::PathErrors::new(&s.initial, &rf);
+            if let Err(e) = lqr.design_at(pe.chi, pe.speed) {
+                d.error(
+                    "controller.q",
+                    format!(
+                        "with these weights the LQR cannot be designed at the start of the path (chi = {:.4} rad, V = {:.4} m/s): {e}",
+                        pe.chi, pe.speed
+                    ),
+                );
+            }
+        }
+    }
+
+    fn write(&self, t: &mut Table) {
+        let LqrSpec {
+            weights: LqrWeights { q, r },
+            schedule,
+            servo: servo_spec,
+            model_error: error,
+        } = self;
+        t.insert(
+            "q".into(),
+            Value::Array(q.iter().copied().map(float).collect()),
+        );
+        t.insert(
+            "r".into(),
+            Value::Array(r.iter().copied().map(float).collect()),
+        );
+        let schedule = match schedule {
+            LqrSchedule::Recompute(x) => float(*x),
+            LqrSchedule::Fixed => Value::from("fixed"),
+        };
+        t.insert("reschedule".into(), schedule);
+        servo::write_gains(t, servo_spec);
+        servo::write_law(t, servo_spec);
+        model_error::write(t, error);
+    }
+
+    fn build(&self, s: &Scenario) -> Result<Box<dyn Controller + Send>, SetupError> {
+        Ok(Box::new(self.lqr(s)?))
+    }
+
+    fn model(&self, s: &Scenario) -> Option<ModelParams> {
+        Some(s.model.perturbed(&self.model_error))
+    }
+
+    fn as_any(&self) -> &dyn Any {
+        self
+    }
+}
+
+impl LqrSpec {
+    /// The core controller for scenario `s`.
+    pub fn lqr(&self, s: &Scenario) -> Result<Lqr, SetupError> {
+        let model = Model::new(s.model.perturbed(&self.model_error));
+        Ok(Lqr::new(
+            model,
+            self.weights,
+            self.schedule,
+            self.servo.gains,
+            self.servo.law,
+            s.simulation.control_period,
+        )?)
+    }
+}
