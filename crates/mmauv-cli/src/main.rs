@@ -54,6 +54,9 @@ enum Command {
         #[arg(long)]
         no_plots: bool,
     },
+    /// Compare controllers on one scenario, or over a campaign: compare.csv, compare.json,
+    /// overlay plots, and each controller's run in its own folder.
+    Compare(CompareArgs),
     /// Validate a scenario without running it.
     Check {
         /// Preset name or TOML path.
@@ -104,6 +107,34 @@ struct CampaignArgs {
     /// Discard the campaign in the folder and start again.
     #[arg(long)]
     force: bool,
+    /// Skip the plots.
+    #[arg(long)]
+    no_plots: bool,
+}
+
+#[derive(clap::Args)]
+struct CompareArgs {
+    /// Preset name or path to a scenario TOML file.
+    scenario: String,
+    /// A controller to compare (repeatable): a kind (`pid`), a kind with settings
+    /// (`pid,k_py=6,label=stiff`), an inline table (`{kind='lqr',r=[1.0,300.0]}`), or a compare
+    /// file (`.toml` with [[controller]] tables). Default: the scenario's own controller and every
+    /// other closed-loop kind with its default gains.
+    #[arg(long = "controller", value_name = "SPEC")]
+    controllers: Vec<String>,
+    /// Run this campaign (preset or file; its base replaced by SCENARIO) with each controller,
+    /// and compare success rates and percentiles.
+    #[arg(long, value_name = "FILE")]
+    campaign: Option<String>,
+    /// Output folder [default: out/compare-<scenario>[-<campaign>]].
+    #[arg(long, value_name = "DIR")]
+    out: Option<PathBuf>,
+    /// Override a key of the scenario (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    set: Vec<Override>,
+    /// Worker threads of the campaigns [default: one per core].
+    #[arg(long, value_name = "N")]
+    threads: Option<usize>,
     /// Skip the plots.
     #[arg(long)]
     no_plots: bool,
@@ -162,6 +193,7 @@ fn main() -> ExitCode {
             ))),
         },
         Some(Command::Check { scenario, set }) => check(&scenario, &set),
+        Some(Command::Compare(args)) => compare(args),
     };
     match result {
         Ok(code) => ExitCode::from(code),
@@ -508,5 +540,200 @@ impl Progress for Bar {
             Some(bar) => bar.suspend(|| eprintln!("warning: {message}")),
             None => eprintln!("warning: {message}"),
         }
+    }
+}
+
+/// The controllers named on the command line (kinds, settings, tables, compare files).
+fn compare_entries(
+    specs: &[String],
+    scenario: &scenario::Scenario,
+) -> Result<Vec<mmauv::compare::Entry>, Failure> {
+    use mmauv::compare::{self, Entry};
+    if specs.is_empty() {
+        return Ok(compare::default_entries(scenario));
+    }
+    let mut out = Vec::new();
+    for spec in specs {
+        if spec.ends_with(".toml") && !spec.trim_start().starts_with('{') {
+            out.extend(compare::read_file(std::path::Path::new(spec)).map_err(Failure::input)?);
+        } else {
+            out.push(Entry::parse(spec).map_err(Failure::input)?);
+        }
+    }
+    Ok(out)
+}
+
+fn compare(args: CompareArgs) -> Result<u8, Failure> {
+    if args.threads == Some(0) {
+        return Err(Failure::input("--threads 0: expected at least 1"));
+    }
+    let loaded = load(&args.scenario, &args.set)?;
+    let s = &loaded.scenario;
+    let entries = compare_entries(&args.controllers, s)?;
+    let campaign = args
+        .campaign
+        .as_deref()
+        .map(|c| campaign::load(c, &[]).map_err(Failure::input))
+        .transpose()?;
+    let dir = args.out.unwrap_or_else(|| {
+        let mut name = format!("compare-{}", s.name);
+        if let Some(c) = &campaign {
+            name.push('-');
+            name.push_str(&c.campaign.name);
+        }
+        PathBuf::from("out").join(name)
+    });
+    let opts = mmauv::compare::Options {
+        threads: args.threads,
+        plots: !args.no_plots,
+    };
+    eprintln!(
+        "comparing {} on {}{}",
+        entries
+            .iter()
+            .map(|e| e.label.as_str())
+            .collect::<Vec<_>>()
+            .join(", "),
+        s.name,
+        campaign.as_ref().map_or(String::new(), |c| format!(
+            " over campaign {} ({} runs each)",
+            c.campaign.name,
+            c.campaign.total_runs()
+        ))
+    );
+    let c = mmauv::compare::run(
+        s,
+        &entries,
+        campaign.as_ref(),
+        &dir,
+        &opts,
+        stop_flag(),
+        &Bars::default(),
+    )
+    .map_err(Failure::input)?;
+    print_comparison(&c);
+    println!(
+        "wrote {}/: compare.csv compare.json{} and one folder per controller",
+        dir.display(),
+        if opts.plots {
+            " compare-path compare-errors compare-actuators"
+        } else {
+            ""
+        }
+    );
+    Ok(0)
+}
+
+fn print_comparison(c: &mmauv::compare::Comparison) {
+    use mmauv::compare::Comparison;
+    let f = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{v:.4}"));
+    let cols = [
+        ("max|ex|", "max_abs_ex_settled"),
+        ("max|ey|", "max_abs_ey_settled"),
+        ("rms ey", "rms_ey_settled"),
+        ("int F^2", "int_f2"),
+        ("travel", "travel_s"),
+        ("int|w1|", "int_abs_w1"),
+        ("s sat", "frac_s_saturated"),
+        ("stops", "end_stop_contacts"),
+        ("t_conv", "t_converged"),
+    ];
+    let stat = if c.campaign.is_some() { "p95" } else { "" };
+    println!(
+        "{}{}: {}",
+        c.scenario,
+        c.campaign
+            .as_ref()
+            .map_or(String::new(), |n| format!(" over {n}")),
+        if stat.is_empty() {
+            "metrics after settle_time (m, N^2 s, m, N s)"
+        } else {
+            "p95 over the runs (m, N^2 s, m, N s); success with its 95% interval"
+        }
+    );
+    let mut head = format!("  {:<20}", "controller");
+    for (h, _) in cols {
+        head.push_str(&format!(" {h:>10}"));
+    }
+    if c.campaign.is_some() {
+        head.push_str("  success");
+    }
+    println!("{head}");
+    for r in &c.controllers {
+        let mut line = format!("  {:<20}", r.label);
+        for (_, m) in cols {
+            line.push_str(&format!(" {:>10}", f(Comparison::value(r, m, stat))));
+        }
+        if let Some(cr) = &r.campaign {
+            let ci = cr.success.ci95.map_or(String::new(), |[lo, hi]| {
+                format!(" ({:.1}% to {:.1}%)", 100.0 * lo, 100.0 * hi)
+            });
+            line.push_str(&format!(
+                "  {}/{} = {:.1}%{ci}",
+                cr.success.count,
+                cr.runs,
+                100.0 * cr.success.rate
+            ));
+        }
+        println!("{line}");
+    }
+}
+
+/// Progress bars for several campaigns (or runs) in turn: a new bar at each `start`.
+#[derive(Default)]
+struct Bars {
+    bar: std::sync::Mutex<Option<indicatif::ProgressBar>>,
+}
+
+impl Bars {
+    fn with<R>(&self, f: impl FnOnce(&mut Option<indicatif::ProgressBar>) -> R) -> R {
+        let mut g = self.bar.lock().unwrap_or_else(|e| e.into_inner());
+        f(&mut g)
+    }
+}
+
+impl Progress for Bars {
+    fn start(&self, total: u64) {
+        use std::io::IsTerminal;
+        let target = if std::io::stderr().is_terminal() {
+            indicatif::ProgressDrawTarget::stderr()
+        } else {
+            indicatif::ProgressDrawTarget::hidden()
+        };
+        let bar = indicatif::ProgressBar::with_draw_target(Some(total), target);
+        if let Ok(style) = indicatif::ProgressStyle::with_template(
+            "{elapsed_precise} [{wide_bar}] {pos}/{len} {msg}, {eta} left",
+        ) {
+            bar.set_style(style.progress_chars("=> "));
+        }
+        self.with(|b| {
+            if let Some(old) = b.take() {
+                old.finish_and_clear();
+            }
+            *b = Some(bar);
+        });
+    }
+
+    fn advance(&self, n: u64) {
+        self.with(|b| {
+            if let Some(bar) = b {
+                bar.inc(n);
+            }
+        });
+    }
+
+    fn finish(&self) {
+        self.with(|b| {
+            if let Some(bar) = b.take() {
+                bar.finish_and_clear();
+            }
+        });
+    }
+
+    fn warning(&self, message: &str) {
+        self.with(|b| match b {
+            Some(bar) => bar.suspend(|| eprintln!("warning: {message}")),
+            None => eprintln!("warning: {message}"),
+        });
     }
 }

@@ -18,6 +18,8 @@
 //! - [`run_to_dir`]: all of it for one scenario, as `mmauv run` does.
 //! - [`campaign`]: Monte Carlo campaigns and sweeps over many runs, in parallel, shardable and
 //!   resumable; [`noise`]: the random disturbance terms they disperse.
+//! - [`compare`]: several controllers on one scenario (or campaign), side by side; [`tune`]:
+//!   robust gain tuning by Nelder-Mead over a fixed-seed campaign.
 //!
 //! ```
 //! let loaded = mmauv::scenario::load("paper-nominal", &[]).unwrap();
@@ -32,6 +34,7 @@
 pub mod buffer;
 pub mod campaign;
 pub mod columns;
+pub mod compare;
 pub mod controllers;
 pub mod environment;
 pub mod metrics;
