@@ -57,6 +57,21 @@ enum Command {
     /// Compare controllers on one scenario, or over a campaign: compare.csv, compare.json,
     /// overlay plots, and each controller's run in its own folder.
     Compare(CompareArgs),
+    /// Tune a controller's gains for robustness: Nelder-Mead over a fixed-seed campaign, then
+    /// the tuned against the starting controller on that campaign and on an unseen seed.
+    Tune {
+        /// The tune file (TOML).
+        file: PathBuf,
+        /// Output folder [default: out/<name>].
+        #[arg(long, value_name = "DIR")]
+        out: Option<PathBuf>,
+        /// Worker threads [default: one per core].
+        #[arg(long, value_name = "N")]
+        threads: Option<usize>,
+        /// Skip the plots.
+        #[arg(long)]
+        no_plots: bool,
+    },
     /// Validate a scenario without running it.
     Check {
         /// Preset name or TOML path.
@@ -194,6 +209,12 @@ fn main() -> ExitCode {
         },
         Some(Command::Check { scenario, set }) => check(&scenario, &set),
         Some(Command::Compare(args)) => compare(args),
+        Some(Command::Tune {
+            file,
+            out,
+            threads,
+            no_plots,
+        }) => tune(&file, out, threads, !no_plots),
     };
     match result {
         Ok(code) => ExitCode::from(code),
@@ -736,4 +757,109 @@ impl Progress for Bars {
             None => eprintln!("warning: {message}"),
         });
     }
+}
+
+/// Tuning progress: a spinner with the evaluation count and the best objective so far.
+struct TuneBar(indicatif::ProgressBar);
+
+impl mmauv::tune::Progress for TuneBar {
+    fn evaluated(&self, e: &mmauv::tune::Evaluation, best: f64) {
+        let gains: Vec<String> = e.gains.iter().map(|g| format!("{g:.4}")).collect();
+        self.0.set_message(format!(
+            "evaluation {}: J = {:.5} at [{}] ({}/{} runs succeed); best J = {best:.5}",
+            e.index,
+            e.objective,
+            gains.join(", "),
+            e.successes,
+            e.runs
+        ));
+        self.0.tick();
+    }
+}
+
+fn tune(
+    file: &std::path::Path,
+    out: Option<PathBuf>,
+    threads: Option<usize>,
+    plots: bool,
+) -> Result<u8, Failure> {
+    if threads == Some(0) {
+        return Err(Failure::input("--threads 0: expected at least 1"));
+    }
+    let spec = mmauv::tune::load(file).map_err(Failure::input)?;
+    let dir = out.unwrap_or_else(|| PathBuf::from("out").join(&spec.name));
+    eprintln!(
+        "tuning {} gain(s) of {} on {} runs of {} (seed {}), at most {} Nelder-Mead iterations; then verifying on {} runs of seed {}",
+        spec.gains.len(),
+        spec.start
+            .table
+            .get("kind")
+            .and_then(|v| v.as_str())
+            .unwrap_or("?"),
+        spec.runs,
+        spec.campaign.campaign.name,
+        spec.seed,
+        spec.iterations,
+        spec.verify_runs,
+        spec.verify_seed
+    );
+    use std::io::IsTerminal;
+    let bar = if std::io::stderr().is_terminal() {
+        indicatif::ProgressBar::new_spinner()
+    } else {
+        indicatif::ProgressBar::hidden()
+    };
+    let started = std::time::Instant::now();
+    let result = mmauv::tune::run(
+        &spec,
+        &dir,
+        &mmauv::tune::Options { threads, plots },
+        stop_flag(),
+        &TuneBar(bar.clone()),
+        &Bars::default(),
+    );
+    bar.finish_and_clear();
+    let o = result.map_err(Failure::input)?;
+    println!(
+        "{} evaluations, {} iterations ({}) in {:.1} s",
+        o.evaluations,
+        o.iterations,
+        o.termination,
+        started.elapsed().as_secs_f64()
+    );
+    let show = |e: &mmauv::tune::Evaluation| {
+        let gains: Vec<String> = o
+            .keys
+            .iter()
+            .zip(&e.gains)
+            .map(|(k, g)| format!("{} = {g:.6}", k.join(" = ")))
+            .collect();
+        format!(
+            "{}: J = {:.5}, p{} {} = {}, mean s_c saturated {}, {}/{} runs succeed",
+            gains.join(", "),
+            e.objective,
+            o.objective.percentile,
+            o.objective.metric,
+            e.metric.map_or("-".into(), |v| format!("{v:.5}")),
+            e.saturation
+                .map_or("-".into(), |v| format!("{:.1}%", 100.0 * v)),
+            e.successes,
+            e.runs
+        )
+    };
+    println!("  start: {}", show(&o.start));
+    println!("  best:  {}", show(&o.best));
+    println!("on the tuning campaign (seed {}):", o.tuning[1]);
+    print_comparison(&o.compare_tuning);
+    println!(
+        "on the verification campaign (seed {}, unseen):",
+        o.verification[1]
+    );
+    print_comparison(&o.compare_verify);
+    println!(
+        "wrote {}/: tuned.toml history.csv tune.json{} compare-tuning/ compare-verify/",
+        dir.display(),
+        if plots { " convergence.png" } else { "" }
+    );
+    Ok(0)
 }

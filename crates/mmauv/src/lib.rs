@@ -46,6 +46,7 @@ pub mod plot;
 pub mod scenario;
 pub mod sim;
 pub mod trajectories;
+pub mod tune;
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
