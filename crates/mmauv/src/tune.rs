@@ -12,6 +12,7 @@
 //! verify_seed = 1001
 //! iterations = 60                     # Nelder-Mead iterations
 //! controller = { kind = "backstepping" }   # optional: default the base scenario's controller
+//! set = ["simulation.duration=700"]   # optional overrides of the campaign's base scenario
 //! [[gain]]
 //! keys = ["k_e", "k_z", "k_s"]        # keys of [controller] set to one value (or key = "...")
 //! low = 3.0
@@ -222,6 +223,27 @@ pub fn parse(text: &str, origin: &str, dir: &Path) -> Result<TuneSpec, TuneError
         Rule::Positive,
         "a step in logit units",
     );
+    let mut overrides = Vec::new();
+    if let Some(v) = top.get("set") {
+        match v {
+            Value::Array(items) => {
+                for (i, item) in items.iter().enumerate() {
+                    match item.as_str().map(str::parse::<Override>) {
+                        Some(Ok(o)) => overrides.push(o),
+                        Some(Err(e)) => d.error(format!("set[{i}]"), e),
+                        None => d.error(format!("set[{i}]"), "expected a string KEY=VALUE"),
+                    }
+                }
+            }
+            other => d.error(
+                "set",
+                format!(
+                    "expected an array of KEY=VALUE strings, found {}",
+                    reader::type_name(other)
+                ),
+            ),
+        }
+    }
     let start_table = match top.get("controller") {
         None => None,
         Some(Value::Table(t)) => Some(t.clone()),
@@ -377,7 +399,7 @@ pub fn parse(text: &str, origin: &str, dir: &Path) -> Result<TuneSpec, TuneError
         } else {
             campaign_spec.clone()
         };
-    let loaded = campaign::load(&spec, &[])
+    let loaded = campaign::load(&spec, &overrides)
         .map_err(|e| TuneError::Input(format!("{origin}: campaign: {e}")))?;
     let base = loaded.campaign.base.clone();
     let start = match start_table {
@@ -623,6 +645,9 @@ struct Problem_<'a> {
     pool: &'a rayon::ThreadPool,
     history: Mutex<Vec<Evaluation>>,
     progress: &'a dyn Progress,
+    /// The starting point in `z` and the starting gains exactly (the logit map's round trip
+    /// is not exact to the last bit).
+    start: (Vec<f64>, Vec<f64>),
 }
 
 impl Problem_<'_> {
@@ -651,13 +676,16 @@ impl CostFunction for Problem_<'_> {
     type Output = f64;
 
     fn cost(&self, z: &Self::Param) -> Result<f64, ArgminError> {
-        let gains = self
-            .spec
-            .gains
-            .iter()
-            .zip(z)
-            .map(|(g, z)| g.from_z(*z))
-            .collect();
+        let gains = if *z == self.start.0 {
+            self.start.1.clone()
+        } else {
+            self.spec
+                .gains
+                .iter()
+                .zip(z)
+                .map(|(g, z)| g.from_z(*z))
+                .collect()
+        };
         self.evaluate(gains)
             .map(|e| e.objective)
             .map_err(|e| ArgminError::msg(e.to_string()))
@@ -722,13 +750,6 @@ pub fn run(
         .num_threads(opts.threads.unwrap_or(0))
         .build()?;
     let loaded = spec.campaign_on_seed(spec.runs, spec.seed)?;
-    let problem = Problem_ {
-        spec,
-        loaded: &loaded,
-        pool: &pool,
-        history: Mutex::new(Vec::new()),
-        progress,
-    };
     let start_gains = spec.start_gains();
     let z0: Vec<f64> = spec
         .gains
@@ -736,6 +757,14 @@ pub fn run(
         .zip(&start_gains)
         .map(|(g, v)| g.to_z(*v))
         .collect();
+    let problem = Problem_ {
+        spec,
+        loaded: &loaded,
+        pool: &pool,
+        history: Mutex::new(Vec::new()),
+        progress,
+        start: (z0.clone(), start_gains),
+    };
     let mut simplex = vec![z0.clone()];
     for j in 0..z0.len() {
         let mut z = z0.clone();

@@ -3,10 +3,12 @@
 //! - `paper`: `paper_*` tests of the paper's claims (Section 4) and of what it leaves out.
 //! - `regress`: `regress_*` values pinned from our own earlier runs (how each was made is said).
 //! - `runs`: determinism, divergence, open-loop and other trajectories through the library.
+//! - `controllers`: the baseline controllers, `compare` and `tune`.
 //! - `props`: property tests that no input panics: random `--set` overrides run or fail cleanly,
 //!   mutated preset files parse or fail with key paths (the fuzz targets in `fuzz/` go further).
 
 mod campaign;
+mod controllers;
 mod paper;
 mod props;
 mod regress;
