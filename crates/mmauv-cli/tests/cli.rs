@@ -492,3 +492,82 @@ fn an_output_failure_leaves_no_partial_files() {
     assert_eq!(out.status.code(), Some(2));
     assert!(!run_dir.join("summary.json").exists());
 }
+
+#[test]
+fn compare_writes_its_table_and_refuses_bad_controllers_with_exit_2() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = mmauv(
+        &[
+            "compare",
+            "paper-nominal",
+            "--set",
+            "simulation.duration=60",
+            "--set",
+            "simulation.settle_time=30",
+            "--controller",
+            "pid",
+            "--controller",
+            "lqr,r=[1.0,300.0],label=lqr-soft",
+            "--out",
+            "cmp",
+            "--no-plots",
+        ],
+        dir.path(),
+    );
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let csv = std::fs::read_to_string(dir.path().join("cmp/compare.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 3, "{csv}");
+    assert!(csv.contains("\nlqr-soft,lqr,ok,"), "{csv}");
+    assert!(text(&out.stdout).contains("lqr-soft"));
+    let cases: [(&[&str], &str); 5] = [
+        (&["--controller", "pid,k_py=-1"], "controller.k_py: = -1"),
+        (
+            &["--controller", "pdi"],
+            "controller.kind: = \"pdi\": expected one of",
+        ),
+        (
+            &["--controller", "pid", "--controller", "pid"],
+            "label `pid` is given twice",
+        ),
+        (
+            &["--controller", "missing.toml"],
+            "cannot read compare file `missing.toml`",
+        ),
+        (&["--campaign", "no-such-campaign"], "no-such-campaign"),
+    ];
+    for (args, expected) in cases {
+        let mut all = vec!["compare", "paper-nominal", "--out", "bad"];
+        all.extend_from_slice(args);
+        let out = mmauv(&all, dir.path());
+        assert_eq!(
+            out.status.code(),
+            Some(2),
+            "{args:?}: {}",
+            text(&out.stderr)
+        );
+        let err = text(&out.stderr);
+        assert!(
+            err.contains(expected),
+            "{args:?}: expected {expected:?} in {err}"
+        );
+        assert!(!dir.path().join("bad").exists(), "{args:?} wrote something");
+    }
+}
+
+#[test]
+fn tune_refuses_a_bad_tune_file_with_exit_2_naming_the_key() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(
+        dir.path().join("t.toml"),
+        "name = 't'\ncampaign = 'paper-robustness-mc'\n[[gain]]\nkey = 'k_e'\nlow = 300.0\nhigh = 3.0\n",
+    )
+    .unwrap();
+    let out = mmauv(&["tune", "t.toml", "--out", "tuned"], dir.path());
+    assert_eq!(out.status.code(), Some(2));
+    let err = text(&out.stderr);
+    assert!(
+        err.contains("t.toml:3:1: gain[0]: low = 300 must be below high = 3"),
+        "{err}"
+    );
+    assert!(!dir.path().join("tuned").exists());
+}

@@ -136,7 +136,7 @@ impl Entry {
                 })?;
             return Entry::from_table(table, &what);
         }
-        let mut parts = spec.split(',');
+        let mut parts = split_top_level(spec).into_iter();
         let kind = parts.next().unwrap_or_default().trim();
         let mut table = Table::new();
         table.insert("kind".into(), Value::from(kind));
@@ -155,6 +155,28 @@ impl Entry {
         }
         Entry::from_table(table, &what)
     }
+}
+
+/// `text` split at the commas outside brackets, braces and quotes.
+fn split_top_level(text: &str) -> Vec<&str> {
+    let (mut depth, mut quote, mut start) = (0i32, None, 0);
+    let mut out = Vec::new();
+    for (i, c) in text.char_indices() {
+        match (quote, c) {
+            (Some(q), c) if c == q => quote = None,
+            (Some(_), _) => {}
+            (None, '\'' | '"') => quote = Some(c),
+            (None, '[' | '{') => depth += 1,
+            (None, ']' | '}') => depth -= 1,
+            (None, ',') if depth == 0 => {
+                out.push(&text[start..i]);
+                start = i + 1;
+            }
+            _ => {}
+        }
+    }
+    out.push(&text[start..]);
+    out
 }
 
 /// Reads a compare file: `[[controller]]` tables, each a full `[controller]` table with a
