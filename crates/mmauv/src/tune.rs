@@ -24,6 +24,7 @@
 //! saturation = 0.5                    # per unit of mean frac_s_saturated
 //! contacts = 0.0                      # per mean end-stop contact
 //! effort = 0.0                        # per N^2 s of mean int_f2
+//! travel = 0.0                        # per metre of mean travel_s (the mass's travel)
 //! ```
 //!
 //! **The optimiser** is argmin's Nelder-Mead, unconstrained, over `z_j = logit(p_j)` where
@@ -45,7 +46,7 @@
 //! library never prints: progress goes to the [`Progress`] the caller passes.
 
 use std::io::Write;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::sync::Mutex;
 use std::sync::atomic::AtomicBool;
 
@@ -114,6 +115,8 @@ pub struct Objective {
     pub contacts: f64,
     /// Weight per N^2 s of mean `int_f2`.
     pub effort: f64,
+    /// Weight per metre of mean `travel_s` (the mass's travel).
+    pub travel: f64,
 }
 
 /// A validated tune file.
@@ -370,6 +373,7 @@ pub fn parse(text: &str, origin: &str, dir: &Path) -> Result<TuneSpec, TuneError
         ),
         contacts: o.num(&mut d, "contacts", Some(0.0), Rule::NonNegative, "a weight"),
         effort: o.num(&mut d, "effort", Some(0.0), Rule::NonNegative, "a weight"),
+        travel: o.num(&mut d, "travel", Some(0.0), Rule::NonNegative, "a weight"),
     };
     o.finish(&mut d);
     top.finish(&mut d);
@@ -495,6 +499,8 @@ pub struct Evaluation {
     pub contacts: Option<f64>,
     /// Mean `int_f2`, N^2 s.
     pub effort: Option<f64>,
+    /// Mean `travel_s`, m.
+    pub travel: Option<f64>,
     /// Runs meeting the success criterion.
     pub successes: u64,
     /// Runs.
@@ -616,12 +622,14 @@ pub fn objective(
     let saturation = mean("frac_s_saturated");
     let contacts = mean("end_stop_contacts");
     let effort = mean("int_f2");
+    let travel = mean("travel_s");
     let successes = records.iter().filter(|r| r.success(c)).count() as u64;
     let runs = records.len() as u64;
     let mut j = metric.unwrap_or(1e3)
         + obj.saturation * saturation.unwrap_or(1.0)
         + obj.contacts * contacts.unwrap_or(0.0)
-        + obj.effort * effort.unwrap_or(0.0);
+        + obj.effort * effort.unwrap_or(0.0)
+        + obj.travel * travel.unwrap_or(0.0);
     if successes < runs || !j.is_finite() {
         let penalty = 1e3 * (1.0 + (runs - successes) as f64 / runs.max(1) as f64);
         j = penalty + if j.is_finite() { j } else { 1e3 };
@@ -634,6 +642,7 @@ pub fn objective(
         saturation,
         contacts,
         effort,
+        travel,
         successes,
         runs,
     }
@@ -879,7 +888,7 @@ pub fn run(
     Ok(outcome)
 }
 
-fn write_history(spec: &TuneSpec, history: &[Evaluation], path: &PathBuf) -> Result<(), TuneError> {
+fn write_history(spec: &TuneSpec, history: &[Evaluation], path: &Path) -> Result<(), TuneError> {
     let mut buf = ryu::Buffer::new();
     let mut num = |v: Option<f64>| v.map_or(String::new(), |x| buf.format(x).to_string());
     let mut lines = Vec::new();
@@ -892,6 +901,7 @@ fn write_history(spec: &TuneSpec, history: &[Evaluation], path: &PathBuf) -> Res
             "mean_frac_s_saturated",
             "mean_end_stop_contacts",
             "mean_int_f2",
+            "mean_travel_s",
             "successes",
             "runs",
             "best_so_far",
@@ -909,6 +919,7 @@ fn write_history(spec: &TuneSpec, history: &[Evaluation], path: &PathBuf) -> Res
         f.push(num(e.saturation));
         f.push(num(e.contacts));
         f.push(num(e.effort));
+        f.push(num(e.travel));
         f.push(e.successes.to_string());
         f.push(e.runs.to_string());
         f.push(num(Some(best)));
@@ -922,7 +933,7 @@ fn write_history(spec: &TuneSpec, history: &[Evaluation], path: &PathBuf) -> Res
     })
     .map_err(|source| {
         TuneError::Output(crate::output::OutputError {
-            path: path.clone(),
+            path: path.to_path_buf(),
             source,
         })
     })

@@ -74,6 +74,7 @@ pub fn max_abs<const R: usize, const C: usize>(a: &Mat<R, C>) -> f64 {
 
 /// `X` with `a X = b`, by Gaussian elimination with partial pivoting; `None` when `a` is
 /// singular to working precision.
+#[allow(clippy::needless_range_loop)] // row operations read two rows of `a` and `b` by index
 pub fn solve<const N: usize, const C: usize>(a: &Mat<N, N>, b: &Mat<N, C>) -> Option<Mat<N, C>> {
     let mut a = *a;
     let mut b = *b;

@@ -24,6 +24,11 @@ pub const PRESETS: &[Preset] = &[
         toml: include_str!("../../../../scenarios/paper-robustness.toml"),
     },
     Preset {
+        name: "paper-robustness-tuned",
+        summary: "Figs. 5-7 with backstepping gains tuned by `mmauv tune` for depth error and mass saturation",
+        toml: include_str!("../../../../scenarios/paper-robustness-tuned.toml"),
+    },
+    Preset {
         name: "rigid-body-paper-servo",
         summary: "the paper's controller on the first-principles plant: the vehicle is lost",
         toml: include_str!("../../../../scenarios/rigid-body-paper-servo.toml"),

@@ -254,9 +254,9 @@ fn bad_scenarios_name_the_key_and_what_is_allowed() {
         ),
         ("[controller]\nk_p = 0", "controller.k_p", "> 0"),
         (
-            "[controller]\nkind = 'pid'",
+            "[controller]\nkind = 'pdi'",
             "controller.kind",
-            "backstepping",
+            "expected one of `backstepping`, `pid`, `lqr`",
         ),
         (
             "[controller]\nalpha_dot = 'numeric'",
