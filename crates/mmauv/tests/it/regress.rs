@@ -162,3 +162,66 @@ fn regress_first_principles_presets_end_where_they_ended() {
         assert_eq!(summary.end_stop_contacts, contacts, "{preset}");
     }
 }
+
+/// The baselines with their default gains on the nominal experiment, and the tuned robustness
+/// preset, pinned from `cargo run --release -- compare paper-nominal` and `cargo run --release --
+/// compare paper-robustness --controller compare/paper-robustness-controllers.toml --campaign
+/// paper-robustness-mc` (their `<label>/summary.json`) at the commit that added them. These are
+/// our own runs, with no independent implementation behind them: they catch changes, nothing
+/// more.
+#[test]
+fn regress_the_baselines_and_the_tuned_preset_end_where_they_ended() {
+    let pins: [(&str, &[&str], [f64; 3], u64); 3] = [
+        (
+            "paper-nominal",
+            &["controller={kind='pid'}"],
+            [
+                0.03887966086335304,
+                0.051355857325068255,
+                0.0735926407359264,
+            ],
+            9,
+        ),
+        (
+            "paper-nominal",
+            &["controller={kind='lqr'}"],
+            [
+                0.04444009736837673,
+                0.060722263958744804,
+                0.08809119088091191,
+            ],
+            12,
+        ),
+        (
+            "paper-robustness-tuned",
+            &[],
+            [
+                0.10511739999032021,
+                0.054333202945444636,
+                0.09059094090590941,
+            ],
+            0,
+        ),
+    ];
+    for (preset, set, [ex, ey, sat], contacts) in pins {
+        let (_, summary, outcome) = run(&scenario(preset, set));
+        assert!(outcome.divergence.is_none());
+        let label = format!("{preset} {set:?}");
+        close(
+            &format!("{label} max_abs_ex_settled"),
+            summary.max_abs_ex_settled.unwrap(),
+            ex,
+        );
+        close(
+            &format!("{label} max_abs_ey_settled"),
+            summary.max_abs_ey_settled.unwrap(),
+            ey,
+        );
+        close(
+            &format!("{label} frac_s_saturated"),
+            summary.frac_s_saturated.unwrap(),
+            sat,
+        );
+        assert_eq!(summary.end_stop_contacts, contacts, "{label}");
+    }
+}
