@@ -591,6 +591,9 @@ fn compare(args: CompareArgs) -> Result<u8, Failure> {
     let loaded = load(&args.scenario, &args.set)?;
     let s = &loaded.scenario;
     let entries = compare_entries(&args.controllers, s)?;
+    for w in mmauv::compare::warnings(s, &entries) {
+        eprintln!("warning: {w}");
+    }
     let campaign = args
         .campaign
         .as_deref()
@@ -631,7 +634,13 @@ fn compare(args: CompareArgs) -> Result<u8, Failure> {
         stop_flag(),
         &Bars::default(),
     )
-    .map_err(Failure::input)?;
+    .map_err(|e| match e {
+        mmauv::compare::CompareError::Interrupted => Failure {
+            code: 130,
+            message: e.to_string(),
+        },
+        e => Failure::input(e),
+    })?;
     print_comparison(&c);
     println!(
         "wrote {}/: compare.csv compare.json{} and one folder per controller",
@@ -642,7 +651,21 @@ fn compare(args: CompareArgs) -> Result<u8, Failure> {
             ""
         }
     );
-    Ok(0)
+    let diverged: Vec<&str> = c
+        .controllers
+        .iter()
+        .filter(|r| r.run.status == mmauv::metrics::Status::Diverged)
+        .map(|r| r.label.as_str())
+        .collect();
+    if diverged.is_empty() {
+        Ok(0)
+    } else {
+        eprintln!(
+            "error: the run of {} diverged; its outputs up to the divergence are written",
+            diverged.join(", ")
+        );
+        Ok(1)
+    }
 }
 
 fn print_comparison(c: &mmauv::compare::Comparison) {
@@ -819,7 +842,14 @@ fn tune(
         &Bars::default(),
     );
     bar.finish_and_clear();
-    let o = result.map_err(Failure::input)?;
+    let o = result.map_err(|e| match e {
+        mmauv::tune::TuneError::Interrupted
+        | mmauv::tune::TuneError::Compare(mmauv::compare::CompareError::Interrupted) => Failure {
+            code: 130,
+            message: e.to_string(),
+        },
+        e => Failure::input(e),
+    })?;
     println!(
         "{} evaluations, {} iterations ({}) in {:.1} s",
         o.evaluations,

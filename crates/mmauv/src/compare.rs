@@ -58,6 +58,12 @@ pub enum CompareError {
     /// Bad input: a controller table, a label, a compare file.
     #[error("{0}")]
     Input(String),
+    /// Stopped by the caller's `stop` flag (Ctrl-C); the controllers done so far are written in
+    /// their folders, `compare.csv` and `compare.json` are not.
+    #[error(
+        "interrupted: the comparison is not complete (compare.csv and compare.json are not written)"
+    )]
+    Interrupted,
     /// A campaign could not be run or written.
     #[error(transparent)]
     Campaign(#[from] CampaignFailure),
@@ -300,6 +306,22 @@ pub fn substitute(scenario: &Scenario, entry: &Entry) -> Result<(Table, Scenario
     }
 }
 
+/// The warnings of each entry's scenario (a `controller.k_w` that makes the sampled servo
+/// unstable, a paper servo on the first-principles plant, ...), prefixed by the entry's label;
+/// entries that are invalid are left out (see [`substitute`] for their errors).
+pub fn warnings(scenario: &Scenario, entries: &[Entry]) -> Vec<String> {
+    let mut out = Vec::new();
+    for e in entries {
+        let Ok((table, _)) = substitute(scenario, e) else {
+            continue;
+        };
+        if let Ok((_, ws)) = scenario::from_table(&table, Path::new(".")) {
+            out.extend(ws.iter().map(|w| format!("controller `{}`: {w}", e.label)));
+        }
+    }
+    out
+}
+
 /// The campaign `loaded` with its base replaced by `base` (its `set` overrides still applied)
 /// and its name suffixed by `-<label>`.
 pub fn campaign_on(
@@ -440,6 +462,9 @@ pub fn run(
         progress.start(entries.len() as u64);
     }
     for (e, table, s, c) in &prepared {
+        if stop.load(std::sync::atomic::Ordering::Relaxed) {
+            return Err(CompareError::Interrupted);
+        }
         let dir = out.join(&e.label);
         let result = crate::run_to_dir(s, &dir, opts.plots)?;
         let mut rec = (Metrics::new(s), PlotBuffer::default());
@@ -463,11 +488,7 @@ pub fn run(
                     campaign::Ended::Complete {
                         aggregate: Some(a), ..
                     } => Some(campaign_row(&a)),
-                    _ => {
-                        return Err(CompareError::Input(
-                            "interrupted: the comparison is not complete".into(),
-                        ));
-                    }
+                    _ => return Err(CompareError::Interrupted),
                 }
             }
         };

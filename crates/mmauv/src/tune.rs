@@ -62,6 +62,8 @@ use crate::output::write_atomic;
 use crate::scenario::reader::{self, Diagnostics, Problem, Rule, Section};
 use crate::scenario::{self, Override, Scenario};
 
+const INTERRUPTED: &str = "interrupted";
+
 /// One tuned gain (or several keys set to one value).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Gain {
@@ -156,6 +158,9 @@ pub enum TuneError {
     /// Bad input.
     #[error("{0}")]
     Input(String),
+    /// Stopped by the caller's `stop` flag (Ctrl-C): nothing is written.
+    #[error("interrupted: tuning stopped before it finished; nothing is written")]
+    Interrupted,
     /// The comparison of the result failed.
     #[error(transparent)]
     Compare(#[from] CompareError),
@@ -654,6 +659,7 @@ struct Problem_<'a> {
     pool: &'a rayon::ThreadPool,
     history: Mutex<Vec<Evaluation>>,
     progress: &'a dyn Progress,
+    stop: &'a AtomicBool,
     /// The starting point in `z` and the starting gains exactly (the logit map's round trip
     /// is not exact to the last bit).
     start: (Vec<f64>, Vec<f64>),
@@ -685,6 +691,9 @@ impl CostFunction for Problem_<'_> {
     type Output = f64;
 
     fn cost(&self, z: &Self::Param) -> Result<f64, ArgminError> {
+        if self.stop.load(std::sync::atomic::Ordering::Relaxed) {
+            return Err(ArgminError::msg(INTERRUPTED));
+        }
         let gains = if *z == self.start.0 {
             self.start.1.clone()
         } else {
@@ -772,6 +781,7 @@ pub fn run(
         pool: &pool,
         history: Mutex::new(Vec::new()),
         progress,
+        stop,
         start: (z0.clone(), start_gains),
     };
     let mut simplex = vec![z0.clone()];
@@ -787,7 +797,13 @@ pub fn run(
     let mut result = Executor::new(problem, solver)
         .configure(|s| s.max_iters(spec.iterations))
         .run()
-        .map_err(|e| TuneError::Optimiser(e.to_string()))?;
+        .map_err(|e| {
+            if stop.load(std::sync::atomic::Ordering::Relaxed) {
+                TuneError::Interrupted
+            } else {
+                TuneError::Optimiser(e.to_string())
+            }
+        })?;
     let iterations = result.state().get_iter();
     let termination = format!("{:?}", result.state().get_termination_status());
     let history = result
