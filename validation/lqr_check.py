@@ -38,7 +38,7 @@ def main():
         worst = max(worst, dP, dK)
         print(f"{c['case']:<30} chi {c['chi']:+.4f} rad, V {c['speed']:.4f} m/s: "
               f"|P - P_scipy| {dP:.1e}, |K - K_scipy| {dK:.1e} (relative), "
-              f"spectral radius of A - B K {rho:.6f}")
+              f"spectral radius of A - B K {rho:.6f}, {c.get('steps', '?')} doubling steps")
         if rho >= 1.0:
             print("  closed loop not stable")
             return 1

@@ -62,7 +62,7 @@ fn main() {
                 .expect("the design exists");
             serde_json::json!({
                 "case": name, "chi": chi, "speed": v, "period": period,
-                "A": d.a, "B": d.b, "Q": d.q, "R": d.r, "P": d.p, "K": d.k,
+                "A": d.a, "B": d.b, "Q": d.q, "R": d.r, "P": d.p, "K": d.k, "steps": d.steps,
             })
         })
         .collect();

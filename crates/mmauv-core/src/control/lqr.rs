@@ -1,5 +1,6 @@
 //! A linear-quadratic regulator on the paper's model linearised about straight-line tracking,
-//! gain-scheduled on the path angle and speed, on the shared point-mass servo.
+//! gain-scheduled on the path angle and speed, on the shared point-mass servo
+//! (`docs/model.md` §13.3).
 //!
 //! **State** (the error in the reference's path frame, [`PathErrors`]), inputs and model: with
 //! the path angle `chi` and speed `V`, the trim is `theta = chi`, `u = V`, `v = r = s = 0` and
@@ -102,6 +103,8 @@ pub struct LqrDesign {
     pub p: Mat<NX, NX>,
     /// The gain `K`.
     pub k: Mat<NU, NX>,
+    /// Doubling steps the Riccati solution took.
+    pub steps: usize,
 }
 
 /// The continuous-time linear model `(A, B)` at path angle `chi` and speed `speed`.
@@ -185,6 +188,7 @@ pub fn design(
         r,
         p: sol.p,
         k: sol.k,
+        steps: sol.steps,
     })
 }
 

@@ -1,5 +1,5 @@
 //! A cascaded PID baseline, built the way vehicle engineers build one, on the shared
-//! point-mass servo ([`PointMassServo`], Section 3 of the paper).
+//! point-mass servo ([`PointMassServo`], Section 3 of the paper); `docs/model.md` §13.1-§13.2.
 //!
 //! All errors are taken in the reference's path frame ([`PathErrors`]): `e_at` along the
 //! path, `e_y` across it (positive above; `y - y_d` on a level path), the path angle `chi_d`.
@@ -280,8 +280,7 @@ impl Pid {
         &self.last
     }
 
-    /// The loops' outputs for integrator values `i`: (thrust, theta offset before its limit,
-    /// theta_ref, e_th, moment, s_raw, cos guarded, u_ref, e_u).
+    /// The three loops' outputs at this sample for integrator values `i`.
     fn law(&self, st: &State, pe: &PathErrors, i: &PidIntegrators) -> Outputs {
         let g = &self.gains;
         let p = self.model.vehicle();

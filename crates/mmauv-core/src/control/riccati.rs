@@ -11,7 +11,8 @@
 //!
 //! `H_k` converges quadratically to the stabilising solution `P` when `(A, B)` is stabilisable
 //! and `(A, Q^1/2)` detectable; each step doubles the horizon of the underlying Riccati
-//! iteration, so some ten steps do what the plain iteration needs a thousand for. The gain is
+//! iteration (`k` steps reach its `2^k`-th iterate), so a dozen steps do what the plain iteration
+//! needs thousands for. The gain is
 //! `K = (R + B^T P B)^-1 B^T P A` and the control `u = -K x`.
 //!
 //! No allocation: every matrix is an array; `N x N` systems are solved by Gaussian elimination
