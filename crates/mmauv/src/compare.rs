@@ -715,3 +715,38 @@ pub fn plots(
     written.extend(save(&fig, out, "compare-actuators")?);
     Ok(written)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn settings_split_at_top_level_commas_only() {
+        assert_eq!(
+            split_top_level("lqr,r=[1.0,300.0],model_error={m11=0.05,m22=0.0},label='a,b'"),
+            [
+                "lqr",
+                "r=[1.0,300.0]",
+                "model_error={m11=0.05,m22=0.0}",
+                "label='a,b'"
+            ]
+        );
+        assert_eq!(split_top_level("pid"), ["pid"]);
+    }
+
+    #[test]
+    fn the_three_command_line_forms_make_the_same_entry() {
+        let a = Entry::parse("pid,k_py=6.0,label=stiff").unwrap();
+        let b = Entry::parse("{kind='pid', k_py=6.0, label='stiff'}").unwrap();
+        assert_eq!(a, b);
+        assert_eq!(a.label, "stiff");
+        assert_eq!(a.table.get("k_py").and_then(Value::as_float), Some(6.0));
+        assert!(!a.table.contains_key("label"));
+        let c = Entry::parse("lqr,model_error.m11=0.05").unwrap();
+        assert_eq!(c.label, "lqr");
+        assert_eq!(c.table["model_error"]["m11"].as_float(), Some(0.05));
+        for bad in ["{kind='pid'", "pid,=3", "{label='x'}", "pid,label=../up"] {
+            assert!(Entry::parse(bad).is_err(), "{bad}");
+        }
+    }
+}
