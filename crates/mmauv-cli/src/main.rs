@@ -102,6 +102,28 @@ enum Command {
         #[arg(long)]
         force: bool,
     },
+    /// Compare controllers on one scenario, or over a campaign: compare.csv, compare.json,
+    /// overlay plots, and each controller's run in its own folder.
+    Compare(CompareArgs),
+    /// Tune a controller's gains for robustness: Nelder-Mead over a fixed-seed campaign, then
+    /// the tuned against the starting controller on that campaign and on an unseen seed.
+    Tune {
+        /// The tune file (TOML).
+        file: PathBuf,
+        /// Output folder [default: out/<name>].
+        #[arg(long, value_name = "DIR")]
+        out: Option<PathBuf>,
+        /// Worker threads [default: one per core].
+        #[arg(long, value_name = "N")]
+        threads: Option<usize>,
+        /// Skip the plots.
+        #[arg(long)]
+        no_plots: bool,
+        /// Write beside files mmauv did not write in the output folder (never over them; an
+        /// earlier tuning of mmauv's there is replaced in any case).
+        #[arg(long)]
+        force: bool,
+    },
     /// Validate a scenario, or a campaign (a dry run: every entry tried at its extremes), without
     /// running it.
     Check {
@@ -161,6 +183,38 @@ struct CampaignArgs {
     no_plots: bool,
 }
 
+#[derive(clap::Args)]
+struct CompareArgs {
+    /// Preset name or path to a scenario TOML file.
+    scenario: String,
+    /// A controller to compare (repeatable): a kind (`pid`), a kind with settings
+    /// (`pid,k_py=6,label=stiff`), an inline table (`{kind='lqr',r=[1.0,300.0]}`), or a compare
+    /// file (`.toml` with [[controller]] tables). Default: the scenario's own controller and every
+    /// other closed-loop kind with its default gains.
+    #[arg(long = "controller", value_name = "SPEC")]
+    controllers: Vec<String>,
+    /// Run this campaign (preset or file; its base replaced by SCENARIO) with each controller,
+    /// and compare success rates and percentiles.
+    #[arg(long, value_name = "FILE")]
+    campaign: Option<String>,
+    /// Output folder [default: out/compare-<scenario>[-<campaign>]].
+    #[arg(long, value_name = "DIR")]
+    out: Option<PathBuf>,
+    /// Override a key of the scenario (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    set: Vec<Override>,
+    /// Worker threads of the campaigns [default: one per core].
+    #[arg(long, value_name = "N")]
+    threads: Option<usize>,
+    /// Skip the plots.
+    #[arg(long)]
+    no_plots: bool,
+    /// Write beside files mmauv did not write in the output folder (never over them; an
+    /// earlier comparison of mmauv's there is replaced in any case).
+    #[arg(long)]
+    force: bool,
+}
+
 /// A failure with its exit code.
 struct Failure {
     code: u8,
@@ -216,6 +270,14 @@ fn main() -> ExitCode {
             ))),
         },
         Some(Command::Check { scenario, set }) => check(&scenario, &set),
+        Some(Command::Compare(args)) => compare(args),
+        Some(Command::Tune {
+            file,
+            out,
+            threads,
+            no_plots,
+            force,
+        }) => tune(&file, out, threads, !no_plots, force),
     };
     match result {
         Ok(code) => ExitCode::from(code),
@@ -357,6 +419,12 @@ fn print_summary(name: &str, settle: f64, s: &Summary) {
         pct(s.frac_f_saturated),
         pct(s.frac_s_saturated),
         pct(s.frac_w1c_saturated)
+    );
+    outln!(
+        "  effort: integral F^2 dt {} N^2 s, mass travel {} m, integral |w1| dt {} N s",
+        f(s.int_f2),
+        f(s.travel_s),
+        f(s.int_abs_w1)
     );
     let counters: Vec<String> = s
         .counters
@@ -677,4 +745,340 @@ impl Progress for Bar {
             None => errln!("warning: {message}"),
         }
     }
+}
+
+/// The controllers named on the command line (kinds, settings, tables, compare files).
+fn compare_entries(
+    specs: &[String],
+    scenario: &scenario::Scenario,
+) -> Result<Vec<mmauv::compare::Entry>, Failure> {
+    use mmauv::compare::{self, Entry};
+    if specs.is_empty() {
+        return Ok(compare::default_entries(scenario));
+    }
+    let mut out = Vec::new();
+    for spec in specs {
+        if spec.ends_with(".toml") && !spec.trim_start().starts_with('{') {
+            out.extend(compare::read_file(std::path::Path::new(spec)).map_err(Failure::input)?);
+        } else {
+            out.push(Entry::parse(spec).map_err(Failure::input)?);
+        }
+    }
+    Ok(out)
+}
+
+fn compare(args: CompareArgs) -> Result<u8, Failure> {
+    if args.threads == Some(0) {
+        return Err(Failure::input("--threads 0: expected at least 1"));
+    }
+    let loaded = load(&args.scenario, &args.set)?;
+    let s = &loaded.scenario;
+    let entries = compare_entries(&args.controllers, s)?;
+    for w in mmauv::compare::warnings(s, &entries) {
+        errln!("warning: {w}");
+    }
+    let campaign = args
+        .campaign
+        .as_deref()
+        .map(|c| campaign::load(c, &[]).map_err(Failure::input))
+        .transpose()?;
+    let dir = args.out.unwrap_or_else(|| {
+        let mut name = format!("compare-{}", s.name);
+        if let Some(c) = &campaign {
+            name.push('-');
+            name.push_str(&c.campaign.name);
+        }
+        PathBuf::from("out").join(name)
+    });
+    let opts = mmauv::compare::Options {
+        threads: args.threads,
+        plots: !args.no_plots,
+        force: args.force,
+    };
+    errln!(
+        "comparing {} on {}{}",
+        entries
+            .iter()
+            .map(|e| e.label.as_str())
+            .collect::<Vec<_>>()
+            .join(", "),
+        s.name,
+        campaign.as_ref().map_or(String::new(), |c| format!(
+            " over campaign {} ({} runs each)",
+            c.campaign.name,
+            c.campaign.total_runs()
+        ))
+    );
+    let c = mmauv::compare::run(
+        s,
+        &entries,
+        campaign.as_ref(),
+        &dir,
+        &opts,
+        stop_flag(),
+        &Bars::default(),
+    )
+    .map_err(|e| match e {
+        mmauv::compare::CompareError::Interrupted => Failure {
+            code: 130,
+            message: e.to_string(),
+        },
+        e => Failure::input(e),
+    })?;
+    print_comparison(&c);
+    outln!(
+        "wrote {}/: compare.csv compare.json{} and one folder per controller",
+        dir.display(),
+        if opts.plots {
+            " compare-path compare-errors compare-actuators"
+        } else {
+            ""
+        }
+    );
+    let diverged: Vec<&str> = c
+        .controllers
+        .iter()
+        .filter(|r| r.run.status == mmauv::metrics::Status::Diverged)
+        .map(|r| r.label.as_str())
+        .collect();
+    if diverged.is_empty() {
+        Ok(0)
+    } else {
+        errln!(
+            "error: the run of {} diverged; its outputs up to the divergence are written",
+            diverged.join(", ")
+        );
+        Ok(1)
+    }
+}
+
+fn print_comparison(c: &mmauv::compare::Comparison) {
+    use mmauv::compare::Comparison;
+    let f = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{v:.4}"));
+    let cols = [
+        ("max|ex|", "max_abs_ex_settled"),
+        ("max|ey|", "max_abs_ey_settled"),
+        ("rms ey", "rms_ey_settled"),
+        ("int F^2", "int_f2"),
+        ("travel", "travel_s"),
+        ("int|w1|", "int_abs_w1"),
+        ("s sat", "frac_s_saturated"),
+        ("stops", "end_stop_contacts"),
+        ("t_conv", "t_converged"),
+    ];
+    let stat = if c.campaign.is_some() { "p95" } else { "" };
+    outln!(
+        "{}{}: {}",
+        c.scenario,
+        c.campaign
+            .as_ref()
+            .map_or(String::new(), |n| format!(" over {n}")),
+        if stat.is_empty() {
+            "metrics after settle_time (m, N^2 s, m, N s)"
+        } else {
+            "p95 over the runs (m, N^2 s, m, N s); success with its 95% interval"
+        }
+    );
+    let mut head = format!("  {:<20}", "controller");
+    for (h, _) in cols {
+        head.push_str(&format!(" {h:>10}"));
+    }
+    if c.campaign.is_some() {
+        head.push_str("  success");
+    }
+    outln!("{head}");
+    for r in &c.controllers {
+        let mut line = format!("  {:<20}", r.label);
+        for (_, m) in cols {
+            line.push_str(&format!(" {:>10}", f(Comparison::value(r, m, stat))));
+        }
+        if let Some(cr) = &r.campaign {
+            let ci = cr.success.ci95.map_or(String::new(), |[lo, hi]| {
+                format!(" ({:.1}% to {:.1}%)", 100.0 * lo, 100.0 * hi)
+            });
+            line.push_str(&format!(
+                "  {}/{} = {:.1}%{ci}",
+                cr.success.count,
+                cr.runs,
+                100.0 * cr.success.rate
+            ));
+        }
+        outln!("{line}");
+    }
+}
+
+/// Progress bars for several campaigns (or runs) in turn: a new bar at each `start`.
+#[derive(Default)]
+struct Bars {
+    bar: std::sync::Mutex<Option<indicatif::ProgressBar>>,
+}
+
+impl Bars {
+    fn with<R>(&self, f: impl FnOnce(&mut Option<indicatif::ProgressBar>) -> R) -> R {
+        let mut g = self.bar.lock().unwrap_or_else(|e| e.into_inner());
+        f(&mut g)
+    }
+}
+
+impl Progress for Bars {
+    fn start(&self, total: u64) {
+        use std::io::IsTerminal;
+        let target = if std::io::stderr().is_terminal() {
+            indicatif::ProgressDrawTarget::stderr()
+        } else {
+            indicatif::ProgressDrawTarget::hidden()
+        };
+        let bar = indicatif::ProgressBar::with_draw_target(Some(total), target);
+        if let Ok(style) = indicatif::ProgressStyle::with_template(
+            "{elapsed_precise} [{wide_bar}] {pos}/{len} {msg}, {eta} left",
+        ) {
+            bar.set_style(style.progress_chars("=> "));
+        }
+        self.with(|b| {
+            if let Some(old) = b.take() {
+                old.finish_and_clear();
+            }
+            *b = Some(bar);
+        });
+    }
+
+    fn advance(&self, n: u64) {
+        self.with(|b| {
+            if let Some(bar) = b {
+                bar.inc(n);
+            }
+        });
+    }
+
+    fn finish(&self) {
+        self.with(|b| {
+            if let Some(bar) = b.take() {
+                bar.finish_and_clear();
+            }
+        });
+    }
+
+    fn warning(&self, message: &str) {
+        self.with(|b| match b {
+            Some(bar) => bar.suspend(|| errln!("warning: {message}")),
+            None => errln!("warning: {message}"),
+        });
+    }
+}
+
+/// Tuning progress: a spinner with the evaluation count and the best objective so far.
+struct TuneBar(indicatif::ProgressBar);
+
+impl mmauv::tune::Progress for TuneBar {
+    fn evaluated(&self, e: &mmauv::tune::Evaluation, best: f64) {
+        let gains: Vec<String> = e.gains.iter().map(|g| format!("{g:.4}")).collect();
+        self.0.set_message(format!(
+            "evaluation {}: J = {:.5} at [{}] ({}/{} runs succeed); best J = {best:.5}",
+            e.index,
+            e.objective,
+            gains.join(", "),
+            e.successes,
+            e.runs
+        ));
+        self.0.tick();
+    }
+}
+
+fn tune(
+    file: &std::path::Path,
+    out: Option<PathBuf>,
+    threads: Option<usize>,
+    plots: bool,
+    force: bool,
+) -> Result<u8, Failure> {
+    if threads == Some(0) {
+        return Err(Failure::input("--threads 0: expected at least 1"));
+    }
+    let spec = mmauv::tune::load(file).map_err(Failure::input)?;
+    let dir = out.unwrap_or_else(|| PathBuf::from("out").join(&spec.name));
+    errln!(
+        "tuning {} gain(s) of {} on {} runs of {} (seed {}), at most {} Nelder-Mead iterations; then verifying on {} runs of seed {}",
+        spec.gains.len(),
+        spec.start
+            .table
+            .get("kind")
+            .and_then(|v| v.as_str())
+            .unwrap_or("?"),
+        spec.runs,
+        spec.campaign.campaign.name,
+        spec.seed,
+        spec.iterations,
+        spec.verify_runs,
+        spec.verify_seed
+    );
+    use std::io::IsTerminal;
+    let bar = if std::io::stderr().is_terminal() {
+        indicatif::ProgressBar::new_spinner()
+    } else {
+        indicatif::ProgressBar::hidden()
+    };
+    let started = std::time::Instant::now();
+    let result = mmauv::tune::run(
+        &spec,
+        &dir,
+        &mmauv::tune::Options {
+            threads,
+            plots,
+            force,
+        },
+        stop_flag(),
+        &TuneBar(bar.clone()),
+        &Bars::default(),
+    );
+    bar.finish_and_clear();
+    let o = result.map_err(|e| match e {
+        mmauv::tune::TuneError::Interrupted
+        | mmauv::tune::TuneError::Compare(mmauv::compare::CompareError::Interrupted) => Failure {
+            code: 130,
+            message: e.to_string(),
+        },
+        e => Failure::input(e),
+    })?;
+    outln!(
+        "{} evaluations, {} iterations ({}) in {:.1} s",
+        o.evaluations,
+        o.iterations,
+        o.termination,
+        started.elapsed().as_secs_f64()
+    );
+    let show = |e: &mmauv::tune::Evaluation| {
+        let gains: Vec<String> = o
+            .keys
+            .iter()
+            .zip(&e.gains)
+            .map(|(k, g)| format!("{} = {g:.6}", k.join(" = ")))
+            .collect();
+        format!(
+            "{}: J = {:.5}, p{} {} = {}, mean s_c saturated {}, {}/{} runs succeed",
+            gains.join(", "),
+            e.objective,
+            o.objective.percentile,
+            o.objective.metric,
+            e.metric.map_or("-".into(), |v| format!("{v:.5}")),
+            e.saturation
+                .map_or("-".into(), |v| format!("{:.1}%", 100.0 * v)),
+            e.successes,
+            e.runs
+        )
+    };
+    outln!("  start: {}", show(&o.start));
+    outln!("  best:  {}", show(&o.best));
+    outln!("on the tuning campaign (seed {}):", o.tuning[1]);
+    print_comparison(&o.compare_tuning);
+    outln!(
+        "on the verification campaign (seed {}, unseen):",
+        o.verification[1]
+    );
+    print_comparison(&o.compare_verify);
+    outln!(
+        "wrote {}/: tuned.toml history.csv tune.json{} compare-tuning/ compare-verify/",
+        dir.display(),
+        if plots { " convergence.png" } else { "" }
+    );
+    Ok(0)
 }

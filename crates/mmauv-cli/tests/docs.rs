@@ -2,15 +2,16 @@
 //! from the code.
 //!
 //! - Every `sh`, `bash` and `console` code block is run by bash, in a scratch folder that links
-//!   the repository's `scenarios/`, `campaigns/` and `examples/`, with `cargo run --release --`
+//!   the repository's input folders ([`INPUT_FOLDERS`]), with `cargo run --release --`
 //!   and `mmauv` both calling the binary under test. Bash parses the lines, so an example that
 //!   brace expansion, globbing or word splitting would break fails here as it would for a user;
 //!   `failglob` makes an unquoted `[0]` that matches no file an error rather than a lucky pass.
 //!   Commands this test does not run are listed in [`NOT_RUN`] with the reason; any other
 //!   command fails the test.
-//! - Every `toml` block with a `name` is run: with `mmauv campaign` when it has `[[vary]]`
-//!   entries, else with `mmauv run`. A first line `# NAME.toml` names the file, so that the
-//!   text's commands can use it.
+//! - Every `toml` block with a `name` is run: with `mmauv tune` when it has `[[gain]]` entries
+//!   (with its `runs`, `verify_runs` and `iterations` made small), with `mmauv campaign` when it
+//!   has `[[vary]]` entries, else with `mmauv run`. A first line `# NAME.toml` names the file,
+//!   so that the text's commands can use it.
 //! - The `yaml` block's (Kubernetes) `mmauv` command is run for one index.
 //! - Inline commands in the text (a code span starting with `mmauv ` or `cargo run --release`)
 //!   are run after the blocks, in the order they appear, unless they hold a placeholder
@@ -38,6 +39,9 @@ const NOT_RUN: &[(&str, &str)] = &[
         "the Python module's development loop (.ci/run's Python step)",
     ),
 ];
+
+/// The repository's folders of input files the examples name.
+const INPUT_FOLDERS: [&str; 5] = ["scenarios", "campaigns", "examples", "compare", "tune"];
 
 fn repo() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
@@ -115,12 +119,10 @@ fn inline_spans(file: &str) -> Vec<(usize, String)> {
 /// A scratch folder with the repository's input folders linked in.
 fn workdir() -> tempfile::TempDir {
     let dir = tempfile::tempdir().unwrap();
-    for name in ["scenarios", "campaigns", "examples"] {
+    for name in INPUT_FOLDERS {
         let target = repo().join(name);
-        if target.exists() {
-            std::os::unix::fs::symlink(target.canonicalize().unwrap(), dir.path().join(name))
-                .unwrap();
-        }
+        assert!(target.is_dir(), "{name}/ is not in the repository");
+        std::os::unix::fs::symlink(target.canonicalize().unwrap(), dir.path().join(name)).unwrap();
     }
     dir
 }
@@ -248,7 +250,26 @@ fn every_example_of_the_readme_and_the_architecture_runs_as_written() {
                         .map_or_else(|| format!("example-{}.toml", block.line), String::from);
                     let path = dir.path().join(name);
                     std::fs::write(&path, &block.text).unwrap();
-                    let verb = if block.text.contains("[[vary]]") {
+                    let is_tune = block.text.contains("[[gain]]");
+                    if is_tune {
+                        // A tune file: its keys as written, its sizes made small (three
+                        // iterations over four runs), or the example would take minutes.
+                        let small: String = block
+                            .text
+                            .lines()
+                            .map(|l| match l.split(" = ").next() {
+                                Some("runs" | "verify_runs") => "runs = 4"
+                                    .replace("runs", l.split(" = ").next().unwrap_or("runs")),
+                                Some("iterations") => "iterations = 3".to_string(),
+                                _ => l.to_string(),
+                            })
+                            .collect::<Vec<_>>()
+                            .join("\n");
+                        std::fs::write(&path, small).unwrap();
+                    }
+                    let verb = if is_tune {
+                        "tune"
+                    } else if block.text.contains("[[vary]]") {
                         "campaign"
                     } else {
                         "run"

@@ -33,13 +33,26 @@ pub enum Holds {
     Run,
     /// A campaign, a shard of one, or a merge.
     Campaign,
+    /// A comparison of controllers (`mmauv compare`).
+    Comparison,
+    /// A tuning (`mmauv tune`).
+    Tuning,
 }
 
 impl Holds {
+    const ALL: [Holds; 4] = [
+        Holds::Run,
+        Holds::Campaign,
+        Holds::Comparison,
+        Holds::Tuning,
+    ];
+
     fn word(self) -> &'static str {
         match self {
             Holds::Run => "run",
             Holds::Campaign => "campaign",
+            Holds::Comparison => "comparison",
+            Holds::Tuning => "tuning",
         }
     }
 }
@@ -253,10 +266,19 @@ impl OutputDir {
                 foreign.insert(name);
             }
         }
-        if !foreign.is_empty() && !force {
+        // Inside mmauv's own folders too (a run kept in a campaign's `worst/`): a file put
+        // there by someone else would stop the folder from being replaced whole.
+        let mut inside = Vec::new();
+        for name in &own {
+            let sub = path.join(name);
+            if fs::symlink_metadata(&sub).is_ok_and(|m| m.is_dir()) {
+                foreign_in_tree(&sub, name, &mut inside).map_err(at(&sub))?;
+            }
+        }
+        if (!foreign.is_empty() || !inside.is_empty()) && !force {
             return Err(DirError::Foreign {
                 path: path.to_path_buf(),
-                names: foreign.into_iter().collect(),
+                names: foreign.into_iter().chain(inside).collect(),
             });
         }
         let mut dir = OutputDir {
@@ -360,7 +382,7 @@ impl OutputDir {
         }
         let path = self.path.join(name);
         let gone = match fs::symlink_metadata(&path) {
-            Ok(m) if m.is_dir() => fs::remove_dir_all(&path),
+            Ok(m) if m.is_dir() => remove_mmauv_tree(&path),
             Ok(_) => fs::remove_file(&path),
             Err(e) if e.kind() == io::ErrorKind::NotFound => Ok(()),
             Err(e) => Err(e),
@@ -385,6 +407,69 @@ impl OutputDir {
     }
 }
 
+/// Removes what mmauv wrote in a folder mmauv wrote (a run's folder inside a campaign, a
+/// comparison's per-controller folders), and the folder when nothing else is left in it: in a
+/// folder with a manifest, the files and folders it lists (and its lock, manifest and leftover
+/// temporary files); in a folder without one (a campaign's `worst/`), only its sub-folders
+/// that mmauv wrote. Anything else (a file a user put there) stays, and so does its folder.
+fn remove_mmauv_tree(dir: &Path) -> io::Result<()> {
+    let has_manifest = dir.join(MANIFEST).exists();
+    let own = match read_manifest(dir) {
+        Ok((_, own)) => own,
+        Err(_) => BTreeSet::new(),
+    };
+    for entry in fs::read_dir(dir)? {
+        let entry = entry?;
+        let name = entry.file_name().to_string_lossy().into_owned();
+        let path = entry.path();
+        let listed = has_manifest && own.contains(&name);
+        if entry.file_type()?.is_dir() {
+            if listed || path.join(MANIFEST).exists() {
+                remove_mmauv_tree(&path)?;
+            }
+        } else if listed || (has_manifest && (name == LOCK || is_leftover(&name))) {
+            fs::remove_file(&path)?;
+        }
+    }
+    if has_manifest {
+        fs::remove_file(dir.join(MANIFEST))?;
+    }
+    match fs::remove_dir(dir) {
+        // Something of someone else's is left: the folder stays with it.
+        Err(_) if fs::read_dir(dir)?.next().is_some() => Ok(()),
+        other => other,
+    }
+}
+
+/// Adds to `found` the paths (from `prefix`) of what is not mmauv's in a folder mmauv wrote,
+/// by the rules of [`remove_mmauv_tree`]: what that removal would leave.
+fn foreign_in_tree(dir: &Path, prefix: &str, found: &mut Vec<String>) -> io::Result<()> {
+    let has_manifest = dir.join(MANIFEST).exists();
+    let own = match read_manifest(dir) {
+        Ok((_, own)) => own,
+        Err(_) => BTreeSet::new(),
+    };
+    for entry in fs::read_dir(dir)? {
+        let entry = entry?;
+        let name = entry.file_name().to_string_lossy().into_owned();
+        let path = entry.path();
+        let listed = has_manifest && own.contains(&name);
+        let shown = format!("{prefix}/{name}");
+        if entry.file_type()?.is_dir() {
+            if listed || path.join(MANIFEST).exists() {
+                foreign_in_tree(&path, &shown, found)?;
+            } else {
+                found.push(shown + "/");
+            }
+        } else if !(listed
+            || (has_manifest && (name == LOCK || name == MANIFEST || is_leftover(&name))))
+        {
+            found.push(shown);
+        }
+    }
+    Ok(())
+}
+
 /// What the manifest of `dir` says: what the folder holds and the names mmauv wrote.
 fn read_manifest(dir: &Path) -> Result<(Option<Holds>, BTreeSet<String>), DirError> {
     let path = dir.join(MANIFEST);
@@ -400,8 +485,9 @@ fn read_manifest(dir: &Path) -> Result<(Option<Holds>, BTreeSet<String>), DirErr
             continue;
         }
         match line.strip_prefix("holds ") {
-            Some("run") => holds = Some(Holds::Run),
-            Some("campaign") => holds = Some(Holds::Campaign),
+            Some(word) if Holds::ALL.iter().any(|h| h.word() == word) => {
+                holds = Holds::ALL.into_iter().find(|h| h.word() == word);
+            }
             // A name is one path component: anything else is not mmauv's manifest entry.
             _ if !line.contains('/') && line != "." && line != ".." => {
                 own.insert(line.to_string());
@@ -459,6 +545,44 @@ mod tests {
         assert!(!is_leftover(".tmp-12"));
         assert!(!is_leftover(".notes.tmp-draft"));
         assert!(!is_leftover("x.tmp-12"));
+    }
+
+    /// Replacing a folder mmauv wrote removes what mmauv wrote in it, down the tree, and
+    /// nothing a user put there.
+    #[test]
+    fn removing_an_owned_folder_keeps_what_a_user_put_inside() {
+        let tmp = tempfile::tempdir().unwrap();
+        let mut top = OutputDir::open(tmp.path(), Holds::Campaign, false, &[]).unwrap();
+        let worst = top.claim("worst").unwrap();
+        for (run, user_file) in [("01-run3", false), ("02-run9", true)] {
+            let path = worst.join(run);
+            let mut d = OutputDir::open(&path, Holds::Run, false, &[]).unwrap();
+            d.write("summary.json", |f| f.write_all(b"{}")).unwrap();
+            drop(d);
+            if user_file {
+                std::fs::write(path.join("my-notes.txt"), "mine").unwrap();
+            }
+        }
+        std::fs::write(worst.join("README-mine.txt"), "mine").unwrap();
+        top.remove("worst").unwrap();
+        assert!(!worst.join("01-run3").exists(), "mmauv's own run is gone");
+        assert!(!worst.join("02-run9/summary.json").exists());
+        assert_eq!(
+            std::fs::read_to_string(worst.join("02-run9/my-notes.txt")).unwrap(),
+            "mine"
+        );
+        assert!(worst.join("README-mine.txt").exists());
+        assert!(!top.owns("worst"));
+        // With nothing of a user's inside, the folder goes whole.
+        let again = tmp.path().join("again");
+        let mut d = OutputDir::open(&again, Holds::Comparison, false, &[]).unwrap();
+        let sub = d.claim("pid").unwrap();
+        let mut r = OutputDir::open(&sub, Holds::Run, false, &[]).unwrap();
+        r.write("summary.json", |f| f.write_all(b"{}")).unwrap();
+        drop(r);
+        d.remove("pid").unwrap();
+        assert!(!sub.exists());
+        assert_eq!(holds(&again), Some(Holds::Comparison));
     }
 
     #[test]
