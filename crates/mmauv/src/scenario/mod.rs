@@ -103,6 +103,27 @@ pub struct CurrentSpec {
     pub y: Vec<Term>,
 }
 
+/// The hull's outline: what the report's animation and `mmauv animate` draw. It does not enter
+/// the dynamics (the masses, inertia and damping of `[vehicle]` are given directly).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Hull {
+    /// Hull length, m (`vehicle.length`).
+    pub length: f64,
+    /// Hull diameter, m (`vehicle.diameter`).
+    pub diameter: f64,
+    /// The keys of the two that the scenario did not give, so that their defaults were taken
+    /// (`"vehicle.length"`, `"vehicle.diameter"`): a drawing says its hull is assumed. Not
+    /// written to `scenario.toml`, which states both.
+    pub assumed: Vec<&'static str>,
+}
+
+impl Hull {
+    /// `vehicle.length` when not given, m (the paper gives no hull dimensions).
+    pub const DEFAULT_LENGTH: f64 = 2.0;
+    /// `vehicle.diameter` when not given, m.
+    pub const DEFAULT_DIAMETER: f64 = 0.4;
+}
+
 /// A validated scenario.
 ///
 /// Two scenarios are equal when their resolved TOML ([`Scenario::to_toml`]) is: the writer is
@@ -127,6 +148,8 @@ pub struct Scenario {
     pub w1_max: f64,
     /// Thrust limits.
     pub thruster: ThrusterLimits,
+    /// The hull's outline, for drawing only.
+    pub hull: Hull,
     /// Initial state.
     pub initial: State,
     /// Desired trajectory (`trajectory.kind`).

@@ -9,7 +9,7 @@ use mmauv_core::{
 use toml::Table;
 
 use super::reader::{Diagnostics, Rule, Section};
-use super::{CurrentSpec, DisturbanceSpec, Scenario, SimulationSettings, Term};
+use super::{CurrentSpec, DisturbanceSpec, Hull, Scenario, SimulationSettings, Term};
 use crate::noise::GaussMarkov;
 use crate::{controllers, plants, trajectories};
 
@@ -120,6 +120,31 @@ pub(super) fn read(root: &Table, base: &Path, d: &mut Diagnostics) -> Option<Sce
             Rule::NonNegative,
             "the hull's own mass, kg",
         ),
+    };
+    let assumed = [
+        ("length", "vehicle.length"),
+        ("diameter", "vehicle.diameter"),
+    ]
+    .into_iter()
+    .filter(|(key, _)| !sec.has(key))
+    .map(|(_, path)| path)
+    .collect();
+    let hull = Hull {
+        length: sec.num(
+            d,
+            "length",
+            Some(Hull::DEFAULT_LENGTH),
+            Rule::Positive,
+            "the hull length, m (for drawing only)",
+        ),
+        diameter: sec.num(
+            d,
+            "diameter",
+            Some(Hull::DEFAULT_DIAMETER),
+            Rule::Positive,
+            "the hull diameter, m (for drawing only)",
+        ),
+        assumed,
     };
     sec.finish(d);
 
@@ -240,6 +265,7 @@ pub(super) fn read(root: &Table, base: &Path, d: &mut Diagnostics) -> Option<Sce
         restitution,
         w1_max,
         thruster,
+        hull,
         initial,
         trajectory: trajectory?,
         controller: controller?,

@@ -533,6 +533,8 @@ n_rr = 90.0
 g = 9.8
 bg = 0.01
 hull_mass = 100.0
+length = 1.8
+diameter = 0.3
 [moving_mass]
 mass = 1.5
 slot_length = 0.3
@@ -610,4 +612,29 @@ y = [{ kind = "sine", amplitude = 0.02, omega = 0.03, phase = 0.04 }]
     assert_eq!(back["trajectory"]["phase"].as_float(), Some(0.5));
     assert_eq!(back["controller"]["w1c"].as_float(), Some(0.2));
     assert_eq!(parse_str(&s.to_toml()).unwrap().scenario, s);
+}
+
+#[test]
+fn hull_dimensions_default_say_so_and_are_written() {
+    let d = preset("paper-nominal");
+    assert_eq!((d.hull.length, d.hull.diameter), (2.0, 0.4));
+    assert_eq!(d.hull.assumed, ["vehicle.length", "vehicle.diameter"]);
+    let text = d.to_toml();
+    assert!(text.contains("length = 2.0") && text.contains("diameter = 0.4"));
+    // The resolved file states both, so read again nothing is assumed.
+    let again = parse_str(&text).unwrap().scenario;
+    assert_eq!((again.hull.length, again.hull.diameter), (2.0, 0.4));
+    assert!(again.hull.assumed.is_empty());
+    let given = parse_str("name = 'h'\n[vehicle]\nlength = 1.5\n").unwrap();
+    assert_eq!(given.scenario.hull.length, 1.5);
+    assert_eq!(given.scenario.hull.assumed, ["vehicle.diameter"]);
+    assert!(given.warnings.is_empty());
+    let p = problems(
+        "name = 'h'\n[vehicle]\nlength = 0\ndiameter = 'wide'\n",
+        &[],
+    );
+    let paths: Vec<&str> = p.iter().map(|p| p.path.as_str()).collect();
+    assert_eq!(paths, ["vehicle.length", "vehicle.diameter"]);
+    let short = parse_str("name = 'h'\n[vehicle]\nlength = 0.1\n").unwrap();
+    assert_eq!(short.warnings[0].path, "moving_mass.slot_length");
 }

@@ -141,6 +141,15 @@ pub(super) fn validate(s: &Scenario, d: &mut Diagnostics) {
             format!("= {}: expected inside the slot [-{half}, {half}] m, since moving_mass.end_stops = true", s.initial.s),
         );
     }
+    if s.model.moving_mass.slot_length > s.hull.length {
+        d.warn(
+            "moving_mass.slot_length",
+            format!(
+                "= {} is longer than the hull (vehicle.length = {} m): the report draws the slot out of the hull",
+                s.model.moving_mass.slot_length, s.hull.length
+            ),
+        );
+    }
     s.plant.check(s, d);
     s.trajectory.check(s, d);
     s.controller.check(s, d);

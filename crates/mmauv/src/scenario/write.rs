@@ -10,7 +10,7 @@ use mmauv_core::{
 };
 use toml::{Table, Value};
 
-use super::{CurrentSpec, DisturbanceSpec, Scenario, SimulationSettings, Term};
+use super::{CurrentSpec, DisturbanceSpec, Hull, Scenario, SimulationSettings, Term};
 
 /// A table of `(key, value)` pairs, in order.
 pub(crate) fn table<const N: usize>(pairs: [(&str, Value); N]) -> Table {
@@ -72,12 +72,19 @@ pub(super) fn to_toml(s: &Scenario) -> String {
         restitution,
         w1_max,
         thruster,
+        hull,
         initial,
         trajectory,
         controller,
         disturbance,
         current,
     } = s;
+    // `assumed` is not written: the resolved file states both dimensions.
+    let Hull {
+        length,
+        diameter,
+        assumed: _,
+    } = *hull;
     let SimulationSettings {
         duration,
         step,
@@ -144,6 +151,8 @@ pub(super) fn to_toml(s: &Scenario) -> String {
         ("g", float(g)),
         ("bg", float(bg)),
         ("hull_mass", float(hull_mass)),
+        ("length", float(length)),
+        ("diameter", float(diameter)),
     ]));
     let mut trajectory_table = table([("kind", Value::from(trajectory.kind()))]);
     trajectory.write(&mut trajectory_table);
