@@ -10,7 +10,7 @@
 // selector switches the animated run. Screenshots go to SCREENSHOT_DIR (default: screenshots/).
 // Ends with "N passed, M failed"; exit status 0 when all passed, 1 otherwise, 2 on bad usage.
 import { readFileSync, mkdirSync } from 'node:fs';
-import { basename, join } from 'node:path';
+import { basename, dirname, join } from 'node:path';
 import { inflateSync } from 'node:zlib';
 import { launch } from './browser.mjs';
 
@@ -99,7 +99,9 @@ function interp(run, name, t) {
 
 // ------------------------------------------------------------------ the checks
 async function checkReport(file, outDir, results) {
-  const name = basename(file).replace(/\.html?$/, '');
+  // mmauv names every report report.html: name it by its folder then (out/paper-nominal/report.html -> paper-nominal)
+  let name = basename(file).replace(/\.html?$/, '');
+  if (name === 'report') name = basename(dirname(file)) || name;
   const check = (ok, what, detail) => {
     results.push({ ok, what: `${name}: ${what}`, detail });
     console.log(`${ok ? 'ok  ' : 'FAIL'} ${name}: ${what}${!ok && detail ? ' -- ' + detail : ''}`);

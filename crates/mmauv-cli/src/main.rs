@@ -31,7 +31,7 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Run a scenario and write its time series, summary and plots.
+    /// Run a scenario and write its time series, summary, plots and HTML report.
     Run(RunArgs),
     /// List the presets.
     Presets,
@@ -53,7 +53,12 @@ enum Command {
         /// Skip the plots.
         #[arg(long)]
         no_plots: bool,
+        /// Skip the HTML reports (report.html).
+        #[arg(long)]
+        no_report: bool,
     },
+    /// Draw a stretch of a finished run as an animated GIF (the report's scene).
+    Animate(AnimateArgs),
     /// Validate a scenario without running it.
     Check {
         /// Preset name or TOML path.
@@ -79,6 +84,33 @@ struct RunArgs {
     /// Skip the plots (CSV, JSON and TOML only).
     #[arg(long)]
     no_plots: bool,
+    /// Skip the HTML report (report.html).
+    #[arg(long)]
+    no_report: bool,
+}
+
+#[derive(clap::Args)]
+struct AnimateArgs {
+    /// A run's output folder (with timeseries.csv and scenario.toml).
+    run_dir: PathBuf,
+    /// Start of the stretch, s of run time.
+    #[arg(long, value_name = "T0")]
+    from: f64,
+    /// End of the stretch, s of run time.
+    #[arg(long, value_name = "T1")]
+    to: f64,
+    /// Frames per second of the GIF.
+    #[arg(long, value_name = "N", default_value_t = 10.0)]
+    fps: f64,
+    /// Run seconds per second of the GIF (1: real time).
+    #[arg(long, value_name = "X", default_value_t = 2.0)]
+    speed: f64,
+    /// Width and height in pixels.
+    #[arg(long, value_name = "WxH", default_value = "600x300")]
+    size: String,
+    /// The GIF to write [default: RUN_DIR/animation.gif].
+    #[arg(long, value_name = "FILE")]
+    out: Option<PathBuf>,
 }
 
 #[derive(clap::Args)]
@@ -107,6 +139,9 @@ struct CampaignArgs {
     /// Skip the plots.
     #[arg(long)]
     no_plots: bool,
+    /// Skip the HTML reports (the campaign's and the kept runs' report.html).
+    #[arg(long)]
+    no_report: bool,
 }
 
 /// A failure with its exit code.
@@ -143,7 +178,16 @@ fn main() -> ExitCode {
             dirs,
             out,
             no_plots,
-        }) => merge(&dirs, out, !no_plots),
+            no_report,
+        }) => merge(
+            &dirs,
+            out,
+            &mmauv::Outputs {
+                plots: !no_plots,
+                report: !no_report,
+            },
+        ),
+        Some(Command::Animate(args)) => animate(&args),
         Some(Command::Show { preset }) => match presets::get(&preset)
             .or_else(|| campaign::PRESETS.iter().find(|p| p.name == preset))
         {
@@ -201,7 +245,11 @@ fn run(args: RunArgs) -> Result<u8, Failure> {
     let dir = args
         .out
         .unwrap_or_else(|| PathBuf::from("out").join(&s.name));
-    let result = mmauv::run_to_dir(s, &dir, !args.no_plots).map_err(Failure::input)?;
+    let outputs = mmauv::Outputs {
+        plots: !args.no_plots,
+        report: !args.no_report,
+    };
+    let result = mmauv::run_to_dir(s, &dir, &outputs).map_err(Failure::input)?;
     print_summary(&s.name, s.simulation.settle_time, &result.summary);
     let names: Vec<String> = result
         .files
@@ -347,6 +395,7 @@ fn run_campaign(args: CampaignArgs) -> Result<u8, Failure> {
         resume: args.resume,
         force: args.force,
         plots: !args.no_plots,
+        report: !args.no_report,
     };
     let total = c.total_runs();
     let mine = (0..total).filter(|i| i % shard[1] == shard[0]).count();
@@ -393,9 +442,10 @@ fn run_campaign(args: CampaignArgs) -> Result<u8, Failure> {
         } => {
             println!("{ran} runs in {secs:.1} s");
             print_aggregate(c, &a);
-            let plots = if opts.plots { " and plots" } else { "" };
+            let plots = if opts.plots { " plots" } else { "" };
+            let report = if opts.report { " report.html" } else { "" };
             println!(
-                "wrote {}/: runs.csv aggregate.json runs.jsonl{plots}",
+                "wrote {}/: runs.csv aggregate.json runs.jsonl{plots}{report}",
                 dir.display()
             );
             Ok(0)
@@ -403,12 +453,47 @@ fn run_campaign(args: CampaignArgs) -> Result<u8, Failure> {
     }
 }
 
-fn merge(dirs: &[PathBuf], out: Option<PathBuf>, plots: bool) -> Result<u8, Failure> {
+fn merge(dirs: &[PathBuf], out: Option<PathBuf>, outputs: &mmauv::Outputs) -> Result<u8, Failure> {
     let (loaded, _) = campaign::load_dir(&dirs[0]).map_err(Failure::input)?;
     let out = out.unwrap_or_else(|| PathBuf::from("out").join(&loaded.campaign.name));
-    let a = campaign::merge(dirs, &out, plots, &Bar::default()).map_err(Failure::input)?;
+    let a = campaign::merge(dirs, &out, outputs, &Bar::default()).map_err(Failure::input)?;
     print_aggregate(&loaded.campaign, &a);
     println!("wrote {}/", out.display());
+    Ok(0)
+}
+
+fn animate(args: &AnimateArgs) -> Result<u8, Failure> {
+    let size = args
+        .size
+        .split_once('x')
+        .and_then(|(w, h)| Some((w.trim().parse().ok()?, h.trim().parse().ok()?)))
+        .ok_or_else(|| {
+            Failure::input(format!(
+                "--size {}: expected WIDTHxHEIGHT in pixels, e.g. 600x300",
+                args.size
+            ))
+        })?;
+    let opts = mmauv::animate::Options {
+        from: args.from,
+        to: args.to,
+        fps: args.fps,
+        speed: args.speed,
+        size,
+    };
+    let out = args
+        .out
+        .clone()
+        .unwrap_or_else(|| args.run_dir.join("animation.gif"));
+    let a = mmauv::animate::animate(&args.run_dir, &opts, &out).map_err(Failure::input)?;
+    println!(
+        "wrote {}: {} frames, {:.1} s at {} frames a second, x{}, {} KB",
+        out.display(),
+        a.frames,
+        a.frames as f64 * a.delay_cs as f64 / 100.0,
+        100.0 / a.delay_cs as f64,
+        args.speed,
+        a.bytes / 1000
+    );
     Ok(0)
 }
 

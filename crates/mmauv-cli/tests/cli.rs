@@ -94,6 +94,23 @@ fn run_writes_every_output_and_each_parses() {
             "{stem}.svg"
         );
     }
+    let report = std::fs::read_to_string(run.join("report.html")).unwrap();
+    assert!(
+        report.starts_with("<!doctype html>"),
+        "report.html is a page"
+    );
+    assert!(
+        report.contains(
+            r#"<script type="application/json" id="mmauv-data">{"format":"mmauv-report""#
+        ),
+        "report.html holds its data"
+    );
+    assert!(
+        (500_000..2_000_000).contains(&report.len()),
+        "report.html: {} bytes",
+        report.len()
+    );
+    assert!(stdout.contains("report.html summary.json"), "{stdout}");
     // Nothing temporary is left behind.
     let leftovers: Vec<_> = std::fs::read_dir(&run)
         .unwrap()
@@ -155,7 +172,12 @@ fn show_then_run_of_the_printed_toml_gives_the_presets_result() {
         let a = mmauv(&["run", preset, "--out", "a", "--no-plots"], dir.path());
         let b = mmauv(&["run", &file, "--out", "b", "--no-plots"], dir.path());
         assert!(a.status.success() && b.status.success());
-        for f in ["timeseries.csv", "summary.json", "scenario.toml"] {
+        for f in [
+            "timeseries.csv",
+            "summary.json",
+            "scenario.toml",
+            "report.html",
+        ] {
             let (x, y) = (
                 std::fs::read(dir.path().join("a").join(f)).unwrap(),
                 std::fs::read(dir.path().join("b").join(f)).unwrap(),
@@ -240,6 +262,85 @@ fn an_unwritable_output_location_is_reported_before_the_run() {
     assert!(err.contains("cannot write file/sub"), "{err}");
 }
 
+#[test]
+fn no_report_skips_the_report_and_animate_draws_a_gif_of_a_stretch() {
+    let dir = tempfile::tempdir().unwrap();
+    let args = ["run", "paper-robustness", "--set", "simulation.duration=60"];
+    let out = mmauv(
+        &[&args[..], &["--out", "r", "--no-plots", "--no-report"]].concat(),
+        dir.path(),
+    );
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let run = dir.path().join("r");
+    assert!(run.join("summary.json").exists() && !run.join("report.html").exists());
+
+    let out = mmauv(
+        &[
+            "animate", "r", "--from", "20", "--to", "30", "--fps", "10", "--size", "300x200",
+        ],
+        dir.path(),
+    );
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    assert!(
+        text(&out.stdout).contains("51 frames, 5.1 s at 10 frames a second, x2"),
+        "{}",
+        text(&out.stdout)
+    );
+    let gif = std::fs::read(run.join("animation.gif")).unwrap();
+    assert!(
+        gif.starts_with(b"GIF89a") && gif.ends_with(b";"),
+        "a whole GIF"
+    );
+    assert_eq!(&gif[6..10], &[44, 1, 200, 0], "300 x 200 px");
+    let again = mmauv(
+        &[
+            "animate", "r", "--from", "20", "--to", "30", "--fps", "10", "--size", "300x200",
+            "--out", "b.gif",
+        ],
+        dir.path(),
+    );
+    assert!(again.status.success());
+    assert!(
+        std::fs::read(dir.path().join("b.gif")).unwrap() == gif,
+        "the same bytes every time"
+    );
+
+    for (bad, says) in [
+        (&["--from", "30", "--to", "20"][..], "expected from < to"),
+        (
+            &["--from", "20", "--to", "90"][..],
+            "the run spans t = 0 to 60 s",
+        ),
+        (&["--from", "0", "--to", "10", "--fps", "0"][..], "--fps 0"),
+        (
+            &["--from", "0", "--to", "10", "--size", "big"][..],
+            "--size big",
+        ),
+        (
+            &["--from", "0", "--to", "60", "--fps", "50", "--speed", "0.1"][..],
+            "at most 3000",
+        ),
+    ] {
+        let out = mmauv(&[&["animate", "r"][..], bad].concat(), dir.path());
+        assert_eq!(out.status.code(), Some(2), "{bad:?}");
+        assert!(
+            text(&out.stderr).contains(says),
+            "{bad:?}: {}",
+            text(&out.stderr)
+        );
+    }
+    let out = mmauv(
+        &["animate", "nowhere", "--from", "0", "--to", "1"],
+        dir.path(),
+    );
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        text(&out.stderr).contains("cannot read nowhere/scenario.toml"),
+        "{}",
+        text(&out.stderr)
+    );
+}
+
 const SMALL_CAMPAIGN: &str = r#"
 name = "cli-mc"
 base = "paper-robustness"
@@ -265,6 +366,8 @@ fn same_outputs(a: &Path, b: &Path) {
         "aggregate.json",
         "envelope.svg",
         "histograms.svg",
+        // with the PNG plots embedded and the kept run playable
+        "report.html",
     ] {
         let (x, y) = (
             std::fs::read(a.join(f)).unwrap(),
@@ -276,6 +379,25 @@ fn same_outputs(a: &Path, b: &Path) {
             a.display(),
             b.display()
         );
+    }
+    // The kept run, written again in full.
+    let worst = |d: &Path| {
+        let mut runs: Vec<_> = std::fs::read_dir(d.join("worst"))
+            .unwrap()
+            .map(|e| e.unwrap().path())
+            .collect();
+        runs.sort();
+        runs
+    };
+    let (wa, wb) = (worst(a), worst(b));
+    assert_eq!(wa.len(), 1);
+    assert_eq!(wa[0].file_name(), wb[0].file_name());
+    for f in ["report.html", "summary.json", "mass.png"] {
+        let (x, y) = (
+            std::fs::read(wa[0].join(f)).unwrap(),
+            std::fs::read(wb[0].join(f)).unwrap(),
+        );
+        assert!(x == y, "worst run's {f} differs");
     }
 }
 

@@ -41,6 +41,7 @@ fn campaigns(c: &mut Criterion) {
                     resume: false,
                     force: false,
                     plots: false,
+                    report: false,
                 };
                 mmauv::campaign::run(&loaded, dir.path(), &opts, &AtomicBool::new(false), &())
                     .expect("runs")

@@ -139,9 +139,21 @@ fn outputs(c: &mut Criterion) {
     g.bench_function("four plots, PNG and SVG", |b| {
         b.iter(|| mmauv::plot::run_plots(dir.path(), &nominal, &buffer).expect("plots"))
     });
+    let mut metrics = mmauv::metrics::Metrics::new(&nominal);
+    let mut track = mmauv::report::TrackRecorder::default();
+    let outcome = sim::simulate(&nominal, &mut (&mut metrics, &mut track)).expect("runs");
+    let run = mmauv::report::Run::new(&nominal, &metrics.summary(&outcome), track.finish());
     g.bench_function(
-        "mmauv run paper-nominal (simulation, CSV, JSON, plots)",
-        |b| b.iter(|| mmauv::run_to_dir(&nominal, dir.path(), true).expect("run")),
+        "report.html of the run (JSON and page, from its track)",
+        |b| b.iter(|| mmauv::report::Page::run(black_box(run.clone())).html()),
+    );
+    g.bench_function(
+        "mmauv run paper-nominal (simulation, CSV, JSON, plots, report)",
+        |b| {
+            b.iter(|| {
+                mmauv::run_to_dir(&nominal, dir.path(), &mmauv::Outputs::default()).expect("run")
+            })
+        },
     );
     g.finish();
 }

@@ -15,6 +15,9 @@
 //!   that keeps them in memory; [`output`]: streaming CSV and atomic file writing;
 //!   [`buffer`]: the bounded buffer the plots are drawn from; `plot` (feature `plots`, on by
 //!   default): PNG and SVG plots.
+//! - [`report`]: the self-contained HTML report (`report.html`) that plays a run's motion
+//!   beside its plots, for a run, a campaign or a comparison; `animate` (feature `plots`): the
+//!   same scene as an animated GIF.
 //! - [`run_to_dir`]: all of it for one scenario, as `mmauv run` does.
 //! - [`campaign`]: Monte Carlo campaigns and sweeps over many runs, in parallel, shardable and
 //!   resumable; [`noise`]: the random disturbance terms they disperse.
@@ -29,6 +32,8 @@
 //! ```
 #![deny(clippy::print_stdout, clippy::print_stderr)]
 
+#[cfg(feature = "plots")]
+pub mod animate;
 pub mod buffer;
 pub mod campaign;
 pub mod columns;
@@ -40,6 +45,7 @@ pub mod output;
 pub mod plants;
 #[cfg(feature = "plots")]
 pub mod plot;
+pub mod report;
 pub mod scenario;
 pub mod sim;
 pub mod trajectories;
@@ -52,6 +58,7 @@ pub use mmauv_core as core;
 use buffer::PlotBuffer;
 use metrics::{Metrics, Summary};
 use output::{AtomicFile, CsvWriter, OutputError, at};
+use report::TrackRecorder;
 use scenario::Scenario;
 use sim::{Outcome, SetupError, Simulation};
 
@@ -79,32 +86,70 @@ pub struct RunResult {
     pub summary: Summary,
     /// The files written.
     pub files: Vec<PathBuf>,
+    /// The run as its report plays it, when the report was written: what a campaign's or a
+    /// comparison's page shows of it ([`report::campaign`], [`report::compare`]).
+    pub report: Option<report::Run>,
 }
 
 /// True when this build draws plots (the `plots` feature).
 pub const HAS_PLOTS: bool = cfg!(feature = "plots");
 
+/// What [`run_to_dir`] writes besides `timeseries.csv`, `scenario.toml` and `summary.json`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Outputs {
+    /// The plots, PNG and SVG (the `plots` feature).
+    pub plots: bool,
+    /// `report.html`, the run's self-contained HTML report ([`report`]).
+    pub report: bool,
+}
+
+impl Default for Outputs {
+    /// Everything this build can write.
+    fn default() -> Self {
+        Outputs {
+            plots: HAS_PLOTS,
+            report: true,
+        }
+    }
+}
+
 /// Runs `scenario` and writes its outputs into `dir` (created if needed, and checked for
 /// writing before the run starts): `timeseries.csv` streamed as the run goes, `scenario.toml`,
-/// the plots when `plots`, and `summary.json` last. A run that diverges writes everything up to
-/// the divergence and says so in `summary.json`.
-pub fn run_to_dir(scenario: &Scenario, dir: &Path, plots: bool) -> Result<RunResult, RunError> {
+/// the plots and `report.html` as `outputs` asks, and `summary.json` last. A run that diverges
+/// writes everything up to the divergence and says so in `summary.json`.
+pub fn run_to_dir(
+    scenario: &Scenario,
+    dir: &Path,
+    outputs: &Outputs,
+) -> Result<RunResult, RunError> {
+    let Outputs {
+        plots,
+        report: with_report,
+    } = *outputs;
     if plots && !HAS_PLOTS {
         return Err(RunError::NoPlots);
     }
     output::prepare_dir(dir)?;
     let summary_path = dir.join("summary.json");
     output::remove_if_present(&summary_path)?;
+    let report_path = dir.join("report.html");
+    if !with_report {
+        // A report left from an earlier run would not be of this one.
+        output::remove_if_present(&report_path)?;
+    }
     let csv_path = dir.join("timeseries.csv");
     let csv_file = AtomicFile::create(&csv_path).map_err(at(&csv_path))?;
     let simulation = Simulation::new(scenario)?;
     let mut recorder = (
         CsvWriter::new(csv_file),
         Metrics::new(scenario),
-        plots.then(PlotBuffer::default),
+        (
+            plots.then(PlotBuffer::default),
+            with_report.then(TrackRecorder::default),
+        ),
     );
     let outcome = simulation.run(&mut recorder);
-    let (csv, metrics, buffer) = recorder;
+    let (csv, metrics, (buffer, track)) = recorder;
     csv.finish()
         .and_then(AtomicFile::commit)
         .map_err(at(&csv_path))?;
@@ -121,6 +166,11 @@ pub fn run_to_dir(scenario: &Scenario, dir: &Path, plots: bool) -> Result<RunRes
     let _ = buffer;
     let mut summary = metrics.summary(&outcome);
     summary.scenario_sha256 = Some(scenario.sha256());
+    let report = track.map(|track| report::Run::new(scenario, &summary, track.finish()));
+    if let Some(run) = &report {
+        report::Page::run(run.clone()).write(&report_path)?;
+        files.push(report_path);
+    }
     let json = serde_json::to_string_pretty(&summary).map_err(|e| at(&summary_path)(e.into()))?;
     output::write_atomic(&summary_path, |f| {
         f.write_all(json.as_bytes())?;
@@ -132,5 +182,6 @@ pub fn run_to_dir(scenario: &Scenario, dir: &Path, plots: bool) -> Result<RunRes
         outcome,
         summary,
         files,
+        report,
     })
 }

@@ -36,9 +36,11 @@ pub mod colors {
 }
 use colors::{BLUE, GREEN, GREY, ORANGE, PURPLE, VERMILLION};
 
-const FONT: &str = "sans-serif";
+/// The family name the embedded fonts are registered under.
+pub(crate) const FONT: &str = "sans-serif";
 
-fn register_fonts() {
+/// Registers the embedded DejaVu Sans (regular and bold) with plotters, once.
+pub(crate) fn register_fonts() {
     static ONCE: Once = Once::new();
     ONCE.call_once(|| {
         // The embedded fonts are valid TrueType files; a failure here is a build defect.

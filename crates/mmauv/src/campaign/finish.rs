@@ -1,5 +1,6 @@
-//! Finishing a complete campaign from its journal: `runs.csv`, `aggregate.json`, the plots and
-//! the worst runs in full; and merging the shard folders of one campaign into its whole.
+//! Finishing a complete campaign from its journal: `runs.csv`, `aggregate.json`, the plots, the
+//! worst runs in full and `report.html`; and merging the shard folders of one campaign into its
+//! whole.
 
 use std::collections::BTreeMap;
 use std::fs::{self, File};
@@ -13,15 +14,15 @@ use super::journal::{self, RunRecord, RunStatus};
 use super::spec::Campaign;
 use super::stats::{self, Envelope, MetricStats};
 use super::{CampaignFailure, Progress, io_at};
-use crate::RunError;
 use crate::metrics::Summary;
 use crate::output::write_atomic;
+use crate::{Outputs, RunError, report};
 
 /// Merges the shard folders `dirs` of one campaign into `out` and finishes it.
 pub fn merge(
     dirs: &[PathBuf],
     out: &Path,
-    plots: bool,
+    outputs: &Outputs,
     progress: &dyn Progress,
 ) -> Result<Aggregate, CampaignFailure> {
     let Some(first) = dirs.first() else {
@@ -78,7 +79,7 @@ pub fn merge(
         )));
     }
     write_identity(&loaded, &loaded.state([0, 1]), out)?;
-    finish(&loaded, out, plots)
+    finish(&loaded, out, outputs)
 }
 
 /// `aggregate.json`.
@@ -128,9 +129,15 @@ pub struct Worst {
 }
 
 /// Writes a complete campaign's outputs from its journal: `runs.csv` (sorted by index),
-/// `aggregate.json`, plots, and the worst runs in full. The journal stays as it is: in the
-/// order the runs finished.
-pub fn finish(loaded: &Loaded, dir: &Path, plots: bool) -> Result<Aggregate, CampaignFailure> {
+/// `aggregate.json`, plots, the worst runs in full and `report.html`, as `outputs` asks (the
+/// worst runs get the same outputs). The journal stays as it is: in the order the runs
+/// finished.
+pub fn finish(
+    loaded: &Loaded,
+    dir: &Path,
+    outputs: &Outputs,
+) -> Result<Aggregate, CampaignFailure> {
+    let Outputs { plots, report } = *outputs;
     let c = &loaded.campaign;
     let total = c.total_runs();
     // One pass over the journal: the envelope is summed as records come, and each record keeps
@@ -182,17 +189,27 @@ pub fn finish(loaded: &Loaded, dir: &Path, plots: bool) -> Result<Aggregate, Cam
     let worst_dir = dir.join("worst");
     let _ = fs::remove_dir_all(&worst_dir);
     let mut worst = Vec::new();
+    // The kept runs the report plays, decimated at once for a page of several runs.
+    let mut playable = Vec::new();
+    let rows = report::rows_per_run(c.keep_worst.min(report::PLAYABLE_RUNS));
     for (rank, r) in order.iter().take(c.keep_worst).enumerate() {
         let folder = format!("worst/{:02}-run{}", rank + 1, r.i);
+        let mut run = None;
         if let (_, Ok(s)) = c.scenario(r.i) {
-            crate::run_to_dir(&s, &dir.join(&folder), plots).map_err(|e| match e {
-                RunError::Output(e) => CampaignFailure::Io {
-                    path: e.path,
-                    source: e.source,
-                },
-                other => CampaignFailure::Input(format!("{folder}: {other}")),
-            })?;
+            let result =
+                crate::run_to_dir(&s, &dir.join(&folder), outputs).map_err(|e| match e {
+                    RunError::Output(e) => CampaignFailure::Io {
+                        path: e.path,
+                        source: e.source,
+                    },
+                    other => CampaignFailure::Input(format!("{folder}: {other}")),
+                })?;
+            run = result.report.filter(|_| rank < report::PLAYABLE_RUNS);
         }
+        if let Some(run) = &mut run {
+            run.track.decimate_to(rows);
+        }
+        playable.push(run);
         worst.push(Worst {
             index: r.i,
             value: r.metric(c.keep_by),
@@ -221,17 +238,42 @@ pub fn finish(loaded: &Loaded, dir: &Path, plots: bool) -> Result<Aggregate, Cam
         f.write_all(b"\n")
     })
     .map_err(io_at(&agg_path))?;
+    let mut images = Vec::new();
     #[cfg(feature = "plots")]
     if plots {
-        super::plots::campaign_plots(dir, c, &records, &envelope).map_err(|e| {
-            CampaignFailure::Io {
-                path: e.path,
-                source: e.source,
-            }
-        })?;
+        let mut written =
+            super::plots::campaign_plots(dir, c, &records, &envelope).map_err(|e| {
+                CampaignFailure::Io {
+                    path: e.path,
+                    source: e.source,
+                }
+            })?;
+        written.retain(|p| p.extension().is_some_and(|e| e == "png"));
+        written.sort();
+        for png in written {
+            let bytes = fs::read(&png).map_err(|source| CampaignFailure::Read {
+                path: png.clone(),
+                source,
+            })?;
+            let title = png.file_stem().map(|s| s.to_string_lossy().into_owned());
+            images.push(report::Image::png(&title.unwrap_or_default(), &bytes));
+        }
     }
     #[cfg(not(feature = "plots"))]
     let _ = (plots, &envelope);
+    let report_path = dir.join("report.html");
+    let failed = |e: crate::output::OutputError| CampaignFailure::Io {
+        path: e.path,
+        source: e.source,
+    };
+    if report {
+        report::campaign(c, &aggregate, images, playable)
+            .write(&report_path)
+            .map_err(failed)?;
+    } else {
+        // A report left from an earlier finish would not be of this one.
+        crate::output::remove_if_present(&report_path).map_err(failed)?;
+    }
     Ok(aggregate)
 }
 

@@ -7,16 +7,16 @@
 //!   all of a folder's outstanding runs on a rayon pool;
 //! - [`journal`]: `runs.jsonl`, one [`RunRecord`] per line, appended as runs finish;
 //! - [`folder`]: what identifies a campaign folder, and loading campaigns;
-//! - [`finish`](mod@finish): `runs.csv`, `aggregate.json`, the plots and the worst runs in full;
-//!   merging shards.
+//! - [`finish`](mod@finish): `runs.csv`, `aggregate.json`, the plots, the worst runs in full and
+//!   `report.html`; merging shards.
 //!
 //! On disk, a campaign folder holds:
 //! - `campaign.toml` (the campaign as given), `base.toml` (the base scenario resolved, with the
 //!   fixed overrides applied) and `state.json` (fingerprint, size, shard): what identifies it;
 //! - `runs.jsonl`: the journal. An interrupted campaign resumes from it; shards are merged from
 //!   theirs.
-//! - once complete: `runs.csv`, `aggregate.json`, the plots, and `worst/` with the runs kept in
-//!   full.
+//! - once complete: `runs.csv`, `aggregate.json`, the plots, `report.html`, and `worst/` with
+//!   the runs kept in full.
 //!
 //! A run keeps its metrics and a 402-number summary of its error history (the envelope bins),
 //! never its time series: memory per run is about 2 KB whatever the run's length; the runs
@@ -120,6 +120,8 @@ pub struct Options {
     pub force: bool,
     /// Write plots.
     pub plots: bool,
+    /// Write `report.html` (the campaign's and each kept run's).
+    pub report: bool,
 }
 
 /// How [`run`] ended.
@@ -213,7 +215,11 @@ pub fn run(
             aggregate: None,
         });
     }
-    let aggregate = finish(loaded, dir, opts.plots)?;
+    let outputs = crate::Outputs {
+        plots: opts.plots,
+        report: opts.report,
+    };
+    let aggregate = finish(loaded, dir, &outputs)?;
     Ok(Ended::Complete {
         ran,
         aggregate: Some(aggregate),

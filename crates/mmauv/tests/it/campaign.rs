@@ -43,6 +43,7 @@ fn opts(threads: usize, shard: [u64; 2]) -> Options {
         resume: false,
         force: false,
         plots: false,
+        report: true,
     }
 }
 
@@ -51,7 +52,7 @@ fn read(dir: &Path, name: &str) -> Vec<u8> {
 }
 
 // runs.jsonl is the journal, in the order runs finished: not compared.
-const OUTPUTS: [&str; 2] = ["runs.csv", "aggregate.json"];
+const OUTPUTS: [&str; 3] = ["runs.csv", "aggregate.json", "report.html"];
 
 #[test]
 fn results_are_identical_for_any_thread_count_and_sharding() {
@@ -76,7 +77,11 @@ fn results_are_identical_for_any_thread_count_and_sharding() {
         ));
     }
     let merged = tmp.path().join("merged");
-    campaign::merge(&shards, &merged, false, &()).unwrap();
+    let outputs = mmauv::Outputs {
+        plots: false,
+        report: true,
+    };
+    campaign::merge(&shards, &merged, &outputs, &()).unwrap();
     for f in OUTPUTS {
         let reference = read(&one, f);
         assert!(reference == read(&two, f), "{f}: 1 vs 2 threads");
@@ -85,9 +90,45 @@ fn results_are_identical_for_any_thread_count_and_sharding() {
             "{f}: unsharded vs 3 merged shards"
         );
     }
-    // The kept worst run was run again in full.
+    // The kept worst run was run again in full, and is playable in the campaign's report.
     let worst: Vec<_> = std::fs::read_dir(one.join("worst")).unwrap().collect();
     assert_eq!(worst.len(), 1);
+    let folder = worst[0].as_ref().unwrap().path();
+    assert!(folder.join("report.html").exists());
+    let html = String::from_utf8(read(&one, "report.html")).unwrap();
+    let at = html.find(r#"id="mmauv-data">"#).unwrap() + 16;
+    let json = &html[at..at + html[at..].find("</script>").unwrap()];
+    let data: serde_json::Value = serde_json::from_str(json).unwrap();
+    assert_eq!(data["kind"], "campaign");
+    let titles: Vec<&str> = data["tables"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|t| t["title"].as_str().unwrap())
+        .collect();
+    assert_eq!(
+        titles,
+        [
+            "Outcome",
+            "Kept runs (worst by max_abs_ey_settled), playable below",
+            "Chosen metrics over the 24 runs",
+            "Every metric over the 24 runs"
+        ]
+    );
+    let run = &data["runs"][0];
+    let name = folder.file_name().unwrap().to_string_lossy().into_owned();
+    assert_eq!(run["id"], name.as_str());
+    let index = name.split("-run").nth(1).unwrap();
+    assert!(
+        run["label"]
+            .as_str()
+            .unwrap()
+            .starts_with(&format!("worst #1: run {index} (max_abs_ey_settled = ")),
+        "{}",
+        run["label"]
+    );
+    assert_eq!(run["rows"], 2001);
+    assert_eq!(data["images"], serde_json::json!([]), "no plots asked");
 }
 
 #[test]

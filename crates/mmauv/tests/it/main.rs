@@ -2,6 +2,7 @@
 //!
 //! - `paper`: `paper_*` tests of the paper's claims (Section 4) and of what it leaves out.
 //! - `regress`: `regress_*` values pinned from our own earlier runs (how each was made is said).
+//! - `report`: the HTML report's page, its data, its size bound and the comparison page.
 //! - `runs`: determinism, divergence, open-loop and other trajectories through the library.
 //! - `props`: property tests that no input panics: random `--set` overrides run or fail cleanly,
 //!   mutated preset files parse or fail with key paths (the fuzz targets in `fuzz/` go further).
@@ -10,5 +11,6 @@ mod campaign;
 mod paper;
 mod props;
 mod regress;
+mod report;
 mod runs;
 mod util;
