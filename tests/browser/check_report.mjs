@@ -243,6 +243,7 @@ async function checkReport(file, outDir, results) {
 
     // 5. keyboard: space plays and pauses, the arrow steps one sample
     await page.locator('h1').click();
+    await V('setSpeed', 1); // real time, so that a short run (a divergence) does not end meanwhile
     await V('setTime', t0 + 0.5 * span);
     await page.keyboard.press('Space');
     const playing = await V('playing');

@@ -15,8 +15,8 @@
 //!
 //! *Why a hand-written viewer and no plotting library:* every report carries its viewer, so a
 //! library would be inlined into every page and have to be kept up to date; the viewer needs a
-//! 2D canvas, four line plots with a cursor, and a few controls, about 1,000 lines of plain
-//! JavaScript (42 KB, 4% of a 1000 s run's page).
+//! 2D canvas, four line plots with a cursor, and a few controls: about 900 lines of plain
+//! JavaScript (42 KB, 4% of a 1000 s run's page), with no build step.
 
 mod kinds;
 mod track;
