@@ -238,6 +238,7 @@ pub fn finish(
         f.write_all(b"\n")
     })
     .map_err(io_at(&agg_path))?;
+    // The PNG plots, embedded in the report.
     let mut images = Vec::new();
     #[cfg(feature = "plots")]
     if plots {
@@ -260,7 +261,7 @@ pub fn finish(
         }
     }
     #[cfg(not(feature = "plots"))]
-    let _ = (plots, &envelope);
+    let _ = (plots, &envelope, &mut images);
     let report_path = dir.join("report.html");
     let failed = |e: crate::output::OutputError| CampaignFailure::Io {
         path: e.path,
