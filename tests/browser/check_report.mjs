@@ -10,7 +10,7 @@
 // selector switches the animated run. Screenshots go to SCREENSHOT_DIR (default: screenshots/).
 // Ends with "N passed, M failed"; exit status 0 when all passed, 1 otherwise, 2 on bad usage.
 import { readFileSync, mkdirSync } from 'node:fs';
-import { basename, join } from 'node:path';
+import { basename, dirname, join } from 'node:path';
 import { inflateSync } from 'node:zlib';
 import { launch } from './browser.mjs';
 
@@ -99,7 +99,9 @@ function interp(run, name, t) {
 
 // ------------------------------------------------------------------ the checks
 async function checkReport(file, outDir, results) {
-  const name = basename(file).replace(/\.html?$/, '');
+  // mmauv names every report report.html: name it by its folder then (out/paper-nominal/report.html -> paper-nominal)
+  let name = basename(file).replace(/\.html?$/, '');
+  if (name === 'report') name = basename(dirname(file)) || name;
   const check = (ok, what, detail) => {
     results.push({ ok, what: `${name}: ${what}`, detail });
     console.log(`${ok ? 'ok  ' : 'FAIL'} ${name}: ${what}${!ok && detail ? ' -- ' + detail : ''}`);
@@ -241,6 +243,7 @@ async function checkReport(file, outDir, results) {
 
     // 5. keyboard: space plays and pauses, the arrow steps one sample
     await page.locator('h1').click();
+    await V('setSpeed', 1); // real time, so that a short run (a divergence) does not end meanwhile
     await V('setTime', t0 + 0.5 * span);
     await page.keyboard.press('Space');
     const playing = await V('playing');

@@ -75,7 +75,7 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Run a scenario and write its time series, summary and plots.
+    /// Run a scenario and write its time series, summary, plots and HTML report.
     Run(RunArgs),
     /// List the presets.
     Presets,
@@ -101,6 +101,9 @@ enum Command {
         /// (the shards are never touched, and never an input).
         #[arg(long)]
         force: bool,
+        /// Skip the HTML reports (report.html).
+        #[arg(long)]
+        no_report: bool,
     },
     /// Compare controllers on one scenario, or over a campaign: compare.csv, compare.json,
     /// overlay plots, and each controller's run in its own folder.
@@ -119,11 +122,16 @@ enum Command {
         /// Skip the plots.
         #[arg(long)]
         no_plots: bool,
+        /// Skip the comparisons' HTML reports (report.html).
+        #[arg(long)]
+        no_report: bool,
         /// Write beside files mmauv did not write in the output folder (never over them; an
         /// earlier tuning of mmauv's there is replaced in any case).
         #[arg(long)]
         force: bool,
     },
+    /// Draw a stretch of a finished run as an animated GIF (the report's scene).
+    Animate(AnimateArgs),
     /// Validate a scenario, or a campaign (a dry run: every entry tried at its extremes), without
     /// running it.
     Check {
@@ -153,6 +161,33 @@ struct RunArgs {
     /// Write into a folder that holds files mmauv did not write (beside them, never over them).
     #[arg(long)]
     force: bool,
+    /// Skip the HTML report (report.html).
+    #[arg(long)]
+    no_report: bool,
+}
+
+#[derive(clap::Args)]
+struct AnimateArgs {
+    /// A run's output folder (with timeseries.csv and scenario.toml).
+    run_dir: PathBuf,
+    /// Start of the stretch, s of run time.
+    #[arg(long, value_name = "T0")]
+    from: f64,
+    /// End of the stretch, s of run time.
+    #[arg(long, value_name = "T1")]
+    to: f64,
+    /// Frames per second of the GIF.
+    #[arg(long, value_name = "N", default_value_t = 10.0)]
+    fps: f64,
+    /// Run seconds per second of the GIF (1: real time).
+    #[arg(long, value_name = "X", default_value_t = 2.0)]
+    speed: f64,
+    /// Width and height in pixels.
+    #[arg(long, value_name = "WxH", default_value = "600x300")]
+    size: String,
+    /// The GIF to write [default: RUN_DIR/animation.gif].
+    #[arg(long, value_name = "FILE")]
+    out: Option<PathBuf>,
 }
 
 #[derive(clap::Args)]
@@ -181,6 +216,9 @@ struct CampaignArgs {
     /// Skip the plots.
     #[arg(long)]
     no_plots: bool,
+    /// Skip the HTML reports (the campaign's and the kept runs' report.html).
+    #[arg(long)]
+    no_report: bool,
 }
 
 #[derive(clap::Args)]
@@ -209,6 +247,9 @@ struct CompareArgs {
     /// Skip the plots.
     #[arg(long)]
     no_plots: bool,
+    /// Skip the HTML reports (report.html).
+    #[arg(long)]
+    no_report: bool,
     /// Write beside files mmauv did not write in the output folder (never over them; an
     /// earlier comparison of mmauv's there is replaced in any case).
     #[arg(long)]
@@ -250,7 +291,17 @@ fn main() -> ExitCode {
             out,
             no_plots,
             force,
-        }) => merge(&dirs, out, !no_plots, force),
+            no_report,
+        }) => merge(
+            &dirs,
+            out,
+            &mmauv::Outputs {
+                plots: !no_plots,
+                report: !no_report,
+            },
+            force,
+        ),
+        Some(Command::Animate(args)) => animate(&args),
         Some(Command::Show { preset }) => match presets::get(&preset)
             .or_else(|| campaign::PRESETS.iter().find(|p| p.name == preset))
         {
@@ -276,8 +327,9 @@ fn main() -> ExitCode {
             out,
             threads,
             no_plots,
+            no_report,
             force,
-        }) => tune(&file, out, threads, !no_plots, force),
+        }) => tune(&file, out, threads, !no_plots, !no_report, force),
     };
     match result {
         Ok(code) => ExitCode::from(code),
@@ -345,7 +397,10 @@ fn run(args: RunArgs) -> Result<u8, Failure> {
         .out
         .unwrap_or_else(|| PathBuf::from("out").join(&s.name));
     let options = mmauv::RunOptions {
-        plots: !args.no_plots,
+        outputs: mmauv::Outputs {
+            plots: !args.no_plots,
+            report: !args.no_report,
+        },
         force: args.force,
     };
     let result = mmauv::run_to_dir(s, &dir, options).map_err(Failure::input)?;
@@ -512,6 +567,7 @@ fn run_campaign(args: CampaignArgs) -> Result<u8, Failure> {
         resume: args.resume,
         force: args.force,
         plots: !args.no_plots,
+        report: !args.no_report,
     };
     let total = c.total_runs();
     let mine = (0..total).filter(|i| i % shard[1] == shard[0]).count();
@@ -562,9 +618,10 @@ fn run_campaign(args: CampaignArgs) -> Result<u8, Failure> {
         } => {
             outln!("{ran} runs in {secs:.1} s");
             print_aggregate(c, &a);
-            let plots = if opts.plots { " and plots" } else { "" };
+            let plots = if opts.plots { " plots" } else { "" };
+            let report = if opts.report { " report.html" } else { "" };
             outln!(
-                "wrote {}/: runs.csv aggregate.json runs.jsonl{plots}",
+                "wrote {}/: runs.csv aggregate.json runs.jsonl{plots}{report}",
                 dir.display()
             );
             Ok(0)
@@ -607,12 +664,52 @@ fn shell_quote(word: &str) -> String {
     }
 }
 
-fn merge(dirs: &[PathBuf], out: Option<PathBuf>, plots: bool, force: bool) -> Result<u8, Failure> {
+fn merge(
+    dirs: &[PathBuf],
+    out: Option<PathBuf>,
+    outputs: &mmauv::Outputs,
+    force: bool,
+) -> Result<u8, Failure> {
     let (loaded, _) = campaign::load_dir(&dirs[0]).map_err(Failure::input)?;
     let out = out.unwrap_or_else(|| PathBuf::from("out").join(&loaded.campaign.name));
-    let a = campaign::merge(dirs, &out, plots, force, &Bar::default()).map_err(Failure::input)?;
+    let a = campaign::merge(dirs, &out, outputs, force, &Bar::default()).map_err(Failure::input)?;
     print_aggregate(&loaded.campaign, &a);
     outln!("wrote {}/", out.display());
+    Ok(0)
+}
+
+fn animate(args: &AnimateArgs) -> Result<u8, Failure> {
+    let size = args
+        .size
+        .split_once('x')
+        .and_then(|(w, h)| Some((w.trim().parse().ok()?, h.trim().parse().ok()?)))
+        .ok_or_else(|| {
+            Failure::input(format!(
+                "--size {}: expected WIDTHxHEIGHT in pixels, e.g. 600x300",
+                args.size
+            ))
+        })?;
+    let opts = mmauv::animate::Options {
+        from: args.from,
+        to: args.to,
+        fps: args.fps,
+        speed: args.speed,
+        size,
+    };
+    let out = args
+        .out
+        .clone()
+        .unwrap_or_else(|| args.run_dir.join("animation.gif"));
+    let a = mmauv::animate::animate(&args.run_dir, &opts, &out).map_err(Failure::input)?;
+    outln!(
+        "wrote {}: {} frames, {:.1} s at {} frames a second, x{}, {} KB",
+        out.display(),
+        a.frames,
+        a.frames as f64 * a.delay_cs as f64 / 100.0,
+        100.0 / a.delay_cs as f64,
+        args.speed,
+        a.bytes / 1000
+    );
     Ok(0)
 }
 
@@ -793,6 +890,7 @@ fn compare(args: CompareArgs) -> Result<u8, Failure> {
     let opts = mmauv::compare::Options {
         threads: args.threads,
         plots: !args.no_plots,
+        report: !args.no_report,
         force: args.force,
     };
     errln!(
@@ -989,6 +1087,7 @@ fn tune(
     out: Option<PathBuf>,
     threads: Option<usize>,
     plots: bool,
+    report: bool,
     force: bool,
 ) -> Result<u8, Failure> {
     if threads == Some(0) {
@@ -1024,6 +1123,7 @@ fn tune(
         &mmauv::tune::Options {
             threads,
             plots,
+            report,
             force,
         },
         stop_flag(),

@@ -35,6 +35,10 @@ const NOT_RUN: &[(&str, &str)] = &[
          test_readme.py runs the README's Python examples",
     ),
     (
+        "scripts/docs-images",
+        "rewrites the repository's docs/img/ (and needs Chromium); run by hand when the pictures change",
+    ),
+    (
         "cd crates/mmauv-py",
         "the Python module's development loop (.ci/run's Python step)",
     ),
@@ -198,7 +202,7 @@ fn is_synopsis(command: &str) -> bool {
         command.split(' ').collect::<Vec<_>>().as_slice(),
         [
             "mmauv",
-            "campaign" | "merge" | "show" | "check" | "compare" | "tune"
+            "campaign" | "merge" | "show" | "check" | "compare" | "tune" | "animate"
         ]
     );
     name_only

@@ -247,6 +247,7 @@ pub fn run(
         resume: false,
         force: false,
         plots: false,
+        report: false,
     };
     let ended = run_watched(py, &loaded, tmp.path(), &opts)?;
     let aggregate = match ended {

@@ -254,23 +254,28 @@ impl RunResult {
     }
 
     /// Writes the files ``mmauv run`` writes into ``dir`` (created if needed):
-    /// ``timeseries.csv``, ``scenario.toml``, the plots when ``plots``, and ``summary.json``
+    /// ``timeseries.csv``, ``scenario.toml``, the plots when ``plots``, ``report.html`` when
+    /// ``report``, and ``summary.json``
     /// last; returns their paths. The run is made again (it is deterministic: the files hold
     /// exactly this result). The folder rules are ``mmauv run``'s: an earlier run of mmauv's
     /// there is replaced whole, a folder holding files mmauv did not write is refused unless
     /// ``force`` (and those files are never touched), and a folder another mmauv is writing is
     /// refused. Raises ``OSError`` when ``dir`` cannot be written or is refused.
-    #[pyo3(signature = (dir, plots = true, force = false))]
+    #[pyo3(signature = (dir, plots = true, report = true, force = false))]
     fn write(
         &self,
         py: Python<'_>,
         dir: PathBuf,
         plots: bool,
+        report: bool,
         force: bool,
     ) -> PyResult<Vec<PathBuf>> {
         let scenario = Arc::clone(&self.scenario);
         let driver = self.driver.clone();
-        let options = mmauv::RunOptions { plots, force };
+        let options = mmauv::RunOptions {
+            outputs: mmauv::Outputs { plots, report },
+            force,
+        };
         let written = py.detach(|| {
             errors::guarded(|| {
                 mmauv::run_to_dir_with(&scenario, &dir, options, |sim, rec| driver.drive(sim, rec))

@@ -27,6 +27,7 @@ use crate::campaign::{self, Aggregate, CampaignFailure, Progress, SuccessStats};
 use crate::controllers;
 use crate::metrics::{Metrics, Status, Summary};
 use crate::outdir::{DirError, Holds, OutputDir};
+use crate::report;
 use crate::scenario::{self, Override, Scenario, reader};
 
 /// The metrics a comparison reports, in the order of `compare.csv`.
@@ -355,6 +356,8 @@ pub struct Options {
     pub threads: Option<usize>,
     /// Write plots.
     pub plots: bool,
+    /// Write `report.html` (the comparison's, and each controller's run's and campaign's).
+    pub report: bool,
     /// Write beside files mmauv did not write in the output folder (never over them).
     pub force: bool,
 }
@@ -472,7 +475,7 @@ pub fn run(
     }
     // The folder is the comparison's ([`OutputDir`]): an earlier comparison there is replaced
     // whole, `compare.json` (which vouches for the rest) first.
-    let mut names = vec!["compare.csv", "compare.json"];
+    let mut names = vec!["compare.csv", "compare.json", "report.html"];
     if opts.plots {
         names.extend(PLOT_FILES);
     }
@@ -495,6 +498,7 @@ pub fn run(
     dir.remove_all_but(&[])?;
     let mut rows = Vec::new();
     let mut buffers = Vec::new();
+    let mut played = Vec::new();
     if campaign.is_none() {
         progress.start(entries.len() as u64);
     }
@@ -505,10 +509,18 @@ pub fn run(
         let run_dir = dir.claim(&e.label)?;
         // With `force`, beside a user's files left in the controller's folder.
         let run_options = crate::RunOptions {
-            plots: opts.plots,
+            outputs: crate::Outputs {
+                plots: opts.plots,
+                report: opts.report,
+            },
             force: opts.force,
         };
         let result = crate::run_to_dir(s, &run_dir, run_options)?;
+        if let Some(mut run) = result.report {
+            run.id.clone_from(&e.label);
+            run.label.clone_from(&e.label);
+            played.push(run);
+        }
         let mut rec = (Metrics::new(s), PlotBuffer::default());
         crate::sim::simulate(s, &mut rec).map_err(crate::RunError::from)?;
         buffers.push((e.label.clone(), rec.1));
@@ -524,6 +536,7 @@ pub fn run(
                     resume: false,
                     force: opts.force,
                     plots: opts.plots,
+                    report: opts.report,
                 };
                 let campaign_dir = dir.claim(&format!("{}-campaign", e.label))?;
                 let ended = campaign::run(loaded, &campaign_dir, &copts, stop, progress)?;
@@ -557,15 +570,45 @@ pub fn run(
         metrics: COMPARED.iter().map(|m| m.to_string()).collect(),
         controllers: rows,
     };
+    let mut images = Vec::new();
     #[cfg(feature = "plots")]
     if opts.plots {
         for name in PLOT_FILES {
             dir.claim(name)?;
         }
-        plots(out, scenario, &buffers)?;
+        for png in plots(out, scenario, &buffers)?
+            .iter()
+            .filter(|p| p.extension().is_some_and(|e| e == "png"))
+        {
+            let bytes = std::fs::read(png).map_err(|source| crate::output::OutputError {
+                path: png.clone(),
+                source,
+            })?;
+            let title = png.file_stem().map(|s| s.to_string_lossy().into_owned());
+            images.push(report::Image::png(&title.unwrap_or_default(), &bytes));
+        }
     }
     #[cfg(not(feature = "plots"))]
-    let _ = &buffers;
+    let _ = (&buffers, &mut images);
+    if opts.report {
+        let (columns, cells) = csv_rows(&comparison);
+        let table = report::Table {
+            title: match &comparison.campaign {
+                Some(c) => format!("Over the campaign {c} (compare.csv)"),
+                None => "The controllers compared (compare.csv)".into(),
+            },
+            columns,
+            rows: cells
+                .into_iter()
+                .map(|row| row.into_iter().map(cell).collect())
+                .collect(),
+            note: None,
+            collapsed: false,
+        };
+        let title = format!("{}: controllers compared", scenario.name);
+        let path = dir.claim("report.html")?;
+        report::compare(&title, vec![table], images, played).write(&path)?;
+    }
     write_outputs(&comparison, &mut dir)?;
     Ok(comparison)
 }
@@ -648,6 +691,15 @@ pub fn csv_rows(c: &Comparison) -> (Vec<String>, Vec<Vec<String>>) {
         })
         .collect();
     (header, rows)
+}
+
+/// A cell of the report's table from a cell of `compare.csv`: a number where it is one.
+fn cell(text: String) -> serde_json::Value {
+    match text.parse::<f64>() {
+        Ok(x) if x.is_finite() => serde_json::json!(x),
+        _ if text.is_empty() => serde_json::Value::Null,
+        _ => serde_json::Value::String(text),
+    }
 }
 
 /// `compare.csv`, then `compare.json`, last.

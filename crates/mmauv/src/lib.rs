@@ -15,6 +15,9 @@
 //!   that keeps them in memory; [`output`]: streaming CSV and atomic file writing;
 //!   [`buffer`]: the bounded buffer the plots are drawn from; `plot` (feature `plots`, on by
 //!   default): PNG and SVG plots.
+//! - [`report`]: the self-contained HTML report (`report.html`) that plays a run's motion
+//!   beside its plots, for a run, a campaign or a comparison; `animate` (feature `plots`): the
+//!   same scene as an animated GIF.
 //! - [`run_to_dir`]: all of it for one scenario, as `mmauv run` does.
 //! - [`campaign`]: Monte Carlo campaigns and sweeps over many runs, in parallel, shardable and
 //!   resumable; [`noise`]: the random disturbance terms they disperse.
@@ -31,6 +34,8 @@
 //! ```
 #![deny(clippy::print_stdout, clippy::print_stderr)]
 
+#[cfg(feature = "plots")]
+pub mod animate;
 pub mod buffer;
 pub mod campaign;
 pub mod columns;
@@ -44,6 +49,7 @@ pub mod output;
 pub mod plants;
 #[cfg(feature = "plots")]
 pub mod plot;
+pub mod report;
 pub mod scenario;
 pub mod sim;
 pub mod trajectories;
@@ -58,6 +64,7 @@ use buffer::PlotBuffer;
 use metrics::{Metrics, Summary};
 use outdir::{DirError, Holds, OutputDir};
 use output::{AtomicFile, CsvWriter, OutputError, at};
+use report::TrackRecorder;
 use scenario::Scenario;
 use sim::{Outcome, SetupError, Simulation};
 
@@ -79,22 +86,33 @@ pub enum RunError {
     NoPlots,
 }
 
-/// How [`run_to_dir`] writes.
+/// What a run, a campaign or a merge writes besides its data files (`timeseries.csv`,
+/// `scenario.toml`, `summary.json`; `runs.csv`, `aggregate.json`, ...).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct RunOptions {
-    /// Write the plots.
+pub struct Outputs {
+    /// The plots, PNG and SVG (the `plots` feature).
     pub plots: bool,
-    /// Write into a folder that holds files mmauv did not write (beside them, never over them).
-    pub force: bool,
+    /// `report.html`, the self-contained HTML report ([`report`]).
+    pub report: bool,
 }
 
-impl Default for RunOptions {
+impl Default for Outputs {
+    /// Everything this build can write.
     fn default() -> Self {
-        RunOptions {
+        Outputs {
             plots: HAS_PLOTS,
-            force: false,
+            report: true,
         }
     }
+}
+
+/// How [`run_to_dir`] writes.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct RunOptions {
+    /// What it writes besides the data files.
+    pub outputs: Outputs,
+    /// Write into a folder that holds files mmauv did not write (beside them, never over them).
+    pub force: bool,
 }
 
 /// A finished run.
@@ -110,14 +128,18 @@ pub struct RunResult {
     pub replaced: Vec<String>,
     /// Temporary files of an interrupted mmauv that were cleared from the folder.
     pub leftovers: Vec<String>,
+    /// The run as its report plays it, when the report was written: what a campaign's or a
+    /// comparison's page shows of it ([`report::campaign`], [`report::compare`]).
+    pub report: Option<report::Run>,
 }
 
 /// True when this build draws plots (the `plots` feature).
 pub const HAS_PLOTS: bool = cfg!(feature = "plots");
 
 /// Runs `scenario` and writes its outputs into `dir` (created if needed): `timeseries.csv`
-/// streamed as the run goes, `scenario.toml`, the plots when asked, and `summary.json` last, so
-/// that its presence means every file beside it is complete and belongs to the same run.
+/// streamed as the run goes, `scenario.toml`, the plots and `report.html` as asked, and
+/// `summary.json` last, so that its presence means every file beside it is complete and belongs
+/// to the same run.
 ///
 /// The folder is locked for the whole write ([`outdir::OutputDir`]): a second mmauv on it is
 /// refused. An earlier run of mmauv's in the folder is replaced whole (none of its files stay
@@ -146,19 +168,18 @@ pub fn run_to_dir_with(
     options: RunOptions,
     drive: impl FnOnce(Simulation, &mut dyn sim::Recorder) -> Outcome,
 ) -> Result<RunResult, RunError> {
-    if options.plots && !HAS_PLOTS {
+    let Outputs {
+        plots,
+        report: with_report,
+    } = options.outputs;
+    if plots && !HAS_PLOTS {
         return Err(RunError::NoPlots);
     }
     let simulation = Simulation::new(scenario)?;
     let names = ["timeseries.csv", "scenario.toml", "summary.json"].into_iter();
+    let names = names.chain(with_report.then_some("report.html"));
     #[cfg(feature = "plots")]
-    let names = names.chain(
-        options
-            .plots
-            .then_some(plot::RUN_PLOT_FILES)
-            .into_iter()
-            .flatten(),
-    );
+    let names = names.chain(plots.then_some(plot::RUN_PLOT_FILES).into_iter().flatten());
     let names: Vec<&str> = names.collect();
     let mut out = OutputDir::open(dir, Holds::Run, options.force, &names)?;
     let leftovers = out.removed().to_vec();
@@ -170,12 +191,13 @@ pub fn run_to_dir_with(
     let mut recorder = (
         CsvWriter::new(csv_file),
         Metrics::new(scenario),
-        options
-            .plots
-            .then(|| PlotBuffer::for_run(&scenario.simulation)),
+        (
+            plots.then(|| PlotBuffer::for_run(&scenario.simulation)),
+            with_report.then(TrackRecorder::default),
+        ),
     );
     let outcome = drive(simulation, &mut recorder);
-    let (csv, metrics, buffer) = recorder;
+    let (csv, metrics, (buffer, track)) = recorder;
     let csv_path = dir.join("timeseries.csv");
     csv.finish()
         .and_then(AtomicFile::commit)
@@ -195,6 +217,12 @@ pub fn run_to_dir_with(
     let _ = buffer;
     let mut summary = metrics.summary(&outcome);
     summary.scenario_sha256 = Some(scenario.sha256());
+    let report = track.map(|track| report::Run::new(scenario, &summary, track.finish()));
+    if let Some(run) = &report {
+        let report_path = out.claim("report.html")?;
+        report::Page::run(run.clone()).write(&report_path)?;
+        files.push(report_path);
+    }
     let json = serde_json::to_string_pretty(&summary)
         .map_err(|e| at(&dir.join("summary.json"))(e.into()))?;
     files.push(out.write("summary.json", |f| {
@@ -207,5 +235,6 @@ pub fn run_to_dir_with(
         files,
         replaced,
         leftovers,
+        report,
     })
 }

@@ -753,6 +753,8 @@ pub struct Options {
     pub threads: Option<usize>,
     /// Write plots.
     pub plots: bool,
+    /// Write the comparisons' `report.html`.
+    pub report: bool,
     /// Write beside files mmauv did not write in the output folder (never over them).
     pub force: bool,
 }
@@ -880,6 +882,7 @@ pub fn run(
     let copts = compare::Options {
         threads: opts.threads,
         plots: opts.plots,
+        report: opts.report,
         force: false,
     };
     let compare_tuning = compare::run(

@@ -64,10 +64,15 @@ class Result:
     def to_pandas(self) -> Any:
         """The time series as a pandas.DataFrame (units in df.attrs["units"])."""
     def write(
-        self, dir: Union[str, "PathLike[str]"], plots: bool = True, force: bool = False
+        self,
+        dir: Union[str, "PathLike[str]"],
+        plots: bool = True,
+        report: bool = True,
+        force: bool = False,
     ) -> List[Path]:
-        """Writes the files of ``mmauv run`` into ``dir``, by its folder rules (``force``
-        writes beside files mmauv did not write); returns their paths."""
+        """Writes the files of ``mmauv run`` into ``dir`` (``report.html`` when ``report``), by
+        its folder rules (``force`` writes beside files mmauv did not write); returns their
+        paths."""
     def __len__(self) -> int: ...
 
 class Simulation:

@@ -1,5 +1,6 @@
-//! Finishing a complete campaign from its journal: `runs.csv`, `aggregate.json`, the plots and
-//! the worst runs in full; and merging the shard folders of one campaign into its whole.
+//! Finishing a complete campaign from its journal: `runs.csv`, `aggregate.json`, the plots, the
+//! worst runs in full and `report.html`; and merging the shard folders of one campaign into its
+//! whole.
 
 use std::collections::BTreeMap;
 use std::fs::File;
@@ -13,9 +14,9 @@ use super::journal::{self, RunRecord, RunStatus};
 use super::spec::Campaign;
 use super::stats::{self, Envelope, MetricStats};
 use super::{CampaignFailure, Progress, io_at};
-use crate::RunError;
 use crate::metrics::Summary;
 use crate::outdir::OutputDir;
+use crate::{Outputs, RunError, report};
 
 /// Merges the shard folders `dirs` of one campaign into `out` and finishes it.
 ///
@@ -26,7 +27,7 @@ use crate::outdir::OutputDir;
 pub fn merge(
     dirs: &[PathBuf],
     out: &Path,
-    plots: bool,
+    outputs: &Outputs,
     force: bool,
     progress: &dyn Progress,
 ) -> Result<Aggregate, CampaignFailure> {
@@ -113,14 +114,14 @@ pub fn merge(
         out,
         crate::outdir::Holds::Campaign,
         force,
-        &super::own_files(plots),
+        &super::own_files(outputs.plots),
     )?;
     let result = (|| {
         dir.remove_all_but(&[])?;
         let merged = dir.claim("runs.jsonl")?;
         journal::copy(&journals, &merged, keep)?;
         write_identity(&loaded, &loaded.state([0, 1]), &mut dir)?;
-        finish(&loaded, &mut dir, plots)
+        finish(&loaded, &mut dir, outputs)
     })();
     drop(locks);
     if result.is_err() {
@@ -202,13 +203,15 @@ pub struct Worst {
 }
 
 /// Writes a complete campaign's outputs from its journal: `runs.csv` (sorted by index),
-/// `aggregate.json`, plots, and the worst runs in full. The journal stays as it is: in the
-/// order the runs finished.
+/// `aggregate.json`, plots, the worst runs in full and `report.html`, as `outputs` asks (the
+/// worst runs get the same outputs). The journal stays as it is: in the order the runs
+/// finished.
 pub fn finish(
     loaded: &Loaded,
     out: &mut OutputDir,
-    plots: bool,
+    outputs: &Outputs,
 ) -> Result<Aggregate, CampaignFailure> {
+    let Outputs { plots, report } = *outputs;
     let dir = out.path().to_path_buf();
     let dir = dir.as_path();
     let c = &loaded.campaign;
@@ -263,22 +266,32 @@ pub fn finish(
         out.claim("worst")?;
     }
     let mut worst = Vec::new();
+    // The kept runs the report plays, decimated at once for a page of several runs.
+    let mut playable = Vec::new();
+    let rows = report::rows_per_run(c.keep_worst.min(report::PLAYABLE_RUNS));
     for (rank, r) in order.iter().take(c.keep_worst).enumerate() {
         let folder = format!("worst/{:02}-run{}", rank + 1, r.i);
+        let mut run = None;
         if let (_, Ok(s)) = c.scenario(r.i) {
             let options = crate::RunOptions {
-                plots,
+                outputs: *outputs,
                 force: false,
             };
-            crate::run_to_dir(&s, &dir.join(&folder), options).map_err(|e| match e {
-                RunError::Output(e) => CampaignFailure::Io {
-                    path: e.path,
-                    source: e.source,
-                },
-                RunError::Dir(e) => CampaignFailure::Dir(e),
-                other => CampaignFailure::Input(format!("{folder}: {other}")),
-            })?;
+            let result =
+                crate::run_to_dir(&s, &dir.join(&folder), options).map_err(|e| match e {
+                    RunError::Output(e) => CampaignFailure::Io {
+                        path: e.path,
+                        source: e.source,
+                    },
+                    RunError::Dir(e) => CampaignFailure::Dir(e),
+                    other => CampaignFailure::Input(format!("{folder}: {other}")),
+                })?;
+            run = result.report.filter(|_| rank < report::PLAYABLE_RUNS);
         }
+        if let Some(run) = &mut run {
+            run.track.decimate_to(rows);
+        }
+        playable.push(run);
         worst.push(Worst {
             index: r.i,
             value: r.metric(c.keep_by),
@@ -302,20 +315,42 @@ pub fn finish(
     };
     let agg_path = dir.join("aggregate.json");
     let json = serde_json::to_string_pretty(&aggregate).map_err(|e| io_at(&agg_path)(e.into()))?;
+    // The plots; the PNGs also embedded in the report.
+    let mut images = Vec::new();
     #[cfg(feature = "plots")]
     if plots {
         for name in super::plots::PLOT_FILES {
             out.claim(name)?;
         }
-        super::plots::campaign_plots(dir, c, &records, &envelope).map_err(|e| {
-            CampaignFailure::Io {
-                path: e.path,
-                source: e.source,
-            }
-        })?;
+        let mut written =
+            super::plots::campaign_plots(dir, c, &records, &envelope).map_err(|e| {
+                CampaignFailure::Io {
+                    path: e.path,
+                    source: e.source,
+                }
+            })?;
+        written.retain(|p| p.extension().is_some_and(|e| e == "png"));
+        written.sort();
+        for png in written {
+            let bytes = std::fs::read(&png).map_err(|source| CampaignFailure::Read {
+                path: png.clone(),
+                source,
+            })?;
+            let title = png.file_stem().map(|s| s.to_string_lossy().into_owned());
+            images.push(report::Image::png(&title.unwrap_or_default(), &bytes));
+        }
     }
     #[cfg(not(feature = "plots"))]
-    let _ = (plots, &envelope);
+    let _ = (plots, &envelope, &mut images);
+    if report {
+        let report_path = out.claim("report.html")?;
+        report::campaign(c, &aggregate, images, playable)
+            .write(&report_path)
+            .map_err(|e| CampaignFailure::Io {
+                path: e.path,
+                source: e.source,
+            })?;
+    }
     // Last, as summary.json is for a run: its presence says the campaign's outputs are complete.
     out.write("aggregate.json", |f| {
         f.write_all(json.as_bytes())?;

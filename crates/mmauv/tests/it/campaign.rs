@@ -7,6 +7,12 @@ use mmauv::campaign::{self, Ended, Options, RunStatus};
 
 /// A small random campaign: 24 runs of 200 s with dispersed model errors, random phases and a
 /// random Gauss-Markov term, so that every kind of random number is exercised.
+/// Neither plots nor reports: merges that only move data.
+const NONE: mmauv::Outputs = mmauv::Outputs {
+    plots: false,
+    report: false,
+};
+
 const RANDOM: &str = r#"
 name = "small-mc"
 base = "paper-robustness"
@@ -43,6 +49,7 @@ fn opts(threads: usize, shard: [u64; 2]) -> Options {
         resume: false,
         force: false,
         plots: false,
+        report: true,
     }
 }
 
@@ -51,7 +58,7 @@ fn read(dir: &Path, name: &str) -> Vec<u8> {
 }
 
 // runs.jsonl is the journal, in the order runs finished: not compared.
-const OUTPUTS: [&str; 2] = ["runs.csv", "aggregate.json"];
+const OUTPUTS: [&str; 3] = ["runs.csv", "aggregate.json", "report.html"];
 
 #[test]
 fn results_are_identical_for_any_thread_count_and_sharding() {
@@ -76,7 +83,11 @@ fn results_are_identical_for_any_thread_count_and_sharding() {
         ));
     }
     let merged = tmp.path().join("merged");
-    campaign::merge(&shards, &merged, false, false, &()).unwrap();
+    let outputs = mmauv::Outputs {
+        plots: false,
+        report: true,
+    };
+    campaign::merge(&shards, &merged, &outputs, false, &()).unwrap();
     for f in OUTPUTS {
         let reference = read(&one, f);
         assert!(reference == read(&two, f), "{f}: 1 vs 2 threads");
@@ -85,9 +96,45 @@ fn results_are_identical_for_any_thread_count_and_sharding() {
             "{f}: unsharded vs 3 merged shards"
         );
     }
-    // The kept worst run was run again in full.
+    // The kept worst run was run again in full, and is playable in the campaign's report.
     let worst: Vec<_> = std::fs::read_dir(one.join("worst")).unwrap().collect();
     assert_eq!(worst.len(), 1);
+    let folder = worst[0].as_ref().unwrap().path();
+    assert!(folder.join("report.html").exists());
+    let html = String::from_utf8(read(&one, "report.html")).unwrap();
+    let at = html.find(r#"id="mmauv-data">"#).unwrap() + 16;
+    let json = &html[at..at + html[at..].find("</script>").unwrap()];
+    let data: serde_json::Value = serde_json::from_str(json).unwrap();
+    assert_eq!(data["kind"], "campaign");
+    let titles: Vec<&str> = data["tables"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|t| t["title"].as_str().unwrap())
+        .collect();
+    assert_eq!(
+        titles,
+        [
+            "Outcome",
+            "Kept runs (worst by max_abs_ey_settled), playable below",
+            "Chosen metrics over the 24 runs",
+            "Every metric over the 24 runs"
+        ]
+    );
+    let run = &data["runs"][0];
+    let name = folder.file_name().unwrap().to_string_lossy().into_owned();
+    assert_eq!(run["id"], name.as_str());
+    let index = name.split("-run").nth(1).unwrap();
+    assert!(
+        run["label"]
+            .as_str()
+            .unwrap()
+            .starts_with(&format!("worst #1: run {index} (max_abs_ey_settled = ")),
+        "{}",
+        run["label"]
+    );
+    assert_eq!(run["rows"], 2001);
+    assert_eq!(data["images"], serde_json::json!([]), "no plots asked");
 }
 
 #[test]
@@ -408,33 +455,33 @@ fn merge_never_touches_its_inputs_and_a_failed_merge_leaves_nothing() {
     let spelt_otherwise = tmp.path().join("shard-0/../shard-0/.");
     for out in [shards[0].clone(), spelt_otherwise] {
         for force in [false, true] {
-            let err = campaign::merge(&shards, &out, false, force, &()).unwrap_err();
+            let err = campaign::merge(&shards, &out, &NONE, force, &()).unwrap_err();
             assert!(err.to_string().contains("one of the shards"), "{err}");
         }
     }
     // Incomplete: only one shard. Nothing is written, not even the folder.
     let out = tmp.path().join("merged");
-    let err = campaign::merge(&shards[..1], &out, false, false, &()).unwrap_err();
+    let err = campaign::merge(&shards[..1], &out, &NONE, false, &()).unwrap_err();
     assert!(err.to_string().contains("12 of the 24 runs"), "{err}");
     assert!(!out.exists());
     // A folder holding a campaign (here a finished one) needs --force; the merge then
     // replaces it.
     let other = tmp.path().join("other");
     campaign::run(&c, &other, &opts(2, [0, 1]), &stop, &()).unwrap();
-    let err = campaign::merge(&shards, &other, false, false, &()).unwrap_err();
+    let err = campaign::merge(&shards, &other, &NONE, false, &()).unwrap_err();
     assert!(err.to_string().contains("holds a campaign"), "{err}");
     assert!(
         other.join("runs.jsonl").exists(),
         "a refused merge deleted the folder's journal"
     );
-    campaign::merge(&shards, &other, false, true, &()).unwrap();
-    campaign::merge(&shards, &out, false, false, &()).unwrap();
+    campaign::merge(&shards, &other, &NONE, true, &()).unwrap();
+    campaign::merge(&shards, &out, &NONE, false, &()).unwrap();
     assert!(read(&out, "runs.csv") == read(&other, "runs.csv"));
     // A merge into a folder with someone else's files is refused, and they stay.
     let mixed = tmp.path().join("mixed");
     std::fs::create_dir_all(&mixed).unwrap();
     std::fs::write(mixed.join("notes.txt"), "mine").unwrap();
-    assert!(campaign::merge(&shards, &mixed, false, false, &()).is_err());
+    assert!(campaign::merge(&shards, &mixed, &NONE, false, &()).is_err());
     assert_eq!(
         std::fs::read_to_string(mixed.join("notes.txt")).unwrap(),
         "mine"

@@ -118,6 +118,7 @@ fn compare_writes_what_it_promises_and_is_deterministic() {
         let opts = compare::Options {
             threads: Some(threads),
             plots: k == 0,
+            report: k == 0,
             force: false,
         };
         let cmp = compare::run(&s, &entries, campaign, &out, &opts, &stop, &()).unwrap();
@@ -183,6 +184,7 @@ fn a_comparison_replaces_its_own_folder_whole_and_never_a_users_file() {
     let opts = compare::Options {
         threads: Some(1),
         plots: false,
+        report: false,
         force: false,
     };
     compare::run(&s, &entries, None, &out, &opts, &stop, &()).unwrap();
@@ -309,6 +311,7 @@ fn tune_writes_what_it_promises_and_is_deterministic() {
         let opts = tune::Options {
             threads: Some(threads),
             plots: threads == 1,
+            report: threads == 1,
             force: false,
         };
         let o = tune::run(&spec, &out, &opts, &stop, &(), &()).unwrap();

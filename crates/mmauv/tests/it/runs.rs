@@ -227,7 +227,10 @@ fn random_disturbances_are_reproducible_and_independent_of_the_step() {
 #[test]
 fn run_to_dir_with_an_outside_driver_writes_what_run_to_dir_writes() {
     const NO_PLOTS: mmauv::RunOptions = mmauv::RunOptions {
-        plots: false,
+        outputs: mmauv::Outputs {
+            plots: false,
+            report: true,
+        },
         force: false,
     };
     let s = scenario("paper-nominal", &["simulation.duration=50"]);
