@@ -6,6 +6,7 @@
 //! Random processes (which need storage for their sample paths) implement the same trait in the
 //! `mmauv` crate.
 
+use crate::State;
 use crate::math::sin;
 
 /// The environment at one instant.
@@ -16,6 +17,21 @@ pub struct EnvSample {
     /// Water current velocity in the inertial frame `[x, y]`, m/s. Damping acts on the velocity
     /// relative to the water; zero gives the paper's model exactly.
     pub current: [f64; 2],
+}
+
+impl EnvSample {
+    /// The body-frame velocity of `st` relative to the water, `(u_rel, v_rel)`, for the pitch's
+    /// `(sin(theta), cos(theta))`: damping sees the relative velocity, the current being
+    /// inertial. In still water this is `(u, v)`, and the current's terms are skipped.
+    #[inline(always)]
+    pub fn relative_velocity(&self, st: &State, (sn, cs): (f64, f64)) -> (f64, f64) {
+        let [cx, cy] = self.current;
+        if cx == 0.0 && cy == 0.0 {
+            (st.u, st.v)
+        } else {
+            (st.u - (cs * cx + sn * cy), st.v - (cs * cy - sn * cx))
+        }
+    }
 }
 
 /// A source of disturbances and currents, evaluated at every Runge-Kutta stage time.

@@ -12,6 +12,9 @@ use crate::scenario::{Scenario, Term};
 struct Channel {
     fixed: Vec<DisturbanceTerm>,
     random: Vec<Path>,
+    /// The channel's value when it has no terms (what the sums give for none), so that an
+    /// empty channel costs nothing in the hot path.
+    empty: Option<f64>,
 }
 
 impl Channel {
@@ -27,11 +30,27 @@ impl Channel {
                 )),
             }
         }
-        Channel { fixed, random }
+        let mut channel = Channel {
+            fixed,
+            random,
+            empty: None,
+        };
+        if channel.fixed.is_empty() && channel.random.is_empty() {
+            channel.empty = Some(channel.sum(0.0));
+        }
+        channel
     }
 
     #[inline(always)]
     fn at(&self, t: f64) -> f64 {
+        match self.empty {
+            Some(value) => value,
+            None => self.sum(t),
+        }
+    }
+
+    #[inline(always)]
+    fn sum(&self, t: f64) -> f64 {
         let fixed: f64 = self.fixed.iter().map(|term| term.value(t)).sum();
         fixed + self.random.iter().map(|p| p.at(t)).sum::<f64>()
     }
@@ -42,6 +61,8 @@ impl Channel {
 pub struct ScenarioEnvironment {
     tau: [Channel; 3],
     current: [Channel; 2],
+    /// The sample of an environment without any term (the nominal case): returned as it is.
+    quiet: Option<EnvSample>,
 }
 
 impl ScenarioEnvironment {
@@ -59,13 +80,37 @@ impl ScenarioEnvironment {
             Channel::new(&c.x, t, seed, 3),
             Channel::new(&c.y, t, seed, 4),
         ];
-        ScenarioEnvironment { tau, current }
+        let mut env = ScenarioEnvironment {
+            tau,
+            current,
+            quiet: None,
+        };
+        if env.is_quiet() {
+            env.quiet = Some(env.sample(0.0));
+        }
+        env
+    }
+
+    /// True when no channel has a term.
+    fn is_quiet(&self) -> bool {
+        self.tau
+            .iter()
+            .chain(&self.current)
+            .all(|c| c.empty.is_some())
+    }
+
+    /// True when the current has no term (the water is at rest).
+    pub fn still_water(&self) -> bool {
+        self.current.iter().all(|c| c.empty.is_some())
     }
 }
 
 impl Environment for ScenarioEnvironment {
     #[inline(always)]
     fn sample(&self, t: f64) -> EnvSample {
+        if let Some(quiet) = self.quiet {
+            return quiet;
+        }
         EnvSample {
             tau: [self.tau[0].at(t), self.tau[1].at(t), self.tau[2].at(t)],
             current: [self.current[0].at(t), self.current[1].at(t)],

@@ -250,6 +250,24 @@ impl Default for Limits {
 }
 
 impl Limits {
+    /// True when `st` is a state a vehicle can be in: exactly when [`Limits::violation`] is
+    /// `None`, checked without building its message (the check after every RK4 step).
+    #[inline(always)]
+    pub fn admits(&self, st: &State, slot_length: f64) -> bool {
+        // `a <= b` is false for a NaN, and an infinity exceeds every finite limit, so this is
+        // "finite and within the limits" (the limits are finite or infinite, never NaN).
+        let within = |value: f64, limit: f64| value.abs() <= limit && value.is_finite();
+        within(st.x, self.position)
+            & within(st.y, self.position)
+            & st.theta.is_finite()
+            & within(st.u, self.speed)
+            & within(st.v, self.speed)
+            & within(st.r, self.pitch_rate)
+            & within(st.s, self.slot_lengths * slot_length)
+            & within(st.s_dot, self.slot_speed)
+            & within(st.w1, self.force)
+    }
+
     /// Why `st` is not a state a vehicle can be in, if it is not.
     pub fn violation(&self, st: &State, slot_length: f64) -> Option<String> {
         if let Some(i) = st.to_array().iter().position(|v| !v.is_finite()) {

@@ -190,9 +190,21 @@ impl<D: Dynamics> Plant<D> {
         t: f64,
         h: f64,
     ) -> State {
+        // Stages 2 and 3 share the time `t + h/2`: the environment is sampled once for both
+        // (3 samples per step instead of 4; the same values, since a sample depends on the
+        // time alone).
+        let mut last: Option<(f64, EnvSample)> = None;
         let f = |ts: f64, x: &[f64; 9]| {
+            let sample = match last {
+                Some((t_last, sample)) if t_last == ts => sample,
+                _ => {
+                    let sample = env.sample(ts);
+                    last = Some((ts, sample));
+                    sample
+                }
+            };
             self.dynamics
-                .derivative(&State::from_array(*x), input, &env.sample(ts), contact)
+                .derivative(&State::from_array(*x), input, &sample, contact)
                 .to_array()
         };
         State::from_array(rk4(f, t, &st.to_array(), h))

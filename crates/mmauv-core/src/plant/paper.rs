@@ -36,11 +36,7 @@ impl Dynamics for PaperModel {
         let p = model.vehicle();
         let m = model.mass();
         let (sn, cs) = sin_cos(st.theta);
-        // Velocity relative to the water (the current is inertial; damping sees the relative
-        // velocity). With no current this is (u, v) exactly.
-        let [cx, cy] = env.current;
-        let u_rel = st.u - (cs * cx + sn * cy);
-        let v_rel = st.v - (cs * cy - sn * cx);
+        let (u_rel, v_rel) = env.relative_velocity(st, (sn, cs));
         let (v_dot, r_dot) = model.heave_pitch_accel(st, (sn, cs), v_rel, env.tau[1], env.tau[2]);
         // Eq. (19): s_ddot = s r^2 - w1/m, unless a stop holds the mass.
         let sr2 = st.s * st.r * st.r;

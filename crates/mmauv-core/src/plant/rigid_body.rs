@@ -50,9 +50,7 @@ impl Dynamics for RigidBody {
     ) -> State {
         let model = &self.model;
         let (sn, cs) = sin_cos(st.theta);
-        let [cx, cy] = env.current;
-        let u_rel = st.u - (cs * cx + sn * cy);
-        let v_rel = st.v - (cs * cy - sn * cx);
+        let (u_rel, v_rel) = env.relative_velocity(st, (sn, cs));
         let (v_dot, r_dot) = model.heave_pitch_accel(st, (sn, cs), v_rel, env.tau[1], env.tau[2]);
         let (r1, r2) = model.surge_slot_rhs(st, sn, u_rel, input.thrust, env.tau[0]);
         let u_free = (r1 - r2) * model.inv_m11_hull;

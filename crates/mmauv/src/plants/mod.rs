@@ -123,8 +123,9 @@ impl<D: Dynamics + Send + Sync> Stepper for Plant<D> {
             let report = self.step(state, contact, input, env, step as f64 * h, h);
             out.contacts += u64::from(report.contacts);
             out.time_at_stop += report.time_at_stop;
-            if let Some(reason) = limits.violation(state, slot_length) {
-                out.diverged = Some((step + 1, reason));
+            if !limits.admits(state, slot_length) {
+                let reason = limits.violation(state, slot_length);
+                out.diverged = Some((step + 1, reason.unwrap_or_default()));
                 break;
             }
         }
