@@ -54,6 +54,7 @@
 //! ```
 #![cfg_attr(not(feature = "std"), no_std)]
 
+pub mod batch;
 pub mod control;
 pub mod disturbance;
 mod math;

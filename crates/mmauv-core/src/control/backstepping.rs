@@ -186,14 +186,14 @@ pub(super) const COUNTERS: [Signal; 1] = [Signal {
 /// The tracking controller of Section 2 on the point-mass servo of Section 3.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Backstepping {
-    model: Model,
-    gains: BacksteppingGains,
-    servo: PointMassServo,
-    mode: AlphaDotMode,
+    pub(crate) model: Model,
+    pub(crate) gains: BacksteppingGains,
+    pub(crate) servo: PointMassServo,
+    pub(crate) mode: AlphaDotMode,
     /// `-1 / (m11 delta1)`: the (2, 2) entry of `B^-1`.
-    b_inv_22: f64,
+    pub(crate) b_inv_22: f64,
     /// `m11 m22`, for `z2^T M S(1) M delta`.
-    m11_m22: f64,
+    pub(crate) m11_m22: f64,
     /// `(t, alpha)` of the previous sample, for [`AlphaDotMode::FiniteDifference`].
     previous: Option<(f64, f64)>,
     /// The signals of the last command.

@@ -95,9 +95,9 @@ pub struct ServoContext {
 /// The point-mass positioning law of Section 3, on a controller's copy of the model.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PointMassServo {
-    model: Model,
-    gains: ServoGains,
-    law: ServoLaw,
+    pub(crate) model: Model,
+    pub(crate) gains: ServoGains,
+    pub(crate) law: ServoLaw,
 }
 
 impl PointMassServo {

@@ -1,0 +1,278 @@
+//! [`Backstepping::compute`] for four lanes: the analytic `alpha_dot` on the paper's point-mass
+//! law (Sections 2 and 3), the guard on `A` and the slot's saturation per lane.
+
+use super::trig::sin_cos;
+use super::{F, LANES, RefLanes, StateLanes, pick, saturate};
+use crate::control::{AlphaDotMode, ServoLaw};
+use crate::{Backstepping, Model};
+
+/// What four controllers command at a sample, with what the metrics read.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CommandLanes {
+    /// Thrust demand `F` of eq. (11), before saturation, N.
+    pub thrust: F,
+    /// Servo command `w1c`, N.
+    pub w1c: F,
+    /// Offset demand of eq. (14), before the slot's limits, m.
+    pub s_raw: F,
+    /// Commanded offset `s_c`, m.
+    pub s_c: F,
+    /// Body-frame tracking error `e_q = R^T (q - q_d)`, m (the sample's `e_q`: the same
+    /// arithmetic as [`crate::State::body_error`]).
+    pub e_q: [F; 2],
+    /// The lanes where the guard on `|A|` acted.
+    pub guarded: F,
+}
+
+/// Four backstepping controllers, one per lane.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BacksteppingLanes {
+    m11: F,
+    m22: F,
+    m33: F,
+    x_u: F,
+    x_uu: F,
+    y_v: F,
+    y_vv: F,
+    n_r: F,
+    n_rr: F,
+    g: F,
+    mass: F,
+    inv_m11: F,
+    inv_m22: F,
+    inv_mass: F,
+    munk: F,
+    mg: F,
+    restoring: F,
+    half_slot: F,
+    lag: F,
+    k_e: F,
+    k_z: F,
+    k_s: F,
+    delta: [F; 2],
+    a_min: F,
+    k_d: F,
+    k_p: F,
+    k_w: F,
+    b_inv_22: F,
+    m11_m22: F,
+}
+
+impl Backstepping {
+    /// True when [`BacksteppingLanes`] computes what this controller does: the analytic
+    /// `alpha_dot` on the paper's point-mass law.
+    pub fn runs_in_lanes(&self) -> bool {
+        self.mode == AlphaDotMode::Analytic && self.servo.law == ServoLaw::Paper
+    }
+}
+
+impl BacksteppingLanes {
+    /// Four controllers, each of which [`Backstepping::runs_in_lanes`] (others give `None`).
+    pub fn new(c: &[Backstepping; LANES]) -> Option<Self> {
+        if !c.iter().all(Backstepping::runs_in_lanes) {
+            return None;
+        }
+        let f = |g: &dyn Fn(&Backstepping) -> f64| F::from(core::array::from_fn(|j| g(&c[j])));
+        let m = |g: fn(&Model) -> f64| f(&|b| g(&b.model));
+        Some(BacksteppingLanes {
+            m11: m(|m| m.vehicle().m11),
+            m22: m(|m| m.vehicle().m22),
+            m33: m(|m| m.vehicle().m33),
+            x_u: m(|m| m.vehicle().x_u),
+            x_uu: m(|m| m.vehicle().x_uu),
+            y_v: m(|m| m.vehicle().y_v),
+            y_vv: m(|m| m.vehicle().y_vv),
+            n_r: m(|m| m.vehicle().n_r),
+            n_rr: m(|m| m.vehicle().n_rr),
+            g: m(|m| m.vehicle().g),
+            mass: m(|m| m.mass()),
+            inv_m11: m(|m| m.inv_m11),
+            inv_m22: m(|m| m.inv_m22),
+            inv_mass: m(|m| m.inv_mass),
+            munk: m(|m| m.munk),
+            mg: m(|m| m.mg),
+            restoring: m(|m| m.restoring),
+            half_slot: m(|m| m.half_slot),
+            // The servo's own copy of the model (the same as the controller's).
+            lag: f(&|b| b.servo.model.params.moving_mass.lag),
+            k_e: f(&|b| b.gains.k_e),
+            k_z: f(&|b| b.gains.k_z),
+            k_s: f(&|b| b.gains.k_s),
+            delta: [f(&|b| b.gains.delta[0]), f(&|b| b.gains.delta[1])],
+            a_min: f(&|b| b.gains.a_min),
+            k_d: f(&|b| b.servo.gains.k_d),
+            k_p: f(&|b| b.servo.gains.k_p),
+            k_w: f(&|b| b.servo.gains.k_w),
+            b_inv_22: f(&|b| b.b_inv_22),
+            m11_m22: f(&|b| b.m11_m22),
+        })
+    }
+
+    /// [`Backstepping::compute`] in every lane, from the measured states and the references at
+    /// the sample.
+    #[inline(always)]
+    pub fn command(&self, st: &StateLanes, rf: &RefLanes) -> CommandLanes {
+        let zero = F::splat(0.0);
+        let m = self.mass;
+        // Backstepping::errors.
+        let (sn, cs) = sin_cos(st.theta);
+        let ex = st.x - rf.q[0];
+        let ey = st.y - rf.q[1];
+        let e_q = [cs * ex + sn * ey, -sn * ex + cs * ey];
+        let gamma = [
+            cs * rf.q_dot[0] + sn * rf.q_dot[1],
+            -sn * rf.q_dot[0] + cs * rf.q_dot[1],
+        ];
+        let k_e = self.k_e;
+        let z2 = [
+            st.u + k_e * e_q[0] * self.inv_m11 - self.delta[0],
+            st.v + k_e * e_q[1] * self.inv_m22 - self.delta[1],
+        ];
+        // Model::heave_pitch_accel on the controller's model, without tau_d.
+        let (u, r, s) = (st.u, st.r, st.s);
+        let v_rel = st.v;
+        let ms = m * s;
+        let two_m_sdot_r = 2.0 * m * st.s_dot * r;
+        let rhs_v =
+            -self.m11 * u * r - (self.y_v + self.y_vv * v_rel.abs()) * v_rel - two_m_sdot_r + zero;
+        let tau_r = zero - self.restoring * sn;
+        let rhs_r = self.munk * u * st.v
+            - (self.n_r + self.n_rr * r.abs()) * r
+            - s * (self.mg * cs + m * u * r + two_m_sdot_r)
+            + tau_r;
+        let a22 = self.m33 + ms * s;
+        let inv_det = 1.0 / (self.m22 * a22 - ms * ms);
+        let v_dot = (a22 * rhs_v - ms * rhs_r) * inv_det;
+        let r_dot = (self.m22 * rhs_r - ms * rhs_v) * inv_det;
+        // w2, A and its guard.
+        let w2 = -m * (2.0 * st.s_dot * st.r + st.s * r_dot);
+        let a_model = m * (self.g * cs + v_dot + st.u * st.r);
+        let guarded = a_model.abs().simd_lt(self.a_min);
+        let a = pick(
+            guarded,
+            pick(a_model.simd_lt(zero), -self.a_min, self.a_min),
+            a_model,
+        );
+        // sigma (ServoLaw::Paper: the surge interaction is w1).
+        let w = [st.w1, w2];
+        let h = [
+            -(self.x_u + self.x_uu * st.u.abs()) * st.u + w[0] + k_e * (st.u - gamma[0]),
+            -(self.y_v + self.y_vv * st.v.abs()) * st.v + w[1] + k_e * (st.v - gamma[1]),
+        ];
+        let c = [
+            -h[0] - (e_q[0] + self.k_z * z2[0]) * self.inv_m11,
+            -h[1] - (e_q[1] + self.k_z * z2[1]) * self.inv_m22,
+        ];
+        let alpha = self.b_inv_22 * c[1];
+        let f_raw = c[0] - self.m22 * self.delta[1] * alpha;
+        let z3 = st.r - alpha;
+        // The analytic alpha_dot.
+        let e2_dot = -e_q[0] * st.r + st.v - gamma[1];
+        let gamma2_dot = -gamma[0] * st.r + (-sn * rf.q_ddot[0] + cs * rf.q_ddot[1]);
+        let h2_dot =
+            -(self.y_v + 2.0 * self.y_vv * st.v.abs()) * v_dot + k_e * (v_dot - gamma2_dot);
+        let z2_2_dot = v_dot + k_e * e2_dot * self.inv_m22;
+        let c2_dot = -h2_dot - (e2_dot + self.k_z * z2_2_dot) * self.inv_m22;
+        let alpha_dot = self.b_inv_22 * c2_dot;
+        // Eq. (14).
+        let h1 = self.munk * st.u * st.v - (self.n_r + self.n_rr * st.r.abs()) * st.r + st.s * w2;
+        let cross = self.m11_m22 * (self.delta[0] * z2[1] - self.delta[1] * z2[0]);
+        let s_raw = (h1 - self.m33 * alpha_dot - cross + self.k_s * z3) / a;
+        let s_c = saturate(s_raw, -self.half_slot, self.half_slot);
+        // PointMassServo::command_with, ServoLaw::Paper.
+        let w1d = m * (self.k_d * st.s_dot + st.s * st.r * st.r + self.k_p * (st.s - s_c));
+        let r2 = st.r * st.r;
+        let s_ddot = st.s * r2 - st.w1 * self.inv_mass;
+        let w1d_dot = m
+            * (self.k_d * s_ddot + st.s_dot * r2 + 2.0 * st.s * st.r * r_dot + self.k_p * st.s_dot);
+        let lag = self.lag;
+        let w1c = st.w1 + lag * w1d_dot - self.k_w * lag * (st.w1 - w1d);
+        CommandLanes {
+            thrust: f_raw,
+            w1c,
+            s_raw,
+            s_c,
+            e_q,
+            guarded,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::control::{BacksteppingGains, Controller, ServoGains};
+    use crate::reference::{PaperDive, Reference};
+    use crate::{ModelError, ModelParams, State};
+
+    /// Each lane commands what its scalar controller commands, bit for bit, including a lane
+    /// whose guard on `A` acts and lanes whose offset demand saturates.
+    #[test]
+    fn lanes_command_as_the_scalar_controllers_do() {
+        let controllers: [Backstepping; 4] = core::array::from_fn(|i| {
+            let f = i as f64;
+            let error = ModelError {
+                m11: 0.05 - 0.02 * f,
+                y_vv: -0.03 * f,
+                n_rr: 0.01 * f,
+                ..ModelError::default()
+            };
+            let mut params = ModelParams::default();
+            params.vehicle.bg = 0.005 * f;
+            params.vehicle.hull_mass = 20.0;
+            let gains = BacksteppingGains {
+                k_e: 30.0 + 20.0 * f,
+                delta: [-0.01, 0.002 * f],
+                a_min: if i == 3 { 1e6 } else { 0.981 },
+                ..BacksteppingGains::paper_nominal()
+            };
+            Backstepping::new(
+                Model::new(params.perturbed(&error)),
+                gains,
+                ServoGains::paper_nominal(),
+                AlphaDotMode::Analytic,
+            )
+            .unwrap()
+        });
+        let lanes = BacksteppingLanes::new(&controllers).unwrap();
+        let reference = PaperDive::default();
+        for step in 0..50 {
+            let times: [f64; 4] = core::array::from_fn(|j| 7.3 * (step * 4 + j) as f64);
+            let states: [State; 4] = core::array::from_fn(|j| {
+                let f = (step * 4 + j) as f64;
+                State {
+                    x: 0.01 * times[j] + 0.3 * libm::sin(f),
+                    y: -0.2 - libm::cos(0.7 * f),
+                    theta: 0.4 * libm::sin(0.3 * f),
+                    u: 0.3 + 0.1 * libm::cos(f),
+                    v: 0.05 * libm::sin(2.0 * f),
+                    r: 0.02 * libm::cos(1.3 * f),
+                    s: 0.08 * libm::sin(0.9 * f),
+                    s_dot: 0.01 * libm::cos(0.2 * f),
+                    w1: libm::sin(1.7 * f),
+                }
+            });
+            let refs = times.map(|t| reference.sample(t));
+            let out = lanes.command(
+                &StateLanes::from_states(&states),
+                &RefLanes::from_samples(&refs),
+            );
+            for j in 0..4 {
+                let mut c = controllers[j];
+                let cmd = c.command(times[j], &states[j], &refs[j]);
+                let o = cmd.offset.unwrap();
+                let lane = |v: F| v.to_array()[j].to_bits();
+                assert_eq!(lane(out.thrust), cmd.thrust.to_bits(), "thrust {step} {j}");
+                assert_eq!(lane(out.w1c), cmd.w1c.to_bits(), "w1c {step} {j}");
+                assert_eq!(lane(out.s_raw), o.demand.to_bits(), "s_raw {step} {j}");
+                assert_eq!(lane(out.s_c), o.s_c.to_bits(), "s_c {step} {j}");
+                let e_q = states[j].body_error(refs[j].q);
+                assert_eq!(lane(out.e_q[0]), e_q[0].to_bits());
+                assert_eq!(lane(out.e_q[1]), e_q[1].to_bits());
+                let mut counts = [0];
+                c.read_counters(&mut counts);
+                assert_eq!(out.guarded.to_array()[j] != 0.0, counts[0] == 1);
+            }
+        }
+    }
+}

@@ -1,0 +1,116 @@
+//! A disturbance of constant and sine terms ([`DisturbanceTerm`]) in four lanes, in still water.
+
+use super::trig;
+use super::{F, LANES};
+use crate::DisturbanceTerm;
+
+/// Most terms per channel the lanes take; a run with more stays on the scalar path.
+pub const MAX_TERMS: usize = 4;
+
+/// One term of a channel in every lane: all lanes have the same kind of term there.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum TermLanes {
+    Constant(F),
+    Sine { amplitude: F, omega: F, phase: F },
+}
+
+impl TermLanes {
+    /// [`DisturbanceTerm::value`] in every lane.
+    #[inline(always)]
+    fn value(&self, t: F) -> F {
+        match *self {
+            TermLanes::Constant(value) => value,
+            TermLanes::Sine {
+                amplitude,
+                omega,
+                phase,
+            } => amplitude * trig::sin(omega * t + phase),
+        }
+    }
+}
+
+/// One disturbance channel of four runs.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct ChannelLanes {
+    terms: [Option<TermLanes>; MAX_TERMS],
+    /// What a sum of no terms is (`Iterator::sum` of `f64` starts from it).
+    empty: F,
+}
+
+impl ChannelLanes {
+    /// The channel's value: its terms summed in order, as `Iterator::sum` does, plus the sum of
+    /// the (here absent) random terms, exactly as the scalar environment adds them.
+    #[inline(always)]
+    fn at(&self, t: F) -> F {
+        let mut sum = self.empty;
+        for term in self.terms.iter().flatten() {
+            sum += term.value(t);
+        }
+        sum + self.empty
+    }
+}
+
+/// The disturbance `tau_d` of four runs, each lane with its own terms (of the same kinds in the
+/// same places), and no water current.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct EnvLanes {
+    tau: [ChannelLanes; 3],
+}
+
+impl EnvLanes {
+    /// The disturbance of four runs, from each run's `[surge, heave, pitch]` terms; `None` when
+    /// the runs' terms are not of the same kinds in the same places, or a channel has more than
+    /// [`MAX_TERMS`].
+    pub fn new(runs: &[[&[DisturbanceTerm]; 3]; LANES]) -> Option<Self> {
+        let empty: f64 = core::iter::empty::<f64>().sum();
+        let mut tau = [ChannelLanes {
+            terms: [None; MAX_TERMS],
+            empty: F::splat(empty),
+        }; 3];
+        for (c, channel) in tau.iter_mut().enumerate() {
+            let n = runs[0][c].len();
+            if n > MAX_TERMS || runs.iter().any(|r| r[c].len() != n) {
+                return None;
+            }
+            for k in 0..n {
+                let lane = |f: &dyn Fn(&DisturbanceTerm) -> Option<f64>| -> Option<F> {
+                    let mut v = [0.0; LANES];
+                    for (j, r) in runs.iter().enumerate() {
+                        v[j] = f(&r[c][k])?;
+                    }
+                    Some(F::from(v))
+                };
+                channel.terms[k] = Some(match runs[0][c][k] {
+                    DisturbanceTerm::Constant { .. } => TermLanes::Constant(lane(&|t| match t {
+                        DisturbanceTerm::Constant { value } => Some(*value),
+                        _ => None,
+                    })?),
+                    DisturbanceTerm::Sine { .. } => {
+                        let sine = |g: fn(f64, f64, f64) -> f64| {
+                            lane(&move |t| match *t {
+                                DisturbanceTerm::Sine {
+                                    amplitude,
+                                    omega,
+                                    phase,
+                                } => Some(g(amplitude, omega, phase)),
+                                _ => None,
+                            })
+                        };
+                        TermLanes::Sine {
+                            amplitude: sine(|a, _, _| a)?,
+                            omega: sine(|_, w, _| w)?,
+                            phase: sine(|_, _, p| p)?,
+                        }
+                    }
+                });
+            }
+        }
+        Some(EnvLanes { tau })
+    }
+
+    /// `tau_d` of every lane at its time `t`.
+    #[inline(always)]
+    pub fn tau(&self, t: F) -> [F; 3] {
+        [self.tau[0].at(t), self.tau[1].at(t), self.tau[2].at(t)]
+    }
+}

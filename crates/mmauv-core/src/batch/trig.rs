@@ -1,0 +1,360 @@
+//! `sin` and `sin_cos` of four lanes at once, bit-identical lane by lane to the scalar `libm`
+//! functions the rest of the crate uses (`libm` 0.2.16: FreeBSD msun's `s_sin.c`, `s_sincos.c`,
+//! `e_rem_pio2.c`, `k_sin.c`, `k_cos.c`).
+//!
+//! The scalar algorithm, per argument `x` with `ix` the high word of `|x|`:
+//! 1. `|x| < 2^-27 sqrt(2)` (`sin`: `2^-26`): the result is `x` (and `cos` is 1);
+//! 2. `|x| <= pi/4`: the kernels on `x` itself (`k_sin(x, 0, 0)`, `k_cos(x, 0)`);
+//! 3. `|x| <= 9 pi/4`: `x - k pi/2` for `k = +-1 .. 4` chosen by ranges of `ix`, except near the
+//!    multiples of `pi/2` themselves, where cancellation sends it to the medium path;
+//! 4. `|x| < 2^20 pi/2` (medium): `n = rint(x 2/pi)`, `x - n pi/2` in two parts, with a second
+//!    (and third) round when the first loses too many bits;
+//! 5. larger, infinite or NaN: Payne-Hanek reduction, or `x - x`.
+//!
+//! Then `k_sin(y0, y1, 1)` and `k_cos(y0, y1)` of the reduced argument, swapped and negated by
+//! the quadrant `n & 3`.
+//!
+//! Here every lane goes through the same straight-line code: the range tests of `ix` become
+//! comparisons of `|x|` with the smallest double of each high word (`ix <= h` exactly when
+//! `|x| < H(h + 1)`), the `k` of case 3 and the `n` of case 4 become one vector `f_n` (case 2
+//! takes `f_n = 0`, for which the reduction returns `x` and `0` exactly), and the results are
+//! selected per lane. Both forms of `k_sin` are computed only when the lanes need both. Lanes in
+//! case 5 or needing the medium path's second round (an argument within about `2^-16` relative
+//! of a multiple of `pi/2`) are rare: they are computed by the scalar `libm` function and put
+//! back into their lane. Every operation is the scalar one, in the same order, without fused
+//! multiply-adds, so each lane's result is the scalar function's bit for bit (the tests compare
+//! millions of arguments, and every class of them).
+
+use wide::{f64x4, u64x4};
+
+use super::LANES;
+
+const S1: f64 = -1.666_666_666_666_663_243_48e-1;
+const S2: f64 = 8.333_333_333_322_489_461_24e-3;
+const S3: f64 = -1.984_126_982_985_794_931_34e-4;
+const S4: f64 = 2.755_731_370_707_006_767_89e-6;
+const S5: f64 = -2.505_076_025_340_686_341_95e-8;
+const S6: f64 = 1.589_690_995_211_550_102_21e-10;
+
+const C1: f64 = 4.166_666_666_666_660_190_37e-2;
+const C2: f64 = -1.388_888_888_887_410_957_49e-3;
+const C3: f64 = 2.480_158_728_947_672_941_78e-5;
+const C4: f64 = -2.755_731_435_139_066_330_35e-7;
+const C5: f64 = 2.087_572_321_298_174_827_90e-9;
+const C6: f64 = -1.135_964_755_778_819_482_65e-11;
+
+const TO_INT: f64 = 1.5 / f64::EPSILON;
+const INV_PIO2: f64 = 6.366_197_723_675_813_824_33e-1;
+const PIO2_1: f64 = 1.570_796_326_734_125_614_17;
+const PIO2_1T: f64 = 6.077_100_506_506_192_249_32e-11;
+
+/// The smallest non-negative double whose high word is `h`: `ix <= h` exactly when
+/// `|x| < high(h + 1)`, for any `x` but NaN.
+const fn high(h: u32) -> f64 {
+    f64::from_bits((h as u64) << 32)
+}
+
+#[inline(always)]
+fn splat(x: f64) -> f64x4 {
+    f64x4::splat(x)
+}
+
+/// `k_sin(x, 0, 0)`.
+#[inline(always)]
+fn k_sin0(x: f64x4) -> f64x4 {
+    let z = x * x;
+    let w = z * z;
+    let r = S2 + z * (S3 + z * S4) + z * w * (S5 + z * S6);
+    let v = z * x;
+    x + v * (S1 + z * r)
+}
+
+/// `k_sin(x, y, 1)`.
+#[inline(always)]
+fn k_sin1(x: f64x4, y: f64x4) -> f64x4 {
+    let z = x * x;
+    let w = z * z;
+    let r = S2 + z * (S3 + z * S4) + z * w * (S5 + z * S6);
+    let v = z * x;
+    x - ((z * (0.5 * y - v * r) - y) - v * S1)
+}
+
+/// `k_cos(x, y)`.
+#[inline(always)]
+fn k_cos(x: f64x4, y: f64x4) -> f64x4 {
+    let z = x * x;
+    let w = z * z;
+    let r = z * (C1 + z * (C2 + z * C3)) + w * w * (C4 + z * (C5 + z * C6));
+    let hz = 0.5 * z;
+    let w = 1.0 - hz;
+    w + (((1.0 - w) - hz) + (z * r - x * y))
+}
+
+/// Where each lane's argument falls, and its reduction.
+struct Reduced {
+    /// `|x| <= pi/4` (cases 1 and 2).
+    small: f64x4,
+    /// Case 1, below `tiny`.
+    tiny: f64x4,
+    /// Lanes left to the scalar function.
+    slow: f64x4,
+    /// The reduced argument `y0 + y1`.
+    y0: f64x4,
+    y1: f64x4,
+    /// The quadrant `n & 3`, as 0.0 to 3.0.
+    q: f64x4,
+}
+
+#[inline(always)]
+fn in_word(ax: f64x4, h: u32) -> f64x4 {
+    ax.simd_ge(splat(high(h))) & ax.simd_lt(splat(high(h + 1)))
+}
+
+/// Cases 1 to 4 of the module doc for every lane; `tiny` is the high word below which the
+/// function returns `x`.
+#[inline(always)]
+fn reduce(x: f64x4, tiny: u32) -> Reduced {
+    let ax = x.abs();
+    let small = ax.simd_lt(splat(high(0x3fe9_21fb + 1)));
+    let tiny = ax.simd_lt(splat(high(tiny)));
+    // Case 3: |x| ~<= 9 pi/4, by ranges; the multiples of pi/2 themselves go to case 4.
+    let upto_5pio4 = ax.simd_lt(splat(high(0x400f_6a7a + 1)));
+    let upto_9pio4 = ax.simd_lt(splat(high(0x401c_463b + 1)));
+    let near_multiple = in_word(ax, 0x3ff9_21fb)
+        | in_word(ax, 0x4009_21fb)
+        | in_word(ax, 0x4012_d97c)
+        | in_word(ax, 0x4019_21fb);
+    let k = upto_5pio4.select(
+        ax.simd_lt(splat(high(0x4002_d97c + 1)))
+            .select(splat(1.0), splat(2.0)),
+        ax.simd_lt(splat(high(0x4015_fdbc + 1)))
+            .select(splat(3.0), splat(4.0)),
+    );
+    let by_range = upto_9pio4 & !near_multiple & !small;
+    let medium_range = ax.simd_lt(splat(high(0x4139_21fb)));
+    let medium = medium_range & !by_range & !small;
+    // Case 4: n = rint(x 2/pi) (round to nearest by adding and subtracting 1.5 2^52).
+    let f_n_medium = (x * INV_PIO2 + TO_INT) - TO_INT;
+    let k_signed = x.simd_lt(splat(0.0)).select(-k, k);
+    let f_n = small.select(splat(0.0), by_range.select(k_signed, f_n_medium));
+    // One round, as both cases 3 and 4 do it (for f_n = 0: y0 = x, y1 = 0 exactly).
+    let r = x - f_n * PIO2_1;
+    let w = f_n * PIO2_1T;
+    let y0 = r - w;
+    let y1 = (r - y0) - w;
+    // The medium path's second round is needed when y0's exponent is more than 16 below x's:
+    // |y0| < 2^(e_x - 16), with 2^e_x the power of two of x's exponent.
+    let exponent = u64x4::splat(0x7ff0_0000_0000_0000);
+    let pow2_x = f64x4::from_bits(x.to_bits() & exponent);
+    let second_round = medium & y0.abs().simd_lt(pow2_x * (1.0 / 65536.0));
+    let slow = !(medium_range | small) | second_round;
+    // n & 3 of an integer-valued f_n: f_n - 4 rint(f_n / 4) is in -2..2, exactly.
+    let q = f_n - 4.0 * ((f_n * 0.25 + TO_INT) - TO_INT);
+    let q = q.simd_lt(splat(0.0)).select(q + 4.0, q);
+    Reduced {
+        small,
+        tiny,
+        slow,
+        y0,
+        y1,
+        q,
+    }
+}
+
+/// The sine kernel each lane needs: `k_sin(x, 0, 0)` for `|x| <= pi/4`, `k_sin(y0, y1, 1)`
+/// otherwise (each computed only if some lane needs it).
+#[inline(always)]
+fn sine_kernel(x: f64x4, red: &Reduced) -> f64x4 {
+    if red.small.all() {
+        k_sin0(x)
+    } else if red.small.none() {
+        k_sin1(red.y0, red.y1)
+    } else {
+        red.small.select(k_sin0(x), k_sin1(red.y0, red.y1))
+    }
+}
+
+/// The lanes of `out` where `slow` is set, recomputed by the scalar `f`.
+#[inline(never)]
+fn patch(out: f64x4, x: f64x4, slow: f64x4, f: fn(f64) -> f64) -> f64x4 {
+    let mut o = out.to_array();
+    let (x, slow) = (x.to_array(), slow.to_bitmask());
+    for j in 0..LANES {
+        if slow & (1 << j) != 0 {
+            o[j] = f(x[j]);
+        }
+    }
+    f64x4::from(o)
+}
+
+/// `libm::sincos` of every lane: `(sin, cos)`.
+#[inline(always)]
+pub fn sin_cos(x: f64x4) -> (f64x4, f64x4) {
+    let red = reduce(x, 0x3e46_a09e);
+    let s = sine_kernel(x, &red);
+    let c = k_cos(red.y0, red.y1);
+    // Quadrants 0 (s, c), 1 (c, -s), 2 (-s, -c), 3 (-c, s).
+    let q = red.q;
+    let swap = q.simd_eq(splat(1.0)) | q.simd_eq(splat(3.0));
+    let neg_sin = q.simd_ge(splat(2.0));
+    let neg_cos = q.simd_eq(splat(1.0)) | q.simd_eq(splat(2.0));
+    let sn = swap.select(c, s);
+    let cs = swap.select(s, c);
+    let sn = neg_sin.select(-sn, sn);
+    let cs = neg_cos.select(-cs, cs);
+    let sn = red.tiny.select(x, sn);
+    let cs = red.tiny.select(splat(1.0), cs);
+    if red.slow.any() {
+        (
+            patch(sn, x, red.slow, |x| libm::sincos(x).0),
+            patch(cs, x, red.slow, |x| libm::sincos(x).1),
+        )
+    } else {
+        (sn, cs)
+    }
+}
+
+/// `libm::sin` of every lane.
+#[inline(always)]
+pub fn sin(x: f64x4) -> f64x4 {
+    let red = reduce(x, 0x3e50_0000);
+    let s = sine_kernel(x, &red);
+    let q = red.q;
+    let odd = q.simd_eq(splat(1.0)) | q.simd_eq(splat(3.0));
+    let v = if odd.none() {
+        s
+    } else {
+        odd.select(k_cos(red.y0, red.y1), s)
+    };
+    let v = q.simd_ge(splat(2.0)).select(-v, v);
+    let v = red.tiny.select(x, v);
+    if red.slow.any() {
+        patch(v, x, red.slow, libm::sin)
+    } else {
+        v
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn check(xs: [f64; 4]) {
+        let v = f64x4::from(xs);
+        let (s, c) = sin_cos(v);
+        let s1 = sin(v);
+        for j in 0..4 {
+            let (es, ec) = libm::sincos(xs[j]);
+            let x = xs[j];
+            assert_eq!(s.to_array()[j].to_bits(), es.to_bits(), "sincos.0({x:e})");
+            assert_eq!(c.to_array()[j].to_bits(), ec.to_bits(), "sincos.1({x:e})");
+            let e = libm::sin(x);
+            assert_eq!(s1.to_array()[j].to_bits(), e.to_bits(), "sin({x:e})");
+        }
+    }
+
+    /// A small xorshift generator, so that the test needs no dependency.
+    struct Rng(u64);
+    impl Rng {
+        fn next(&mut self) -> u64 {
+            self.0 ^= self.0 << 13;
+            self.0 ^= self.0 >> 7;
+            self.0 ^= self.0 << 17;
+            self.0
+        }
+        fn uniform(&mut self) -> f64 {
+            (self.next() >> 11) as f64 / (1u64 << 53) as f64
+        }
+    }
+
+    #[test]
+    fn every_class_of_argument_matches_libm_bit_for_bit() {
+        let pio2 = core::f64::consts::FRAC_PI_2;
+        let mut special = vec![
+            0.0,
+            -0.0,
+            1e-300,
+            -5e-324,
+            1e-9,
+            2e-8,
+            1.4e-8,
+            1.5e-8,
+            core::f64::consts::FRAC_PI_4,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+            1e6,
+            1.7e6,
+            1e300,
+            -1e22,
+        ];
+        // Multiples of pi/2 and their neighbours, where the reductions cancel.
+        for k in -40i32..=40 {
+            let m = f64::from(k) * pio2;
+            let mut x = m;
+            for _ in 0..6 {
+                x = f64::from_bits(x.to_bits() + 1);
+                special.push(x);
+            }
+            special.push(m);
+            special.push(-m);
+            special.push(m + 1e-7);
+            special.push(m - 1e-9);
+        }
+        // The boundaries of the ranges of case 3, and next to them.
+        for h in [
+            0x3fe9_21fb_u32,
+            0x3fe9_21fc,
+            0x4002_d97c,
+            0x4002_d97d,
+            0x400f_6a7a,
+            0x400f_6a7b,
+            0x4015_fdbc,
+            0x4015_fdbd,
+            0x401c_463b,
+            0x401c_463c,
+            0x4139_21fb,
+            0x3e46_a09e,
+            0x3e50_0000,
+        ] {
+            let x = high(h);
+            for d in [-1.0, 1.0] {
+                special.push(d * x);
+                special.push(d * f64::from_bits(x.to_bits() - 1));
+                special.push(d * f64::from_bits(x.to_bits() + 1));
+            }
+        }
+        for chunk in special.chunks(4) {
+            let mut xs = [0.3; 4];
+            xs[..chunk.len()].copy_from_slice(chunk);
+            check(xs);
+            // Each special value beside ordinary ones, in every lane.
+            for j in 0..4 {
+                let mut ys = [0.7, -2.5, 40.0, 0.01];
+                ys[j] = chunk[0];
+                check(ys);
+            }
+        }
+    }
+
+    #[test]
+    fn random_arguments_of_every_magnitude_match_libm_bit_for_bit() {
+        let mut rng = Rng(0x9e37_79b9_7f4a_7c15);
+        for i in 0..250_000 {
+            let mut xs = [0.0; 4];
+            for x in &mut xs {
+                // Pitch angles, disturbance phases up to thousands of rad, and any magnitude.
+                *x = match i % 4 {
+                    0 => (rng.uniform() - 0.5) * 2.0,
+                    1 => (rng.uniform() - 0.5) * 20.0,
+                    2 => rng.uniform() * 3000.0,
+                    _ => {
+                        let e = (rng.next() % 80) as i32 - 60;
+                        (rng.uniform() - 0.5) * libm::pow(2.0, f64::from(e))
+                    }
+                };
+            }
+            check(xs);
+        }
+    }
+}
