@@ -200,6 +200,10 @@ struct CampaignArgs {
     /// Worker threads [default: one per core].
     #[arg(long, value_name = "N")]
     threads: Option<usize>,
+    /// Compute every run on its own instead of four at a time in SIMD lanes (the results are the
+    /// same, bit for bit).
+    #[arg(long)]
+    scalar: bool,
     /// Run only shard I of N (I from 0): the runs with index % N == I. `env/N` takes I from
     /// SLURM_ARRAY_TASK_ID or JOB_COMPLETION_INDEX.
     #[arg(long, value_name = "I/N")]
@@ -545,6 +549,19 @@ fn stop_flag() -> &'static AtomicBool {
     &STOP
 }
 
+/// Which path computed a campaign's runs: "1000 in SIMD lanes", "12 in SIMD lanes, 3 scalar",
+/// "scalar".
+fn engine_note(ran: u64, in_lanes: u64) -> String {
+    match (in_lanes, ran - in_lanes.min(ran)) {
+        (0, _) => "scalar".into(),
+        (n, 0) => format!("{n} in SIMD lanes of {}", mmauv::core::batch::LANES),
+        (n, m) => format!(
+            "{n} in SIMD lanes of {}, {m} scalar",
+            mmauv::core::batch::LANES
+        ),
+    }
+}
+
 fn run_campaign(args: CampaignArgs) -> Result<u8, Failure> {
     let shard = match &args.shard {
         Some(s) => parse_shard(s)?,
@@ -568,6 +585,11 @@ fn run_campaign(args: CampaignArgs) -> Result<u8, Failure> {
         force: args.force,
         plots: !args.no_plots,
         report: !args.no_report,
+        engine: if args.scalar {
+            campaign::Engine::Scalar
+        } else {
+            campaign::Engine::Lanes
+        },
     };
     let total = c.total_runs();
     let mine = (0..total).filter(|i| i % shard[1] == shard[0]).count();
@@ -602,21 +624,24 @@ fn run_campaign(args: CampaignArgs) -> Result<u8, Failure> {
         }
         Ended::Complete {
             ran,
+            in_lanes,
             aggregate: None,
         } => {
             outln!(
-                "shard {}/{}: {ran} runs in {secs:.1} s written to {}; combine the shards with: mmauv merge DIR...",
+                "shard {}/{}: {ran} runs in {secs:.1} s ({}) written to {}; combine the shards with: mmauv merge DIR...",
                 shard[0],
                 shard[1],
+                engine_note(ran, in_lanes),
                 dir.display()
             );
             Ok(0)
         }
         Ended::Complete {
             ran,
+            in_lanes,
             aggregate: Some(a),
         } => {
-            outln!("{ran} runs in {secs:.1} s");
+            outln!("{ran} runs in {secs:.1} s ({})", engine_note(ran, in_lanes));
             print_aggregate(c, &a);
             let plots = if opts.plots { " plots" } else { "" };
             let report = if opts.report { " report.html" } else { "" };

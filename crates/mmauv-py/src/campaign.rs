@@ -248,6 +248,7 @@ pub fn run(
         force: false,
         plots: false,
         report: false,
+        engine: campaign::Engine::default(),
     };
     let ended = run_watched(py, &loaded, tmp.path(), &opts)?;
     let aggregate = match ended {

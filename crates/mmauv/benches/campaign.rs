@@ -42,6 +42,7 @@ fn campaigns(c: &mut Criterion) {
                     force: false,
                     plots: false,
                     report: false,
+                    engine: mmauv::campaign::Engine::default(),
                 };
                 mmauv::campaign::run(&loaded, dir.path(), &opts, &AtomicBool::new(false), &())
                     .expect("runs")

@@ -537,6 +537,7 @@ pub fn run(
                     force: opts.force,
                     plots: opts.plots,
                     report: opts.report,
+                    engine: campaign::Engine::default(),
                 };
                 let campaign_dir = dir.claim(&format!("{}-campaign", e.label))?;
                 let ended = campaign::run(loaded, &campaign_dir, &copts, stop, progress)?;

@@ -36,6 +36,7 @@
 
 #[cfg(feature = "plots")]
 pub mod animate;
+pub mod batch;
 pub mod buffer;
 pub mod campaign;
 pub mod columns;

@@ -22,6 +22,9 @@ pub struct CommandLanes {
     pub e_q: [F; 2],
     /// The lanes where the guard on `|A|` acted.
     pub guarded: F,
+    /// `(sin(theta), cos(theta))` of the measured states (for the plant's first RK4 stage,
+    /// which starts from the same states).
+    pub trig: (F, F),
 }
 
 /// Four backstepping controllers, one per lane.
@@ -194,6 +197,7 @@ impl BacksteppingLanes {
             s_c,
             e_q,
             guarded,
+            trig: (sn, cs),
         }
     }
 }

@@ -77,17 +77,29 @@ impl PaperLanes {
         upper: F,
         lower: F,
     ) -> StateLanes {
+        self.derivative_at(st, sin_cos(st.theta), input, tau, upper, lower)
+    }
+
+    /// [`PaperLanes::derivative`] with `(sin(theta), cos(theta))` of the lanes given.
+    #[inline(always)]
+    fn derivative_at(
+        &self,
+        st: &StateLanes,
+        (sn, cs): (F, F),
+        input: &InputLanes,
+        tau: &[F; 3],
+        upper: F,
+        lower: F,
+    ) -> StateLanes {
         let m = self.mass;
-        let (sn, cs) = sin_cos(st.theta);
         // Still water: the velocity relative to the water is (u, v) (EnvSample::relative_velocity).
         let (u_rel, v_rel) = (st.u, st.v);
         // Model::heave_pitch_accel.
         let (u, r, s) = (st.u, st.r, st.s);
         let ms = m * s;
         let two_m_sdot_r = 2.0 * m * st.s_dot * r;
-        let rhs_v =
-            -self.m11 * u * r - (self.y_v + self.y_vv * v_rel.abs()) * v_rel - two_m_sdot_r
-                + tau[1];
+        let rhs_v = -self.m11 * u * r - (self.y_v + self.y_vv * v_rel.abs()) * v_rel - two_m_sdot_r
+            + tau[1];
         let tau_r = tau[2] - self.restoring * sn;
         let rhs_r = self.munk * u * st.v
             - (self.n_r + self.n_rr * r.abs()) * r
@@ -125,11 +137,14 @@ impl PaperLanes {
 
     /// One classic RK4 step of length `h` from `t` in every lane ([`crate::rk4::rk4`]: stage
     /// times `t`, `t + h/2` twice, `t + h`), each lane in its slot mode, ignoring the stops.
+    /// `trig`, when given, is `(sin(theta), cos(theta))` of `st` (computed already for the
+    /// controller at the same state).
     #[inline(always)]
     #[allow(clippy::too_many_arguments)] // the step's full context, as `Plant::step` has it
     pub fn rk4(
         &self,
         st: &StateLanes,
+        trig: Option<(F, F)>,
         input: &InputLanes,
         env: &EnvLanes,
         upper: F,
@@ -138,7 +153,8 @@ impl PaperLanes {
         h: F,
     ) -> StateLanes {
         let half = 0.5 * h;
-        let k1 = self.derivative(st, input, &env.tau(t), upper, lower);
+        let trig = trig.unwrap_or_else(|| sin_cos(st.theta));
+        let k1 = self.derivative_at(st, trig, input, &env.tau(t), upper, lower);
         let tau_mid = env.tau(t + half);
         let k2 = self.derivative(&st.axpy(half, &k1), input, &tau_mid, upper, lower);
         let k3 = self.derivative(&st.axpy(half, &k2), input, &tau_mid, upper, lower);
@@ -261,6 +277,7 @@ mod tests {
         let next = lanes
             .rk4(
                 &st,
+                None,
                 &input,
                 &env,
                 mask(SlotContact::Upper),

@@ -190,6 +190,17 @@ fn patch(out: f64x4, x: f64x4, slow: f64x4, f: fn(f64) -> f64) -> f64x4 {
 /// `libm::sincos` of every lane: `(sin, cos)`.
 #[inline(always)]
 pub fn sin_cos(x: f64x4) -> (f64x4, f64x4) {
+    // The usual case of a pitch angle: every lane in case 2, the kernels on x itself.
+    let ax = x.abs();
+    if (ax.simd_lt(splat(high(0x3fe9_21fb + 1))) & ax.simd_ge(splat(high(0x3e46_a09e)))).all() {
+        return (k_sin0(x), k_cos(x, splat(0.0)));
+    }
+    sin_cos_any(x)
+}
+
+/// [`sin_cos`] of any lanes.
+#[inline(never)]
+fn sin_cos_any(x: f64x4) -> (f64x4, f64x4) {
     let red = reduce(x, 0x3e46_a09e);
     let s = sine_kernel(x, &red);
     let c = k_cos(red.y0, red.y1);
@@ -217,6 +228,35 @@ pub fn sin_cos(x: f64x4) -> (f64x4, f64x4) {
 /// `libm::sin` of every lane.
 #[inline(always)]
 pub fn sin(x: f64x4) -> f64x4 {
+    // The usual case of a disturbance's phase: every lane in case 4 beyond the ranges of case 3.
+    let ax = x.abs();
+    if (ax.simd_ge(splat(high(0x401c_463b + 1))) & ax.simd_lt(splat(high(0x4139_21fb)))).all() {
+        let f_n = (x * INV_PIO2 + TO_INT) - TO_INT;
+        let r = x - f_n * PIO2_1;
+        let w = f_n * PIO2_1T;
+        let y0 = r - w;
+        let exponent = u64x4::splat(0x7ff0_0000_0000_0000);
+        let pow2_x = f64x4::from_bits(x.to_bits() & exponent);
+        if (y0.abs().simd_ge(pow2_x * (1.0 / 65536.0))).all() {
+            let y1 = (r - y0) - w;
+            let q = f_n - 4.0 * ((f_n * 0.25 + TO_INT) - TO_INT);
+            let q = q.simd_lt(splat(0.0)).select(q + 4.0, q);
+            let odd = q.simd_eq(splat(1.0)) | q.simd_eq(splat(3.0));
+            let s = k_sin1(y0, y1);
+            let v = if odd.none() {
+                s
+            } else {
+                odd.select(k_cos(y0, y1), s)
+            };
+            return q.simd_ge(splat(2.0)).select(-v, v);
+        }
+    }
+    sin_any(x)
+}
+
+/// [`sin`] of any lanes.
+#[inline(never)]
+fn sin_any(x: f64x4) -> f64x4 {
     let red = reduce(x, 0x3e50_0000);
     let s = sine_kernel(x, &red);
     let q = red.q;

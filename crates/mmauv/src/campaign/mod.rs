@@ -152,6 +152,19 @@ pub struct Options {
     pub plots: bool,
     /// Write `report.html` (the campaign's and each kept run's).
     pub report: bool,
+    /// How the runs are computed.
+    pub engine: Engine,
+}
+
+/// How a campaign's runs are computed. The results are the same either way, bit for bit.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Engine {
+    /// Four runs at a time in SIMD lanes where the lanes can compute them
+    /// ([`crate::batch`]), the others on the scalar path.
+    #[default]
+    Lanes,
+    /// Every run on its own ([`crate::sim::Simulation`]).
+    Scalar,
 }
 
 /// How [`run`] ended.
@@ -162,6 +175,9 @@ pub enum Ended {
     Complete {
         /// Runs done in this call.
         ran: u64,
+        /// How many of them were done in SIMD lanes ([`Engine::Lanes`]); the others on the
+        /// scalar path.
+        in_lanes: u64,
         /// The aggregate (for a whole campaign).
         aggregate: Option<Aggregate>,
     },
@@ -232,9 +248,9 @@ pub fn run(
     let mut writer = io::BufWriter::new(file);
     progress.start(todo.len() as u64);
     let threads = threads.map(|n| n.min(todo.len().max(1)));
-    let ran = runner::run_all(c, &todo, threads, &mut writer, stop, progress);
+    let ran = runner::run_all(c, &todo, threads, opts.engine, &mut writer, stop, progress);
     progress.finish();
-    let ran = match ran {
+    let (ran, counts) = match ran {
         Ok(ran) => ran,
         Err(RunAllError::Threads(e)) => return Err(CampaignFailure::Threads(e)),
         Err(RunAllError::Journal(e)) => return Err(io_at(&journal_path)(e)),
@@ -254,6 +270,7 @@ pub fn run(
     if shards > 1 {
         return Ok(Ended::Complete {
             ran,
+            in_lanes: counts.lanes,
             aggregate: None,
         });
     }
@@ -264,6 +281,7 @@ pub fn run(
     let aggregate = finish(loaded, &mut out, &outputs)?;
     Ok(Ended::Complete {
         ran,
+        in_lanes: counts.lanes,
         aggregate: Some(aggregate),
     })
 }

@@ -3,17 +3,19 @@
 
 use std::io::{self, Write};
 use std::sync::Mutex;
-use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
 
 use rayon::prelude::*;
 use toml::Value;
 
-use super::Progress;
 use super::journal::{RunRecord, RunStatus};
 use super::spec::Campaign;
 use super::stats::{self, EnvelopeRecorder};
+use super::{Engine, Progress};
+use crate::batch;
 use crate::metrics::Metrics;
-use crate::sim;
+use crate::scenario::Scenario;
+use crate::sim::{self, Outcome};
 
 fn to_json(v: &Value) -> serde_json::Value {
     match v {
@@ -29,41 +31,74 @@ impl Campaign {
     /// Runs run `i` (without keeping its time series): its metrics, counters and envelope bins
     /// at `times`.
     pub fn execute(&self, i: u64, times: &[f64]) -> RunRecord {
+        let (values, scenario) = self.prepare(i);
+        match scenario {
+            Ok(s) => execute_scenario(i, values, &s, times),
+            Err(reason) => RunRecord::invalid(i, values, reason, times),
+        }
+    }
+
+    /// Run `i`'s values (as the journal writes them) and its scenario, or why it has none.
+    pub(crate) fn prepare(&self, i: u64) -> (Vec<serde_json::Value>, Result<Scenario, String>) {
         let (values, scenario) = self.scenario(i);
-        let values = values.iter().map(to_json).collect();
-        let scenario = match scenario {
-            Ok(s) => s,
-            Err(reason) => {
-                return RunRecord {
-                    i,
-                    values,
-                    status: RunStatus::Invalid,
-                    reason: Some(reason),
-                    metrics: RunRecord::metrics_of(None),
-                    counters: Default::default(),
-                    env: vec![stats::MISSING; 2 * times.len()],
-                };
-            }
-        };
-        let mut rec = (Metrics::new(&scenario), EnvelopeRecorder::new(times));
-        let (status, reason, summary) = match sim::simulate(&scenario, &mut rec) {
-            Ok(outcome) => {
-                let summary = rec.0.summary(&outcome);
-                match &outcome.divergence {
-                    Some(d) => (RunStatus::Diverged, Some(d.to_string()), Some(summary)),
-                    None => (RunStatus::Ok, None, Some(summary)),
-                }
-            }
-            Err(e) => (RunStatus::Invalid, Some(e.to_string()), None),
+        (values.iter().map(to_json).collect(), scenario)
+    }
+}
+
+/// Runs `scenario` as run `i` of a campaign, on the scalar path.
+pub(crate) fn execute_scenario(
+    i: u64,
+    values: Vec<serde_json::Value>,
+    scenario: &Scenario,
+    times: &[f64],
+) -> RunRecord {
+    let mut rec = (Metrics::new(scenario), EnvelopeRecorder::new(times));
+    match sim::simulate(scenario, &mut rec) {
+        Ok(outcome) => RunRecord::of_run(i, values, &rec.0, &outcome, rec.1.bins),
+        Err(e) => RunRecord::invalid(i, values, e.to_string(), times),
+    }
+}
+
+impl RunRecord {
+    /// The record of run `i`, which ended with `outcome`, from its recorders.
+    pub(crate) fn of_run(
+        i: u64,
+        values: Vec<serde_json::Value>,
+        metrics: &Metrics,
+        outcome: &Outcome,
+        env: Vec<u16>,
+    ) -> RunRecord {
+        let summary = metrics.summary(outcome);
+        let (status, reason) = match &outcome.divergence {
+            Some(d) => (RunStatus::Diverged, Some(d.to_string())),
+            None => (RunStatus::Ok, None),
         };
         RunRecord {
             i,
             values,
             status,
             reason,
-            metrics: RunRecord::metrics_of(summary.as_ref()),
-            counters: summary.map(|s| s.counters).unwrap_or_default(),
-            env: rec.1.bins,
+            metrics: RunRecord::metrics_of(Some(&summary)),
+            counters: summary.counters,
+            env,
+        }
+    }
+
+    /// The record of run `i`, whose values make no valid scenario (`reason`).
+    pub(crate) fn invalid(
+        i: u64,
+        values: Vec<serde_json::Value>,
+        reason: String,
+        times: &[f64],
+    ) -> RunRecord {
+        RunRecord {
+            i,
+            values,
+            status: RunStatus::Invalid,
+            reason: Some(reason),
+            metrics: RunRecord::metrics_of(None),
+            counters: Default::default(),
+            env: vec![stats::MISSING; 2 * times.len()],
         }
     }
 }
@@ -77,17 +112,18 @@ pub enum RunAllError {
     Journal(io::Error),
 }
 
-/// Runs `todo` on `threads` workers (`None`: one per core), appending each record to `journal`
-/// as it finishes. Workers stop taking runs once `stop` is set (by the caller, or here by a
-/// write error). Returns how many runs were done.
+/// Runs `todo` on `threads` workers (`None`: one per core) with `engine`, appending each record
+/// to `journal` as it finishes. Workers stop taking runs once `stop` is set (by the caller, or
+/// here by a write error). Returns how many runs were done, and how many of them in SIMD lanes.
 pub fn run_all<W: Write + Send>(
     c: &Campaign,
     todo: &[u64],
     threads: Option<usize>,
+    engine: Engine,
     journal: &mut W,
     stop: &AtomicBool,
     progress: &dyn Progress,
-) -> Result<u64, RunAllError> {
+) -> Result<(u64, batch::Counts), RunAllError> {
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads.unwrap_or(0))
         .build()
@@ -96,33 +132,66 @@ pub fn run_all<W: Write + Send>(
     let journal = Mutex::new(journal);
     let failure: Mutex<Option<io::Error>> = Mutex::new(None);
     let ran = AtomicU64::new(0);
-    pool.install(|| {
-        todo.par_iter().with_max_len(1).for_each(|&i| {
-            if stop.load(Ordering::Relaxed) {
-                return;
-            }
-            let record = c.execute(i, &times);
-            let written = record.to_line().map_err(io::Error::other).and_then(|line| {
-                let mut j = journal.lock().unwrap_or_else(|e| e.into_inner());
-                j.write_all(&line).and_then(|_| j.flush())
-            });
-            match written {
-                Ok(()) => {
-                    ran.fetch_add(1, Ordering::Relaxed);
-                    progress.advance(1);
-                }
-                Err(e) => {
-                    stop.store(true, Ordering::Relaxed);
-                    failure
-                        .lock()
-                        .unwrap_or_else(|e| e.into_inner())
-                        .get_or_insert(e);
-                }
-            }
+    let emit = |record: RunRecord| {
+        let written = record.to_line().map_err(io::Error::other).and_then(|line| {
+            let mut j = journal.lock().unwrap_or_else(|e| e.into_inner());
+            j.write_all(&line).and_then(|_| j.flush())
         });
-    });
+        match written {
+            Ok(()) => {
+                ran.fetch_add(1, Ordering::Relaxed);
+                progress.advance(1);
+            }
+            Err(e) => {
+                stop.store(true, Ordering::Relaxed);
+                failure
+                    .lock()
+                    .unwrap_or_else(|e| e.into_inner())
+                    .get_or_insert(e);
+            }
+        }
+    };
+    let tally = batch::Tally::default();
+    match engine {
+        Engine::Scalar => pool.install(|| {
+            todo.par_iter().with_max_len(1).for_each(|&i| {
+                if stop.load(Ordering::Relaxed) {
+                    return;
+                }
+                emit(c.execute(i, &times));
+            });
+            tally.add(batch::Counts {
+                lanes: 0,
+                scalar: ran.load(Ordering::Relaxed),
+            });
+        }),
+        Engine::Lanes => {
+            let queue = AtomicUsize::new(0);
+            let scalar = |i, values, scenario: Result<Scenario, String>| match scenario {
+                Ok(s) => execute_scenario(i, values, &s, &times),
+                Err(reason) => RunRecord::invalid(i, values, reason, &times),
+            };
+            pool.broadcast(|_| {
+                let mut next = || {
+                    if stop.load(Ordering::Relaxed) {
+                        return None;
+                    }
+                    todo.get(queue.fetch_add(1, Ordering::Relaxed)).copied()
+                };
+                let counts = batch::work(
+                    batch::Timing::of(&c.base),
+                    &times,
+                    &mut next,
+                    &|i| c.prepare(i),
+                    &scalar,
+                    &mut |record| emit(record),
+                );
+                tally.add(counts);
+            });
+        }
+    }
     match failure.into_inner().unwrap_or_else(|e| e.into_inner()) {
         Some(e) => Err(RunAllError::Journal(e)),
-        None => Ok(ran.into_inner()),
+        None => Ok((ran.into_inner(), tally.total())),
     }
 }

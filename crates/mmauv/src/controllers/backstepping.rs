@@ -173,6 +173,14 @@ impl ControllerSpec for BacksteppingSpec {
         Some(s.model.perturbed(&self.model_error))
     }
 
+    fn lanes_controller(&self, s: &Scenario) -> Option<Backstepping> {
+        let model = Model::new(s.model.perturbed(&self.model_error));
+        let c = Backstepping::new(model, self.gains, self.servo.gains, self.alpha_dot)
+            .ok()?
+            .with_servo_law(self.servo.law);
+        c.runs_in_lanes().then_some(c)
+    }
+
     fn as_any(&self) -> &dyn Any {
         self
     }

@@ -17,7 +17,7 @@ use std::any::Any;
 use std::fmt::Debug;
 use std::sync::Arc;
 
-use mmauv_core::{Command, Dynamics, EndStops, Plant, PlantInput, SlotContact, State};
+use mmauv_core::{Command, Dynamics, EndStops, PaperModel, Plant, PlantInput, SlotContact, State};
 use toml::Table;
 
 use crate::environment::ScenarioEnvironment;
@@ -45,6 +45,12 @@ pub trait PlantSpec: Debug + Send + Sync + 'static {
     fn write(&self, _table: &mut Table) {}
     /// The plant, ready to run.
     fn build(&self, scenario: &Scenario) -> Box<dyn Stepper>;
+    /// The paper's model of the scenario, when this kind is it: the batched campaign engine
+    /// ([`crate::batch`]) runs only that model in SIMD lanes; other kinds (`None`, the
+    /// default) run on the scalar path.
+    fn lanes_model(&self, _scenario: &Scenario) -> Option<PaperModel> {
+        None
+    }
     /// The spec as `Any`, to reach the kind's own type.
     fn as_any(&self) -> &dyn Any;
 }

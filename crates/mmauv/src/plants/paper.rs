@@ -43,6 +43,10 @@ impl PlantSpec for PaperSpec {
         Box::new(plant(s, PaperModel::new(Model::new(s.model))))
     }
 
+    fn lanes_model(&self, s: &Scenario) -> Option<PaperModel> {
+        Some(PaperModel::new(Model::new(s.model)))
+    }
+
     fn as_any(&self) -> &dyn Any {
         self
     }

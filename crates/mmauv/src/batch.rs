@@ -1,0 +1,545 @@
+//! The batched campaign engine: a campaign's runs advanced four at a time in SIMD lanes
+//! ([`mmauv_core::batch`]), each run's results bit-identical to the same run done alone.
+//!
+//! # Design
+//! Each worker thread of a campaign owns a [`Batch`] of [`LANES`] slots and takes runs from a
+//! shared queue. A run whose scenario the lanes can compute ([`Lane::new`]: the paper's plant,
+//! the backstepping controller with the analytic `alpha_dot` on the paper's point-mass law,
+//! constant and sine disturbance terms, still water, the campaign's step and control period)
+//! takes a free slot; any other run is done at once on the scalar path
+//! ([`crate::sim::Simulation`]), by the same worker. A slot whose run ends (its duration
+//! reached, or diverged) is filled with the next run at the next control sample, so that runs
+//! of different lengths, or that diverge early, never hold the others back; slots left empty
+//! at the end of the queue compute a copy of a live lane and their results are dropped.
+//!
+//! At every control sample of the batch:
+//! 1. the four controllers, in lanes ([`BacksteppingLanes::command`]);
+//! 2. lane by lane, the sample is recorded exactly as [`crate::sim::Simulation::record`] does
+//!    (the same [`Metrics`] and [`EnvelopeRecorder`], the same [`Sample`]), and a run at its
+//!    last sample is finished;
+//! 3. each RK4 step of the control period in lanes ([`PaperLanes::rk4`], each lane in its own
+//!    slot mode); then, lane by lane, what [`mmauv_core::Plant::step`] does after its first RK4
+//!    step: a step that would carry the mass past an end of its slot is taken again by the
+//!    scalar `Plant::step` from the lane's state before it (it computes the same first RK4
+//!    step, then locates the impact), a mass resting at an end is held or released, and the
+//!    state is checked for divergence ([`Limits::admits`]);
+//! 4. lane by lane, the next sample's reference (scalar: any trajectory kind).
+//!
+//! Everything a lane computes is the scalar path's arithmetic in the scalar path's order (see
+//! [`mmauv_core::batch`]), and the bookkeeping around it (times as `index * h`, the end-stop
+//! statistics summed per period then per run, the divergence's time and message) is the scalar
+//! path's too; `tests/it/batch.rs` compares every record with the scalar path's.
+
+use std::sync::Mutex;
+
+use mmauv_core::batch::{
+    BacksteppingLanes, CommandLanes, EnvLanes, F, InputLanes, LANES, MAX_TERMS, PaperLanes,
+    RefLanes, StateLanes,
+};
+use mmauv_core::{
+    Backstepping, Command, DisturbanceTerm, Dynamics, Model, Offset, PaperModel, Plant, PlantInput,
+    RefSample, Reference, SlotContact, State,
+};
+
+use crate::campaign::RunRecord;
+use crate::campaign::stats::EnvelopeRecorder;
+use crate::environment::ScenarioEnvironment;
+use crate::metrics::Metrics;
+use crate::plants;
+use crate::scenario::{Scenario, Term};
+use crate::sim::{Divergence, Limits, Outcome, Recorder, Sample, StopStats, TimeStamps};
+
+/// The RK4 step and the RK4 steps per control period every lane of a batch shares (a run with
+/// others goes to the scalar path).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Timing {
+    /// RK4 step `h`, s.
+    pub step: f64,
+    /// RK4 steps per control period.
+    pub substeps: usize,
+}
+
+impl Timing {
+    /// The timing of `s`.
+    pub fn of(s: &Scenario) -> Self {
+        Timing {
+            step: s.simulation.step,
+            substeps: s.simulation.substeps(),
+        }
+    }
+}
+
+/// One run in a slot of a batch: everything the scalar [`crate::sim::Simulation`] keeps, with
+/// the plant and environment kept for the steps the lanes hand back to the scalar code.
+pub struct Lane<'t> {
+    i: u64,
+    values: Vec<serde_json::Value>,
+    model: Model,
+    controller: Backstepping,
+    terms: [Vec<DisturbanceTerm>; 3],
+    plant: Plant<PaperModel>,
+    env: ScenarioEnvironment,
+    reference: Box<dyn Reference + Send>,
+    recorders: (Metrics, EnvelopeRecorder<'t>),
+    limits: Limits,
+    slot_length: f64,
+    h: f64,
+    substeps: usize,
+    periods: usize,
+    k: usize,
+    current: RefSample,
+    state: State,
+    contact: SlotContact,
+    stops: StopStats,
+    samples: usize,
+    t_end: f64,
+    stamps: TimeStamps,
+    guarded: u64,
+    divergence: Option<Divergence>,
+}
+
+impl<'t> Lane<'t> {
+    /// Run `i` of scenario `s` in lanes of `timing`, or `None` when the lanes cannot compute it
+    /// (it then runs on the scalar path).
+    pub fn new(
+        i: u64,
+        values: Vec<serde_json::Value>,
+        s: &Scenario,
+        timing: Timing,
+        times: &'t [f64],
+    ) -> Result<Self, Vec<serde_json::Value>> {
+        let dynamics = s.plant.lanes_model(s);
+        let controller = s.controller.lanes_controller(s);
+        let terms = lane_terms(s);
+        let (Some(dynamics), Some(controller), Some(terms), true) =
+            (dynamics, controller, terms, Timing::of(s) == timing)
+        else {
+            return Err(values);
+        };
+        let reference = s.trajectory.build();
+        let current = reference.sample(0.0);
+        Ok(Lane {
+            i,
+            values,
+            model: dynamics.model,
+            controller,
+            terms,
+            plant: plants::plant(s, dynamics),
+            env: ScenarioEnvironment::new(s),
+            reference,
+            recorders: (Metrics::new(s), EnvelopeRecorder::new(times)),
+            limits: Limits::default(),
+            slot_length: 2.0 * dynamics.model.half_slot(),
+            h: s.simulation.step,
+            substeps: s.simulation.substeps(),
+            periods: s.simulation.periods(),
+            k: 0,
+            current,
+            state: s.initial,
+            contact: SlotContact::Free,
+            stops: StopStats::default(),
+            samples: 0,
+            t_end: 0.0,
+            stamps: TimeStamps::new(s.simulation.step),
+            guarded: 0,
+            divergence: None,
+        })
+    }
+
+    /// `Simulation::time`: the current sample's time as computed, `index * h`.
+    #[inline]
+    fn time(&self) -> f64 {
+        (self.k * self.substeps) as f64 * self.h
+    }
+
+    /// `Simulation::record` of the lane's command at the current sample.
+    fn record(&mut self, command: &Command, e_q: [f64; 2]) {
+        let t = self.stamps.stamp(self.time());
+        self.recorders.record(&Sample {
+            t,
+            state: self.state,
+            reference: self.current,
+            e_q,
+            command: *command,
+            applied: self.plant.apply(command),
+            contact: self.contact,
+            contacts: self.stops.contacts,
+            signals: &[],
+        });
+        self.samples += 1;
+        self.t_end = t;
+    }
+
+    /// What `Plant::step` does after its first RK4 step `next` (from `self.state` in
+    /// `self.contact`), and the divergence check after the step: `false` when the run diverged.
+    fn after_step(
+        &mut self,
+        next: State,
+        input: &PlantInput,
+        step: usize,
+        period: &mut StopStats,
+    ) -> bool {
+        let t = step as f64 * self.h;
+        match self.plant.end_stops {
+            None => self.state = next,
+            Some(_) => {
+                let half = self.plant.dynamics.half_slot();
+                let crosses = match self.contact {
+                    SlotContact::Upper => next.s < -half,
+                    SlotContact::Lower => next.s > half,
+                    SlotContact::Free => next.s > half || next.s < -half,
+                };
+                if crosses {
+                    // The impact search and what follows it: the scalar step, from the start.
+                    let report = self.plant.step(
+                        &mut self.state,
+                        &mut self.contact,
+                        input,
+                        &self.env,
+                        t,
+                        self.h,
+                    );
+                    period.contacts += u64::from(report.contacts);
+                    period.time_at_stop += report.time_at_stop;
+                } else {
+                    let mut time_at_stop = 0.0;
+                    if self.contact != SlotContact::Free {
+                        time_at_stop += self.h;
+                        if next.s != self.state.s || next.s_dot != 0.0 {
+                            self.contact = SlotContact::Free;
+                        }
+                    }
+                    period.time_at_stop += time_at_stop;
+                    self.state = next;
+                }
+            }
+        }
+        if self.limits.admits(&self.state, self.slot_length) {
+            return true;
+        }
+        let reason = self
+            .limits
+            .violation(&self.state, self.slot_length)
+            .unwrap_or_default();
+        self.divergence = Some(Divergence {
+            t: self.stamps.stamp((step + 1) as f64 * self.h),
+            state: self.state,
+            reason,
+        });
+        false
+    }
+
+    /// The run's record, once it has ended.
+    fn finish(self) -> RunRecord {
+        let outcome = Outcome {
+            divergence: self.divergence,
+            t_end: self.t_end,
+            samples: self.samples,
+            stops: self.stops,
+            counters: Backstepping::COUNTERS
+                .iter()
+                .map(|c| c.name)
+                .zip([self.guarded])
+                .collect(),
+        };
+        let (metrics, envelope) = self.recorders;
+        RunRecord::of_run(self.i, self.values, &metrics, &outcome, envelope.bins)
+    }
+}
+
+/// The scenario's disturbance as the lanes take it: constant and sine terms only, at most
+/// [`MAX_TERMS`] per channel, and no current.
+fn lane_terms(s: &Scenario) -> Option<[Vec<DisturbanceTerm>; 3]> {
+    let (d, c) = (&s.disturbance, &s.current);
+    if !c.x.is_empty() || !c.y.is_empty() {
+        return None;
+    }
+    let fixed = |terms: &[Term]| -> Option<Vec<DisturbanceTerm>> {
+        (terms.len() <= MAX_TERMS).then_some(())?;
+        terms
+            .iter()
+            .map(|t| match t {
+                Term::Fixed(f) => Some(*f),
+                Term::GaussMarkov(_) => None,
+            })
+            .collect()
+    };
+    Some([fixed(&d.surge)?, fixed(&d.heave)?, fixed(&d.pitch)?])
+}
+
+/// True when the terms of two runs are of the same kinds in the same places.
+fn same_shape(a: &[Vec<DisturbanceTerm>; 3], b: &[Vec<DisturbanceTerm>; 3]) -> bool {
+    a.iter().zip(b).all(|(a, b)| {
+        a.len() == b.len()
+            && a.iter()
+                .zip(b)
+                .all(|(x, y)| std::mem::discriminant(x) == std::mem::discriminant(y))
+    })
+}
+
+/// The vectors of the runs in the slots (a copy of a live lane in an empty slot).
+struct Vectors {
+    plant: PaperLanes,
+    controller: BacksteppingLanes,
+    env: EnvLanes,
+}
+
+/// [`LANES`] slots, each empty or holding a run.
+pub struct Batch<'t> {
+    slots: [Option<Lane<'t>>; LANES],
+    vectors: Option<Vectors>,
+}
+
+impl Default for Batch<'_> {
+    fn default() -> Self {
+        Batch {
+            slots: [None, None, None, None],
+            vectors: None,
+        }
+    }
+}
+
+impl<'t> Batch<'t> {
+    /// True when no slot holds a run.
+    pub fn is_empty(&self) -> bool {
+        self.slots.iter().all(Option::is_none)
+    }
+
+    /// True when a slot is free.
+    pub fn has_room(&self) -> bool {
+        self.slots.iter().any(Option::is_none)
+    }
+
+    /// Puts `lane` into a free slot; gives it back when the lanes' disturbance terms differ in
+    /// shape from its own (it then runs on the scalar path).
+    pub fn insert(&mut self, lane: Lane<'t>) -> Result<(), Box<Lane<'t>>> {
+        if let Some(other) = self.slots.iter().flatten().next()
+            && !same_shape(&other.terms, &lane.terms)
+        {
+            return Err(Box::new(lane));
+        }
+        let Some(free) = self.slots.iter_mut().find(|s| s.is_none()) else {
+            return Err(Box::new(lane));
+        };
+        *free = Some(lane);
+        self.vectors = None;
+        Ok(())
+    }
+
+    /// The vectors of the current slots (rebuilt when a slot changed).
+    fn vectors(&mut self) -> &Vectors {
+        if self.vectors.is_none() {
+            let live = self.slots.iter().flatten().next().expect("a live lane");
+            let pick = |j: usize| self.slots[j].as_ref().unwrap_or(live);
+            let models = std::array::from_fn(|j| pick(j).model);
+            let controllers = std::array::from_fn(|j| pick(j).controller);
+            let terms: [[&[DisturbanceTerm]; 3]; LANES] = std::array::from_fn(|j| {
+                let t = &pick(j).terms;
+                [&t[0][..], &t[1][..], &t[2][..]]
+            });
+            self.vectors = Some(Vectors {
+                plant: PaperLanes::new(&models),
+                controller: BacksteppingLanes::new(&controllers)
+                    .expect("every lane's controller runs in lanes"),
+                env: EnvLanes::new(&terms).expect("lanes of the same shape"),
+            });
+        }
+        self.vectors.as_ref().expect("just built")
+    }
+
+    /// One control sample of every run in the slots: record it, and advance one control period.
+    /// Runs that end are handed to `done`.
+    pub fn tick(&mut self, done: &mut dyn FnMut(RunRecord)) {
+        if self.is_empty() {
+            return;
+        }
+        let Vectors {
+            plant,
+            controller,
+            env,
+        } = *self.vectors();
+        let live = self.slots.iter().flatten().next().expect("a live lane");
+        let (substeps, h) = (live.substeps, live.h);
+        let (states, refs) = (self.states(), self.references());
+        let cmd = controller.command(
+            &StateLanes::from_states(&states),
+            &RefLanes::from_samples(&refs),
+        );
+        let commands = commands(&cmd);
+        let guarded = cmd.guarded.to_bitmask();
+        let mut inputs = [PlantInput::default(); LANES];
+        for (j, slot) in self.slots.iter_mut().enumerate() {
+            let Some(lane) = slot else { continue };
+            let e_q = [cmd.e_q[0].to_array()[j], cmd.e_q[1].to_array()[j]];
+            lane.guarded += u64::from((guarded >> j) & 1 == 1);
+            lane.record(&commands[j], e_q);
+            if lane.k >= lane.periods {
+                done(slot.take().expect("a lane").finish());
+                self.vectors = None;
+                continue;
+            }
+            inputs[j] = lane.plant.apply(&commands[j]);
+        }
+        if self.is_empty() {
+            return;
+        }
+        let input = InputLanes {
+            thrust: F::from(inputs.map(|i| i.thrust)),
+            w1c: F::from(inputs.map(|i| i.w1c)),
+        };
+        let mut period = [StopStats::default(); LANES];
+        let mut running: [bool; LANES] = std::array::from_fn(|j| self.slots[j].is_some());
+        for sub in 0..substeps {
+            let states = self.states();
+            let contact = |c: SlotContact| {
+                F::from(std::array::from_fn(|j| {
+                    let here = self.slots[j].as_ref().is_some_and(|l| l.contact == c);
+                    if here { f64::from_bits(u64::MAX) } else { 0.0 }
+                }))
+            };
+            let (upper, lower) = (contact(SlotContact::Upper), contact(SlotContact::Lower));
+            let steps: [usize; LANES] = std::array::from_fn(|j| {
+                self.slots[j].as_ref().map_or(0, |l| l.k * l.substeps + sub)
+            });
+            let t = F::from(steps.map(|s| s as f64 * h));
+            // The first step starts from the states the controller saw.
+            let trig = (sub == 0).then_some(cmd.trig);
+            let next = plant
+                .rk4(
+                    &StateLanes::from_states(&states),
+                    trig,
+                    &input,
+                    &env,
+                    upper,
+                    lower,
+                    t,
+                    F::splat(h),
+                )
+                .to_states();
+            for (j, slot) in self.slots.iter_mut().enumerate() {
+                let Some(lane) = slot else { continue };
+                if running[j] && !lane.after_step(next[j], &inputs[j], steps[j], &mut period[j]) {
+                    running[j] = false;
+                }
+            }
+        }
+        for (j, slot) in self.slots.iter_mut().enumerate() {
+            let Some(lane) = slot else { continue };
+            lane.stops.contacts += period[j].contacts;
+            lane.stops.time_at_stop += period[j].time_at_stop;
+            if !running[j] {
+                done(slot.take().expect("a lane").finish());
+                self.vectors = None;
+                continue;
+            }
+            lane.k += 1;
+            lane.current = lane.reference.sample(lane.time());
+        }
+    }
+
+    /// The states in the slots (a live lane's in an empty one).
+    fn states(&self) -> [State; LANES] {
+        let live = self
+            .slots
+            .iter()
+            .flatten()
+            .next()
+            .map_or(State::default(), |l| l.state);
+        std::array::from_fn(|j| self.slots[j].as_ref().map_or(live, |l| l.state))
+    }
+
+    /// The references in the slots (a live lane's in an empty one).
+    fn references(&self) -> [RefSample; LANES] {
+        let live = self
+            .slots
+            .iter()
+            .flatten()
+            .next()
+            .map_or(RefSample::default(), |l| l.current);
+        std::array::from_fn(|j| self.slots[j].as_ref().map_or(live, |l| l.current))
+    }
+}
+
+/// Each lane's [`Command`], as [`Backstepping::compute`] returns it.
+fn commands(cmd: &CommandLanes) -> [Command; LANES] {
+    let [thrust, w1c, s_raw, s_c] = [cmd.thrust, cmd.w1c, cmd.s_raw, cmd.s_c].map(F::to_array);
+    std::array::from_fn(|j| Command {
+        thrust: thrust[j],
+        w1c: w1c[j],
+        offset: Some(Offset {
+            demand: s_raw[j],
+            s_c: s_c[j],
+        }),
+    })
+}
+
+/// What one worker did.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Counts {
+    /// Runs done in SIMD lanes.
+    pub lanes: u64,
+    /// Runs done on the scalar path.
+    pub scalar: u64,
+}
+
+/// Runs the queue's runs in one worker: `next` gives the next run index (`None`: no more, or
+/// stop), `prepare` its values and scenario, `scalar` runs one on the scalar path, and `done`
+/// takes each finished record.
+pub fn work(
+    timing: Timing,
+    times: &[f64],
+    next: &mut dyn FnMut() -> Option<u64>,
+    prepare: &dyn Fn(u64) -> (Vec<serde_json::Value>, Result<Scenario, String>),
+    scalar: &dyn Fn(u64, Vec<serde_json::Value>, Result<Scenario, String>) -> RunRecord,
+    done: &mut dyn FnMut(RunRecord),
+) -> Counts {
+    let mut counts = Counts::default();
+    let mut batch = Batch::default();
+    let mut queue_open = true;
+    loop {
+        while queue_open && batch.has_room() {
+            let Some(i) = next() else {
+                queue_open = false;
+                break;
+            };
+            let (values, scenario) = prepare(i);
+            let lane = match &scenario {
+                Ok(s) => Lane::new(i, values, s, timing, times),
+                Err(_) => Err(values),
+            };
+            match lane.map(|lane| batch.insert(lane)) {
+                Ok(Ok(())) => counts.lanes += 1,
+                Ok(Err(lane)) => {
+                    counts.scalar += 1;
+                    done(scalar(i, lane.values, scenario));
+                }
+                Err(values) => {
+                    counts.scalar += 1;
+                    done(scalar(i, values, scenario));
+                }
+            }
+        }
+        if batch.is_empty() {
+            return counts;
+        }
+        batch.tick(done);
+    }
+}
+
+/// Counts summed over workers.
+#[derive(Debug, Default)]
+pub struct Tally(Mutex<Counts>);
+
+impl Tally {
+    /// Adds a worker's counts.
+    pub fn add(&self, c: Counts) {
+        let mut t = self.0.lock().unwrap_or_else(|e| e.into_inner());
+        t.lanes += c.lanes;
+        t.scalar += c.scalar;
+    }
+
+    /// The sum.
+    pub fn total(&self) -> Counts {
+        *self.0.lock().unwrap_or_else(|e| e.into_inner())
+    }
+}
