@@ -50,6 +50,7 @@ fn opts(threads: usize, shard: [u64; 2]) -> Options {
         force: false,
         plots: false,
         report: true,
+        engine: campaign::Engine::default(),
     }
 }
 

@@ -5,9 +5,11 @@
 //! - `report`: the HTML report's page, its data, its size bound and the comparison page.
 //! - `runs`: determinism, divergence, open-loop and other trajectories through the library.
 //! - `controllers`: the baseline controllers, `compare` and `tune`.
+//! - `batch`: the batched campaign engine gives every run exactly the scalar path's record.
 //! - `props`: property tests that no input panics: random `--set` overrides run or fail cleanly,
 //!   mutated preset files parse or fail with key paths (the fuzz targets in `fuzz/` go further).
 
+mod batch;
 mod campaign;
 mod controllers;
 mod paper;
