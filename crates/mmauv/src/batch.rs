@@ -33,8 +33,8 @@
 use std::sync::Mutex;
 
 use mmauv_core::batch::{
-    BacksteppingLanes, CommandLanes, EnvLanes, F, InputLanes, LANES, MAX_TERMS, PaperLanes,
-    RefLanes, StateLanes,
+    BacksteppingLanes, CommandLanes, EnvCache, EnvLanes, F, InputLanes, LANES, MAX_TERMS,
+    PaperLanes, RefLanes, StateLanes,
 };
 use mmauv_core::{
     Backstepping, Command, DisturbanceTerm, Dynamics, Model, Offset, PaperModel, Plant, PlantInput,
@@ -287,7 +287,12 @@ struct Vectors {
 /// [`LANES`] slots, each empty or holding a run.
 pub struct Batch<'t> {
     slots: [Option<Lane<'t>>; LANES],
-    vectors: Option<Vectors>,
+    /// The vectors of the slots' runs; `None` after a slot changed.
+    vectors: Option<Box<Vectors>>,
+    /// The lanes' disturbance at the end of the last step.
+    last: EnvCache,
+    /// A slot emptied during the current tick.
+    changed: bool,
 }
 
 impl Default for Batch<'_> {
@@ -295,6 +300,8 @@ impl Default for Batch<'_> {
         Batch {
             slots: [None, None, None, None],
             vectors: None,
+            last: EnvCache::default(),
+            changed: false,
         }
     }
 }
@@ -327,8 +334,9 @@ impl<'t> Batch<'t> {
     }
 
     /// The vectors of the current slots (rebuilt when a slot changed).
-    fn vectors(&mut self) -> &Vectors {
+    fn vectors(&mut self) -> Box<Vectors> {
         if self.vectors.is_none() {
+            self.last = EnvCache::default();
             let live = self.slots.iter().flatten().next().expect("a live lane");
             let pick = |j: usize| self.slots[j].as_ref().unwrap_or(live);
             let models = std::array::from_fn(|j| pick(j).model);
@@ -337,14 +345,14 @@ impl<'t> Batch<'t> {
                 let t = &pick(j).terms;
                 [&t[0][..], &t[1][..], &t[2][..]]
             });
-            self.vectors = Some(Vectors {
+            self.vectors = Some(Box::new(Vectors {
                 plant: PaperLanes::new(&models),
                 controller: BacksteppingLanes::new(&controllers)
                     .expect("every lane's controller runs in lanes"),
                 env: EnvLanes::new(&terms).expect("lanes of the same shape"),
-            });
+            }));
         }
-        self.vectors.as_ref().expect("just built")
+        self.vectors.take().expect("just built")
     }
 
     /// One control sample of every run in the slots: record it, and advance one control period.
@@ -353,11 +361,20 @@ impl<'t> Batch<'t> {
         if self.is_empty() {
             return;
         }
+        let vectors = self.vectors();
+        self.tick_with(&vectors, done);
+        if !self.changed {
+            self.vectors = Some(vectors);
+        }
+    }
+
+    fn tick_with(&mut self, vectors: &Vectors, done: &mut dyn FnMut(RunRecord)) {
         let Vectors {
             plant,
             controller,
             env,
-        } = *self.vectors();
+        } = vectors;
+        self.changed = false;
         let live = self.slots.iter().flatten().next().expect("a live lane");
         let (substeps, h) = (live.substeps, live.h);
         let (states, refs) = (self.states(), self.references());
@@ -375,7 +392,7 @@ impl<'t> Batch<'t> {
             lane.record(&commands[j], e_q);
             if lane.k >= lane.periods {
                 done(slot.take().expect("a lane").finish());
-                self.vectors = None;
+                self.changed = true;
                 continue;
             }
             inputs[j] = lane.plant.apply(&commands[j]);
@@ -409,7 +426,8 @@ impl<'t> Batch<'t> {
                     &StateLanes::from_states(&states),
                     trig,
                     &input,
-                    &env,
+                    env,
+                    &mut self.last,
                     upper,
                     lower,
                     t,
@@ -429,7 +447,7 @@ impl<'t> Batch<'t> {
             lane.stops.time_at_stop += period[j].time_at_stop;
             if !running[j] {
                 done(slot.take().expect("a lane").finish());
-                self.vectors = None;
+                self.changed = true;
                 continue;
             }
             lane.k += 1;

@@ -2,6 +2,8 @@
 //! and the controller never sees), as one [`mmauv_core::Environment`] sampled at every RK4
 //! stage: deterministic terms from `mmauv-core`, drawn Gauss-Markov paths from [`crate::noise`].
 
+use std::cell::Cell;
+
 use mmauv_core::{DisturbanceTerm, EnvSample, Environment};
 
 use crate::noise::{self, Path};
@@ -63,6 +65,10 @@ pub struct ScenarioEnvironment {
     current: [Channel; 2],
     /// The sample of an environment without any term (the nominal case): returned as it is.
     quiet: Option<EnvSample>,
+    /// The last sample and its time: a sample depends on the time alone, and the RK4 stages
+    /// ask for the same time again (the last stage of a step is, for most steps exactly, the
+    /// first of the next).
+    last: Cell<(f64, EnvSample)>,
 }
 
 impl ScenarioEnvironment {
@@ -84,6 +90,7 @@ impl ScenarioEnvironment {
             tau,
             current,
             quiet: None,
+            last: Cell::new((f64::NAN, EnvSample::default())),
         };
         if env.is_quiet() {
             env.quiet = Some(env.sample(0.0));
@@ -111,9 +118,15 @@ impl Environment for ScenarioEnvironment {
         if let Some(quiet) = self.quiet {
             return quiet;
         }
-        EnvSample {
+        let (t_last, last) = self.last.get();
+        if t == t_last {
+            return last;
+        }
+        let sample = EnvSample {
             tau: [self.tau[0].at(t), self.tau[1].at(t), self.tau[2].at(t)],
             current: [self.current[0].at(t), self.current[1].at(t)],
-        }
+        };
+        self.last.set((t, sample));
+        sample
     }
 }

@@ -34,7 +34,7 @@ pub mod trig;
 
 pub use backstepping::{BacksteppingLanes, CommandLanes};
 pub use env::{EnvLanes, MAX_TERMS};
-pub use paper::{InputLanes, PaperLanes};
+pub use paper::{EnvCache, InputLanes, PaperLanes};
 
 use crate::{RefSample, State};
 

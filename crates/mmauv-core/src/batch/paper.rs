@@ -14,6 +14,23 @@ pub struct InputLanes {
     pub w1c: F,
 }
 
+/// The disturbance of every lane at the last stage of the last step ([`PaperLanes::rk4`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct EnvCache {
+    t: F,
+    tau: [F; 3],
+}
+
+impl Default for EnvCache {
+    /// Empty: no time equals NaN.
+    fn default() -> Self {
+        EnvCache {
+            t: F::splat(f64::NAN),
+            tau: [F::splat(0.0); 3],
+        }
+    }
+}
+
 /// Four parameter sets of the paper's model, one per lane.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PaperLanes {
@@ -138,7 +155,9 @@ impl PaperLanes {
     /// One classic RK4 step of length `h` from `t` in every lane ([`crate::rk4::rk4`]: stage
     /// times `t`, `t + h/2` twice, `t + h`), each lane in its slot mode, ignoring the stops.
     /// `trig`, when given, is `(sin(theta), cos(theta))` of `st` (computed already for the
-    /// controller at the same state).
+    /// controller at the same state). `last` holds the disturbance at the last stage of the
+    /// previous step: when that time is this step's start, exactly (`k h + h == (k + 1) h` for
+    /// most `k`), the sample is reused, since it depends on the time alone.
     #[inline(always)]
     #[allow(clippy::too_many_arguments)] // the step's full context, as `Plant::step` has it
     pub fn rk4(
@@ -147,6 +166,7 @@ impl PaperLanes {
         trig: Option<(F, F)>,
         input: &InputLanes,
         env: &EnvLanes,
+        last: &mut EnvCache,
         upper: F,
         lower: F,
         t: F,
@@ -154,11 +174,22 @@ impl PaperLanes {
     ) -> StateLanes {
         let half = 0.5 * h;
         let trig = trig.unwrap_or_else(|| sin_cos(st.theta));
-        let k1 = self.derivative_at(st, trig, input, &env.tau(t), upper, lower);
+        let tau_start = if t.simd_eq(last.t).all() {
+            last.tau
+        } else {
+            env.tau(t)
+        };
+        let k1 = self.derivative_at(st, trig, input, &tau_start, upper, lower);
         let tau_mid = env.tau(t + half);
         let k2 = self.derivative(&st.axpy(half, &k1), input, &tau_mid, upper, lower);
         let k3 = self.derivative(&st.axpy(half, &k2), input, &tau_mid, upper, lower);
-        let k4 = self.derivative(&st.axpy(h, &k3), input, &env.tau(t + h), upper, lower);
+        let t_end = t + h;
+        let tau_end = env.tau(t_end);
+        *last = EnvCache {
+            t: t_end,
+            tau: tau_end,
+        };
+        let k4 = self.derivative(&st.axpy(h, &k3), input, &tau_end, upper, lower);
         let sixth = h / 6.0;
         let combine = |x: F, a: F, b: F, c: F, d: F| x + sixth * (a + 2.0 * (b + c) + d);
         StateLanes {
@@ -280,6 +311,7 @@ mod tests {
                 None,
                 &input,
                 &env,
+                &mut EnvCache::default(),
                 mask(SlotContact::Upper),
                 mask(SlotContact::Lower),
                 t,
