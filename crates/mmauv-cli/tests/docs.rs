@@ -1,5 +1,5 @@
-//! The examples of the README and ARCHITECTURE.md, run as written, so that the docs cannot drift
-//! from the code.
+//! The examples of the README and ARCHITECTURE.md, run as written, and the README's figures
+//! checked against what they give ([`figures`]), so that the docs cannot drift from the code.
 //!
 //! - Every `sh`, `bash` and `console` code block is run by bash, in a scratch folder that links
 //!   the repository's input folders ([`INPUT_FOLDERS`]), with `cargo run --release --`
@@ -20,6 +20,9 @@
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
+
+#[path = "docs/figures.rs"]
+mod figures;
 
 /// Commands the blocks hold that this test does not run, and why.
 const NOT_RUN: &[(&str, &str)] = &[
@@ -337,6 +340,10 @@ fn every_example_of_the_readme_and_the_architecture_runs_as_written() {
         }
     }
     assert!(ran >= 10, "only {ran} examples found: is the parser right?");
+    // The README's figures, from what those commands wrote.
+    let mut fig = figures::Figures::new(dir.path(), &repo().join("README.md"));
+    figures::check(&mut fig);
+    fig.finish();
 }
 
 #[test]
