@@ -377,3 +377,27 @@ fn the_parsers_find_blocks_spans_and_synopses() {
          mmauv show a \\\n  --flag\n"
     );
 }
+
+/// Every file the README and ARCHITECTURE.md link to (pictures, documents, examples) is in the
+/// repository.
+#[test]
+fn every_file_the_docs_link_to_exists() {
+    let mut checked = 0;
+    for file in ["README.md", "ARCHITECTURE.md"] {
+        let text = std::fs::read_to_string(repo().join(file)).unwrap();
+        for (i, _) in text.match_indices("](") {
+            let rest = &text[i + 2..];
+            let target = &rest[..rest.find(')').unwrap_or(0)];
+            if target.is_empty() || target.contains("://") || target.starts_with('#') {
+                continue;
+            }
+            let path = target.split('#').next().unwrap_or(target);
+            assert!(
+                repo().join(path).exists(),
+                "{file} links to {path}, which is not in the repository"
+            );
+            checked += 1;
+        }
+    }
+    assert!(checked > 20, "only {checked} links found");
+}
