@@ -94,16 +94,12 @@ enum Command {
         /// Output folder [default: out/<campaign name>].
         #[arg(long, value_name = "DIR")]
         out: Option<PathBuf>,
-        /// Skip the plots.
-        #[arg(long)]
-        no_plots: bool,
+        #[command(flatten)]
+        outputs: OutputFlags,
         /// Replace a campaign in the output folder, or write beside files mmauv did not write
         /// (the shards are never touched, and never an input).
         #[arg(long)]
         force: bool,
-        /// Skip the HTML reports (report.html).
-        #[arg(long)]
-        no_report: bool,
     },
     /// Compare controllers on one scenario, or over a campaign: compare.csv, compare.json,
     /// overlay plots, and each controller's run in its own folder.
@@ -116,15 +112,11 @@ enum Command {
         /// Output folder [default: out/<name>].
         #[arg(long, value_name = "DIR")]
         out: Option<PathBuf>,
+        #[command(flatten)]
+        outputs: OutputFlags,
         /// Worker threads [default: one per core].
         #[arg(long, value_name = "N")]
         threads: Option<usize>,
-        /// Skip the plots.
-        #[arg(long)]
-        no_plots: bool,
-        /// Skip the comparisons' HTML reports (report.html).
-        #[arg(long)]
-        no_report: bool,
         /// Write beside files mmauv did not write in the output folder (never over them; an
         /// earlier tuning of mmauv's there is replaced in any case).
         #[arg(long)]
@@ -143,6 +135,26 @@ enum Command {
     },
 }
 
+/// What a command writes besides its data files.
+#[derive(clap::Args, Default)]
+struct OutputFlags {
+    /// Skip the plots (PNG and SVG).
+    #[arg(long)]
+    no_plots: bool,
+    /// Skip the HTML reports (report.html).
+    #[arg(long)]
+    no_report: bool,
+}
+
+impl OutputFlags {
+    fn outputs(&self) -> mmauv::Outputs {
+        mmauv::Outputs {
+            plots: !self.no_plots,
+            report: !self.no_report,
+        }
+    }
+}
+
 #[derive(clap::Args, Default)]
 struct RunArgs {
     /// Preset name or path to a scenario TOML file.
@@ -151,19 +163,16 @@ struct RunArgs {
     /// Output folder [default: out/<scenario name>].
     #[arg(long, value_name = "DIR")]
     out: Option<PathBuf>,
-    /// Override a key with a TOML value, e.g. --set controller.k_e=50 --set moving_mass.end_stops=false
-    /// --set controller.delta=[-0.02,0.0] (repeatable).
+    #[command(flatten)]
+    outputs: OutputFlags,
+    /// Override a key with a TOML value (repeatable), e.g. --set controller.k_e=50
+    /// --set moving_mass.end_stops=false --set 'controller.delta=[-0.02, 0.0]' (quote brackets,
+    /// braces and spaces for the shell).
     #[arg(long = "set", value_name = "KEY=VALUE")]
     set: Vec<Override>,
-    /// Skip the plots (CSV, JSON and TOML only).
-    #[arg(long)]
-    no_plots: bool,
     /// Write into a folder that holds files mmauv did not write (beside them, never over them).
     #[arg(long)]
     force: bool,
-    /// Skip the HTML report (report.html).
-    #[arg(long)]
-    no_report: bool,
 }
 
 #[derive(clap::Args)]
@@ -197,6 +206,8 @@ struct CampaignArgs {
     /// Output folder [default: out/<name>, or out/<name>-shard<I>of<N>].
     #[arg(long, value_name = "DIR")]
     out: Option<PathBuf>,
+    #[command(flatten)]
+    outputs: OutputFlags,
     /// Worker threads [default: one per core].
     #[arg(long, value_name = "N")]
     threads: Option<usize>,
@@ -213,12 +224,6 @@ struct CampaignArgs {
     /// Discard the campaign in the folder and start again.
     #[arg(long)]
     force: bool,
-    /// Skip the plots.
-    #[arg(long)]
-    no_plots: bool,
-    /// Skip the HTML reports (the campaign's and the kept runs' report.html).
-    #[arg(long)]
-    no_report: bool,
 }
 
 #[derive(clap::Args)]
@@ -238,18 +243,14 @@ struct CompareArgs {
     /// Output folder [default: out/compare-<scenario>[-<campaign>]].
     #[arg(long, value_name = "DIR")]
     out: Option<PathBuf>,
+    #[command(flatten)]
+    outputs: OutputFlags,
     /// Override a key of the scenario (repeatable).
     #[arg(long = "set", value_name = "KEY=VALUE")]
     set: Vec<Override>,
     /// Worker threads of the campaigns [default: one per core].
     #[arg(long, value_name = "N")]
     threads: Option<usize>,
-    /// Skip the plots.
-    #[arg(long)]
-    no_plots: bool,
-    /// Skip the HTML reports (report.html).
-    #[arg(long)]
-    no_report: bool,
     /// Write beside files mmauv did not write in the output folder (never over them; an
     /// earlier comparison of mmauv's there is replaced in any case).
     #[arg(long)]
@@ -289,18 +290,9 @@ fn main() -> ExitCode {
         Some(Command::Merge {
             dirs,
             out,
-            no_plots,
+            outputs,
             force,
-            no_report,
-        }) => merge(
-            &dirs,
-            out,
-            &mmauv::Outputs {
-                plots: !no_plots,
-                report: !no_report,
-            },
-            force,
-        ),
+        }) => merge(&dirs, out, &outputs.outputs(), force),
         Some(Command::Animate(args)) => animate(&args),
         Some(Command::Show { preset }) => match presets::get(&preset)
             .or_else(|| campaign::PRESETS.iter().find(|p| p.name == preset))
@@ -326,10 +318,9 @@ fn main() -> ExitCode {
             file,
             out,
             threads,
-            no_plots,
-            no_report,
+            outputs,
             force,
-        }) => tune(&file, out, threads, !no_plots, !no_report, force),
+        }) => tune(&file, out, threads, outputs.outputs(), force),
     };
     match result {
         Ok(code) => ExitCode::from(code),
@@ -397,10 +388,7 @@ fn run(args: RunArgs) -> Result<u8, Failure> {
         .out
         .unwrap_or_else(|| PathBuf::from("out").join(&s.name));
     let options = mmauv::RunOptions {
-        outputs: mmauv::Outputs {
-            plots: !args.no_plots,
-            report: !args.no_report,
-        },
+        outputs: args.outputs.outputs(),
         force: args.force,
     };
     let result = mmauv::run_to_dir(s, &dir, options).map_err(Failure::input)?;
@@ -566,8 +554,8 @@ fn run_campaign(args: CampaignArgs) -> Result<u8, Failure> {
         shard,
         resume: args.resume,
         force: args.force,
-        plots: !args.no_plots,
-        report: !args.no_report,
+        plots: !args.outputs.no_plots,
+        report: !args.outputs.no_report,
     };
     let total = c.total_runs();
     let mine = (0..total).filter(|i| i % shard[1] == shard[0]).count();
@@ -889,8 +877,8 @@ fn compare(args: CompareArgs) -> Result<u8, Failure> {
     });
     let opts = mmauv::compare::Options {
         threads: args.threads,
-        plots: !args.no_plots,
-        report: !args.no_report,
+        plots: !args.outputs.no_plots,
+        report: !args.outputs.no_report,
         force: args.force,
     };
     errln!(
@@ -1086,10 +1074,10 @@ fn tune(
     file: &std::path::Path,
     out: Option<PathBuf>,
     threads: Option<usize>,
-    plots: bool,
-    report: bool,
+    outputs: mmauv::Outputs,
     force: bool,
 ) -> Result<u8, Failure> {
+    let mmauv::Outputs { plots, report } = outputs;
     if threads == Some(0) {
         return Err(Failure::input("--threads 0: expected at least 1"));
     }

@@ -272,7 +272,7 @@ impl OutputDir {
         for name in &own {
             let sub = path.join(name);
             if fs::symlink_metadata(&sub).is_ok_and(|m| m.is_dir()) {
-                foreign_in_tree(&sub, name, &mut inside).map_err(at(&sub))?;
+                mmauv_tree(&sub, name, false, &mut inside).map_err(at(&sub))?;
             }
         }
         if (!foreign.is_empty() || !inside.is_empty()) && !force {
@@ -407,43 +407,14 @@ impl OutputDir {
     }
 }
 
-/// Removes what mmauv wrote in a folder mmauv wrote (a run's folder inside a campaign, a
-/// comparison's per-controller folders), and the folder when nothing else is left in it: in a
-/// folder with a manifest, the files and folders it lists (and its lock, manifest and leftover
-/// temporary files); in a folder without one (a campaign's `worst/`), only its sub-folders
-/// that mmauv wrote. Anything else (a file a user put there) stays, and so does its folder.
-fn remove_mmauv_tree(dir: &Path) -> io::Result<()> {
-    let has_manifest = dir.join(MANIFEST).exists();
-    let own = match read_manifest(dir) {
-        Ok((_, own)) => own,
-        Err(_) => BTreeSet::new(),
-    };
-    for entry in fs::read_dir(dir)? {
-        let entry = entry?;
-        let name = entry.file_name().to_string_lossy().into_owned();
-        let path = entry.path();
-        let listed = has_manifest && own.contains(&name);
-        if entry.file_type()?.is_dir() {
-            if listed || path.join(MANIFEST).exists() {
-                remove_mmauv_tree(&path)?;
-            }
-        } else if listed || (has_manifest && (name == LOCK || is_leftover(&name))) {
-            fs::remove_file(&path)?;
-        }
-    }
-    if has_manifest {
-        fs::remove_file(dir.join(MANIFEST))?;
-    }
-    match fs::remove_dir(dir) {
-        // Something of someone else's is left: the folder stays with it.
-        Err(_) if fs::read_dir(dir)?.next().is_some() => Ok(()),
-        other => other,
-    }
-}
-
-/// Adds to `found` the paths (from `prefix`) of what is not mmauv's in a folder mmauv wrote,
-/// by the rules of [`remove_mmauv_tree`]: what that removal would leave.
-fn foreign_in_tree(dir: &Path, prefix: &str, found: &mut Vec<String>) -> io::Result<()> {
+/// Walks a folder mmauv wrote (a run's folder inside a campaign, a comparison's
+/// per-controller folders), adding to `foreign` the paths (from `prefix`) of what is not
+/// mmauv's and, with `remove`, removing what is, and the folder when nothing else is left in it.
+/// In a folder with a manifest, mmauv's are the files and folders it lists (and its lock,
+/// manifest and leftover temporary files); in a folder without one (a campaign's `worst/`),
+/// only its sub-folders that have a manifest. Anything else (a file a user put there) stays,
+/// and so does its folder.
+fn mmauv_tree(dir: &Path, prefix: &str, remove: bool, foreign: &mut Vec<String>) -> io::Result<()> {
     let has_manifest = dir.join(MANIFEST).exists();
     let own = match read_manifest(dir) {
         Ok((_, own)) => own,
@@ -457,17 +428,39 @@ fn foreign_in_tree(dir: &Path, prefix: &str, found: &mut Vec<String>) -> io::Res
         let shown = format!("{prefix}/{name}");
         if entry.file_type()?.is_dir() {
             if listed || path.join(MANIFEST).exists() {
-                foreign_in_tree(&path, &shown, found)?;
+                mmauv_tree(&path, &shown, remove, foreign)?;
             } else {
-                found.push(shown + "/");
+                foreign.push(shown + "/");
             }
-        } else if !(listed
-            || (has_manifest && (name == LOCK || name == MANIFEST || is_leftover(&name))))
+        } else if listed
+            || (has_manifest && (name == LOCK || name == MANIFEST || is_leftover(&name)))
         {
-            found.push(shown);
+            // The manifest goes last, once nothing it lists is left.
+            if remove && name != MANIFEST {
+                fs::remove_file(&path)?;
+            }
+        } else {
+            foreign.push(shown);
+        }
+    }
+    if remove {
+        if has_manifest {
+            fs::remove_file(dir.join(MANIFEST))?;
+        }
+        if let Err(e) = fs::remove_dir(dir) {
+            // Something of someone else's is left: the folder stays with it.
+            if fs::read_dir(dir)?.next().is_none() {
+                return Err(e);
+            }
         }
     }
     Ok(())
+}
+
+/// Removes what mmauv wrote in a folder mmauv wrote, and the folder when nothing else is left
+/// ([`mmauv_tree`]).
+fn remove_mmauv_tree(dir: &Path) -> io::Result<()> {
+    mmauv_tree(dir, "", true, &mut Vec::new())
 }
 
 /// What the manifest of `dir` says: what the folder holds and the names mmauv wrote.

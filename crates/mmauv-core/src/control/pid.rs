@@ -65,7 +65,7 @@ pub struct PidGains {
 
 impl PidGains {
     /// mmauv's default gains, set by hand on the nominal experiment (a few runs of
-    /// `mmauv run paper-nominal --set controller={kind='pid',...}` around a first design with
+    /// `mmauv run paper-nominal --set "controller={kind='pid',...}"` around a first design with
     /// the depth loop at about a tenth of the pitch loop's bandwidth; README, *Controllers
     /// compared*).
     pub fn baseline() -> Self {
