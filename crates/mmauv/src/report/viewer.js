@@ -194,7 +194,10 @@
     $('overview').hidden = false;
     $('overview-tables').hidden = !tables.length;
     $('overview-images').hidden = !images.length;
-    if (data.kind === 'compare') $('overview-tables').querySelector('summary').textContent = 'Comparison tables';
+    if (data.kind === 'compare') {
+      $('overview-tables').querySelector('summary').textContent = 'Comparison tables';
+      $('overview-images').querySelector('summary').textContent = 'Plots of the comparison';
+    }
     for (const t of tables) {
       let fig;
       if (t.collapsed) {
