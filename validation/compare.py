@@ -78,10 +78,13 @@ def main(argv):
     def cell(rows, k, j):
         return num(rows[k][j]) if j < len(rows[k]) else None
 
-    # t must be equal row by row
+    # t must agree row by row, to rounding: mmauv writes each time stamp as the decimal of
+    # `step index * h` that the user expects (0.3, not 0.30000000000000004); an implementation
+    # that writes the double k * h differs from it in the last bits.
     t_bad = 0
     for k in range(nrows):
-        if cell(ra, k, ia["t"]) != cell(rb, k, ib["t"]):
+        ta, tb = cell(ra, k, ia["t"]), cell(rb, k, ib["t"])
+        if ta is None or tb is None or abs(ta - tb) > 1e-9 * max(1.0, abs(ta)):
             if t_bad == 0:
                 print("t differs first at row %d: A %s, B %s"
                       % (k, cell(ra, k, ia["t"]), cell(rb, k, ib["t"])))
