@@ -82,9 +82,13 @@ def test_write_gives_the_clis_files(cli, tmp_path):
     run_cli(cli, "run", "paper-nominal", "--out", tmp_path / "cli")
     r = mmauv.run("paper-nominal")
     files = r.write(tmp_path / "py")
-    names = sorted(p.name for p in (tmp_path / "cli").iterdir())
+    entries = sorted(p.name for p in (tmp_path / "cli").iterdir())
+    assert sorted(p.name for p in (tmp_path / "py").iterdir()) == entries
+    # What write() returns is the outputs; the dot files are mmauv's own
+    # bookkeeping of the folder (its list of files and its lock).
+    names = [n for n in entries if not n.startswith(".")]
+    assert {".mmauv-files", ".mmauv.lock"} <= set(entries)
     assert sorted(p.name for p in files) == names
-    assert sorted(p.name for p in (tmp_path / "py").iterdir()) == names
     for name in names:
         assert (tmp_path / "py" / name).read_bytes() == (tmp_path / "cli" / name).read_bytes(), name
 

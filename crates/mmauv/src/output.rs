@@ -92,16 +92,24 @@ impl<W: Write> Recorder for CsvWriter<W> {
     fn record(&mut self, sample: &Sample) {
         let mut buf = ryu::Buffer::new();
         self.line.clear();
+        // What several columns read, once per row.
+        let state = sample.state.to_array();
+        let inertial = sample.inertial_error();
         for c in &self.columns {
-            match c.source {
+            let value = match c.source {
+                Source::State(i) => Some(state[i]),
+                Source::Inertial(i) => Some(inertial[i]),
                 // A count: written as a whole number.
                 Source::Contacts => {
                     self.line.push(b',');
+                    let mut digits = itoa::Buffer::new();
                     self.line
-                        .extend_from_slice(sample.contacts.to_string().as_bytes());
+                        .extend_from_slice(digits.format(sample.contacts).as_bytes());
+                    continue;
                 }
-                _ => put(&mut self.line, &mut buf, c.value(sample)),
-            }
+                _ => c.value(sample),
+            };
+            put(&mut self.line, &mut buf, value);
         }
         self.line.push(b'\n');
         self.write_line();
