@@ -1,5 +1,5 @@
-//! The examples of the README and ARCHITECTURE.md, run as written, so that the docs cannot drift
-//! from the code.
+//! The examples of the README and ARCHITECTURE.md, run as written, and the README's figures
+//! checked against what they give ([`figures`]), so that the docs cannot drift from the code.
 //!
 //! - Every `sh`, `bash` and `console` code block is run by bash, in a scratch folder that links
 //!   the repository's input folders ([`INPUT_FOLDERS`]), with `cargo run --release --`
@@ -20,6 +20,9 @@
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
+
+#[path = "docs/figures.rs"]
+mod figures;
 
 /// Commands the blocks hold that this test does not run, and why.
 const NOT_RUN: &[(&str, &str)] = &[
@@ -337,6 +340,10 @@ fn every_example_of_the_readme_and_the_architecture_runs_as_written() {
         }
     }
     assert!(ran >= 10, "only {ran} examples found: is the parser right?");
+    // The README's figures, from what those commands wrote.
+    let mut fig = figures::Figures::new(dir.path(), &repo().join("README.md"));
+    figures::check(&mut fig);
+    fig.finish();
 }
 
 #[test]
@@ -369,4 +376,28 @@ fn the_parsers_find_blocks_spans_and_synopses() {
         "mmauv   # comment\nmmauv run x\n# not run: the test command itself: it runs this test\n\
          mmauv show a \\\n  --flag\n"
     );
+}
+
+/// Every file the README and ARCHITECTURE.md link to (pictures, documents, examples) is in the
+/// repository.
+#[test]
+fn every_file_the_docs_link_to_exists() {
+    let mut checked = 0;
+    for file in ["README.md", "ARCHITECTURE.md"] {
+        let text = std::fs::read_to_string(repo().join(file)).unwrap();
+        for (i, _) in text.match_indices("](") {
+            let rest = &text[i + 2..];
+            let target = &rest[..rest.find(')').unwrap_or(0)];
+            if target.is_empty() || target.contains("://") || target.starts_with('#') {
+                continue;
+            }
+            let path = target.split('#').next().unwrap_or(target);
+            assert!(
+                repo().join(path).exists(),
+                "{file} links to {path}, which is not in the repository"
+            );
+            checked += 1;
+        }
+    }
+    assert!(checked > 20, "only {checked} links found");
 }
