@@ -285,6 +285,7 @@ struct Vectors {
 }
 
 /// [`LANES`] slots, each empty or holding a run.
+#[derive(Default)]
 pub struct Batch<'t> {
     slots: [Option<Lane<'t>>; LANES],
     /// The vectors of the slots' runs; `None` after a slot changed.
@@ -293,17 +294,6 @@ pub struct Batch<'t> {
     last: EnvCache,
     /// A slot emptied during the current tick.
     changed: bool,
-}
-
-impl Default for Batch<'_> {
-    fn default() -> Self {
-        Batch {
-            slots: [None, None, None, None],
-            vectors: None,
-            last: EnvCache::default(),
-            changed: false,
-        }
-    }
 }
 
 impl<'t> Batch<'t> {

@@ -25,6 +25,11 @@
 //! multiply-adds, so each lane's result is the scalar function's bit for bit (the tests compare
 //! millions of arguments, and every class of them).
 
+// The constants are msun's, digit for digit as `libm` writes them (more digits than an f64
+// holds, and values near PI and FRAC_PI_2 that are not them), so that the two can be compared
+// line by line.
+#![allow(clippy::excessive_precision, clippy::approx_constant)]
+
 use wide::{f64x4, u64x4};
 
 use super::LANES;
@@ -283,9 +288,8 @@ mod tests {
         let v = f64x4::from(xs);
         let (s, c) = sin_cos(v);
         let s1 = sin(v);
-        for j in 0..4 {
-            let (es, ec) = libm::sincos(xs[j]);
-            let x = xs[j];
+        for (j, &x) in xs.iter().enumerate() {
+            let (es, ec) = libm::sincos(x);
             assert_eq!(s.to_array()[j].to_bits(), es.to_bits(), "sincos.0({x:e})");
             assert_eq!(c.to_array()[j].to_bits(), ec.to_bits(), "sincos.1({x:e})");
             let e = libm::sin(x);
