@@ -2,9 +2,9 @@
 //! law (Sections 2 and 3), the guard on `A` and the slot's saturation per lane.
 
 use super::trig::sin_cos;
-use super::{F, LANES, RefLanes, StateLanes, pick, saturate};
+use super::{F, LANES, ModelLanes, RefLanes, StateLanes, pick, saturate};
+use crate::Backstepping;
 use crate::control::{AlphaDotMode, ServoLaw};
-use crate::{Backstepping, Model};
 
 /// What four controllers command at a sample, with what the metrics read.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -30,24 +30,7 @@ pub struct CommandLanes {
 /// Four backstepping controllers, one per lane.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct BacksteppingLanes {
-    m11: F,
-    m22: F,
-    m33: F,
-    x_u: F,
-    x_uu: F,
-    y_v: F,
-    y_vv: F,
-    n_r: F,
-    n_rr: F,
-    g: F,
-    mass: F,
-    inv_m11: F,
-    inv_m22: F,
-    inv_mass: F,
-    munk: F,
-    mg: F,
-    restoring: F,
-    half_slot: F,
+    model: ModelLanes,
     lag: F,
     k_e: F,
     k_z: F,
@@ -76,26 +59,8 @@ impl BacksteppingLanes {
             return None;
         }
         let f = |g: &dyn Fn(&Backstepping) -> f64| F::from(core::array::from_fn(|j| g(&c[j])));
-        let m = |g: fn(&Model) -> f64| f(&|b| g(&b.model));
         Some(BacksteppingLanes {
-            m11: m(|m| m.vehicle().m11),
-            m22: m(|m| m.vehicle().m22),
-            m33: m(|m| m.vehicle().m33),
-            x_u: m(|m| m.vehicle().x_u),
-            x_uu: m(|m| m.vehicle().x_uu),
-            y_v: m(|m| m.vehicle().y_v),
-            y_vv: m(|m| m.vehicle().y_vv),
-            n_r: m(|m| m.vehicle().n_r),
-            n_rr: m(|m| m.vehicle().n_rr),
-            g: m(|m| m.vehicle().g),
-            mass: m(|m| m.mass()),
-            inv_m11: m(|m| m.inv_m11),
-            inv_m22: m(|m| m.inv_m22),
-            inv_mass: m(|m| m.inv_mass),
-            munk: m(|m| m.munk),
-            mg: m(|m| m.mg),
-            restoring: m(|m| m.restoring),
-            half_slot: m(|m| m.half_slot),
+            model: ModelLanes::new(&c.each_ref().map(|b| &b.model)),
             // The servo's own copy of the model (the same as the controller's).
             lag: f(&|b| b.servo.model.params.moving_mass.lag),
             k_e: f(&|b| b.gains.k_e),
@@ -116,7 +81,7 @@ impl BacksteppingLanes {
     #[inline(always)]
     pub fn command(&self, st: &StateLanes, rf: &RefLanes) -> CommandLanes {
         let zero = F::splat(0.0);
-        let m = self.mass;
+        let m = self.model.mass;
         // Backstepping::errors.
         let (sn, cs) = sin_cos(st.theta);
         let ex = st.x - rf.q[0];
@@ -128,28 +93,30 @@ impl BacksteppingLanes {
         ];
         let k_e = self.k_e;
         let z2 = [
-            st.u + k_e * e_q[0] * self.inv_m11 - self.delta[0],
-            st.v + k_e * e_q[1] * self.inv_m22 - self.delta[1],
+            st.u + k_e * e_q[0] * self.model.inv_m11 - self.delta[0],
+            st.v + k_e * e_q[1] * self.model.inv_m22 - self.delta[1],
         ];
         // Model::heave_pitch_accel on the controller's model, without tau_d.
         let (u, r, s) = (st.u, st.r, st.s);
         let v_rel = st.v;
         let ms = m * s;
         let two_m_sdot_r = 2.0 * m * st.s_dot * r;
-        let rhs_v =
-            -self.m11 * u * r - (self.y_v + self.y_vv * v_rel.abs()) * v_rel - two_m_sdot_r + zero;
-        let tau_r = zero - self.restoring * sn;
-        let rhs_r = self.munk * u * st.v
-            - (self.n_r + self.n_rr * r.abs()) * r
-            - s * (self.mg * cs + m * u * r + two_m_sdot_r)
+        let rhs_v = -self.model.m11 * u * r
+            - (self.model.y_v + self.model.y_vv * v_rel.abs()) * v_rel
+            - two_m_sdot_r
+            + zero;
+        let tau_r = zero - self.model.restoring * sn;
+        let rhs_r = self.model.munk * u * st.v
+            - (self.model.n_r + self.model.n_rr * r.abs()) * r
+            - s * (self.model.mg * cs + m * u * r + two_m_sdot_r)
             + tau_r;
-        let a22 = self.m33 + ms * s;
-        let inv_det = 1.0 / (self.m22 * a22 - ms * ms);
+        let a22 = self.model.m33 + ms * s;
+        let inv_det = 1.0 / (self.model.m22 * a22 - ms * ms);
         let v_dot = (a22 * rhs_v - ms * rhs_r) * inv_det;
-        let r_dot = (self.m22 * rhs_r - ms * rhs_v) * inv_det;
+        let r_dot = (self.model.m22 * rhs_r - ms * rhs_v) * inv_det;
         // w2, A and its guard.
         let w2 = -m * (2.0 * st.s_dot * st.r + st.s * r_dot);
-        let a_model = m * (self.g * cs + v_dot + st.u * st.r);
+        let a_model = m * (self.model.g * cs + v_dot + st.u * st.r);
         let guarded = a_model.abs().simd_lt(self.a_min);
         let a = pick(
             guarded,
@@ -159,33 +126,39 @@ impl BacksteppingLanes {
         // sigma (ServoLaw::Paper: the surge interaction is w1).
         let w = [st.w1, w2];
         let h = [
-            -(self.x_u + self.x_uu * st.u.abs()) * st.u + w[0] + k_e * (st.u - gamma[0]),
-            -(self.y_v + self.y_vv * st.v.abs()) * st.v + w[1] + k_e * (st.v - gamma[1]),
+            -(self.model.x_u + self.model.x_uu * st.u.abs()) * st.u
+                + w[0]
+                + k_e * (st.u - gamma[0]),
+            -(self.model.y_v + self.model.y_vv * st.v.abs()) * st.v
+                + w[1]
+                + k_e * (st.v - gamma[1]),
         ];
         let c = [
-            -h[0] - (e_q[0] + self.k_z * z2[0]) * self.inv_m11,
-            -h[1] - (e_q[1] + self.k_z * z2[1]) * self.inv_m22,
+            -h[0] - (e_q[0] + self.k_z * z2[0]) * self.model.inv_m11,
+            -h[1] - (e_q[1] + self.k_z * z2[1]) * self.model.inv_m22,
         ];
         let alpha = self.b_inv_22 * c[1];
-        let f_raw = c[0] - self.m22 * self.delta[1] * alpha;
+        let f_raw = c[0] - self.model.m22 * self.delta[1] * alpha;
         let z3 = st.r - alpha;
         // The analytic alpha_dot.
         let e2_dot = -e_q[0] * st.r + st.v - gamma[1];
         let gamma2_dot = -gamma[0] * st.r + (-sn * rf.q_ddot[0] + cs * rf.q_ddot[1]);
-        let h2_dot =
-            -(self.y_v + 2.0 * self.y_vv * st.v.abs()) * v_dot + k_e * (v_dot - gamma2_dot);
-        let z2_2_dot = v_dot + k_e * e2_dot * self.inv_m22;
-        let c2_dot = -h2_dot - (e2_dot + self.k_z * z2_2_dot) * self.inv_m22;
+        let h2_dot = -(self.model.y_v + 2.0 * self.model.y_vv * st.v.abs()) * v_dot
+            + k_e * (v_dot - gamma2_dot);
+        let z2_2_dot = v_dot + k_e * e2_dot * self.model.inv_m22;
+        let c2_dot = -h2_dot - (e2_dot + self.k_z * z2_2_dot) * self.model.inv_m22;
         let alpha_dot = self.b_inv_22 * c2_dot;
         // Eq. (14).
-        let h1 = self.munk * st.u * st.v - (self.n_r + self.n_rr * st.r.abs()) * st.r + st.s * w2;
+        let h1 = self.model.munk * st.u * st.v
+            - (self.model.n_r + self.model.n_rr * st.r.abs()) * st.r
+            + st.s * w2;
         let cross = self.m11_m22 * (self.delta[0] * z2[1] - self.delta[1] * z2[0]);
-        let s_raw = (h1 - self.m33 * alpha_dot - cross + self.k_s * z3) / a;
-        let s_c = saturate(s_raw, -self.half_slot, self.half_slot);
+        let s_raw = (h1 - self.model.m33 * alpha_dot - cross + self.k_s * z3) / a;
+        let s_c = saturate(s_raw, -self.model.half_slot, self.model.half_slot);
         // PointMassServo::command_with, ServoLaw::Paper.
         let w1d = m * (self.k_d * st.s_dot + st.s * st.r * st.r + self.k_p * (st.s - s_c));
         let r2 = st.r * st.r;
-        let s_ddot = st.s * r2 - st.w1 * self.inv_mass;
+        let s_ddot = st.s * r2 - st.w1 * self.model.inv_mass;
         let w1d_dot = m
             * (self.k_d * s_ddot + st.s_dot * r2 + 2.0 * st.s * st.r * r_dot + self.k_p * st.s_dot);
         let lag = self.lag;
@@ -207,7 +180,7 @@ mod tests {
     use super::*;
     use crate::control::{BacksteppingGains, Controller, ServoGains};
     use crate::reference::{PaperDive, Reference};
-    use crate::{ModelError, ModelParams, State};
+    use crate::{Model, ModelError, ModelParams, State};
 
     /// Each lane commands what its scalar controller commands, bit for bit, including a lane
     /// whose guard on `A` acts and lanes whose offset demand saturates.

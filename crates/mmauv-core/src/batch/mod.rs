@@ -36,7 +36,7 @@ pub use backstepping::{BacksteppingLanes, CommandLanes};
 pub use env::{EnvLanes, MAX_TERMS};
 pub use paper::{EnvCache, InputLanes, PaperLanes};
 
-use crate::{RefSample, State};
+use crate::{Model, RefSample, State};
 
 /// Runs per batch: the lanes of [`F`].
 pub const LANES: usize = 4;
@@ -108,6 +108,60 @@ impl StateLanes {
             s: self.s + a * k.s,
             s_dot: self.s_dot + a * k.s_dot,
             w1: self.w1 + a * k.w1,
+        }
+    }
+}
+
+/// [`Model`] for four lanes: the parameters and constant inverses that the plant
+/// ([`PaperLanes`]) and the controllers ([`BacksteppingLanes`]) read, one parameter set per lane.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[allow(missing_docs)] // `Model`'s parameters and inverses, one lane per run
+pub struct ModelLanes {
+    pub m11: F,
+    pub m22: F,
+    pub m33: F,
+    pub x_u: F,
+    pub x_uu: F,
+    pub y_v: F,
+    pub y_vv: F,
+    pub n_r: F,
+    pub n_rr: F,
+    pub g: F,
+    pub mass: F,
+    pub inv_m11: F,
+    pub inv_m22: F,
+    pub inv_mass: F,
+    pub inv_lag: F,
+    pub munk: F,
+    pub mg: F,
+    pub restoring: F,
+    pub half_slot: F,
+}
+
+impl ModelLanes {
+    /// The models of four runs.
+    pub fn new(models: &[&Model; LANES]) -> Self {
+        let f = |g: fn(&Model) -> f64| F::from(core::array::from_fn(|j| g(models[j])));
+        ModelLanes {
+            m11: f(|m| m.vehicle().m11),
+            m22: f(|m| m.vehicle().m22),
+            m33: f(|m| m.vehicle().m33),
+            x_u: f(|m| m.vehicle().x_u),
+            x_uu: f(|m| m.vehicle().x_uu),
+            y_v: f(|m| m.vehicle().y_v),
+            y_vv: f(|m| m.vehicle().y_vv),
+            n_r: f(|m| m.vehicle().n_r),
+            n_rr: f(|m| m.vehicle().n_rr),
+            g: f(|m| m.vehicle().g),
+            mass: f(|m| m.mass()),
+            inv_m11: f(|m| m.inv_m11),
+            inv_m22: f(|m| m.inv_m22),
+            inv_mass: f(|m| m.inv_mass),
+            inv_lag: f(|m| m.inv_lag),
+            munk: f(|m| m.munk),
+            mg: f(|m| m.mg),
+            restoring: f(|m| m.restoring),
+            half_slot: f(|m| m.half_slot),
         }
     }
 }

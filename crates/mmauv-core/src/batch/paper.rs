@@ -2,7 +2,7 @@
 //! its RK4 step.
 
 use super::trig::sin_cos;
-use super::{EnvLanes, F, LANES, StateLanes, pick};
+use super::{EnvLanes, F, LANES, ModelLanes, StateLanes, pick};
 use crate::Model;
 
 /// The inputs held over a step, per lane ([`crate::PlantInput`]).
@@ -34,53 +34,20 @@ impl Default for EnvCache {
 /// Four parameter sets of the paper's model, one per lane.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PaperLanes {
-    m11: F,
-    m22: F,
-    m33: F,
-    x_u: F,
-    x_uu: F,
-    y_v: F,
-    y_vv: F,
-    n_r: F,
-    n_rr: F,
-    mass: F,
-    inv_m11: F,
-    inv_mass: F,
-    inv_lag: F,
-    munk: F,
-    mg: F,
-    restoring: F,
-    half_slot: F,
+    model: ModelLanes,
 }
 
 impl PaperLanes {
     /// The models of four runs (the true parameters of each lane's plant).
     pub fn new(models: &[Model; LANES]) -> Self {
-        let f = |g: fn(&Model) -> f64| F::from(core::array::from_fn(|j| g(&models[j])));
         PaperLanes {
-            m11: f(|m| m.vehicle().m11),
-            m22: f(|m| m.vehicle().m22),
-            m33: f(|m| m.vehicle().m33),
-            x_u: f(|m| m.vehicle().x_u),
-            x_uu: f(|m| m.vehicle().x_uu),
-            y_v: f(|m| m.vehicle().y_v),
-            y_vv: f(|m| m.vehicle().y_vv),
-            n_r: f(|m| m.vehicle().n_r),
-            n_rr: f(|m| m.vehicle().n_rr),
-            mass: f(|m| m.mass()),
-            inv_m11: f(|m| m.inv_m11),
-            inv_mass: f(|m| m.inv_mass),
-            inv_lag: f(|m| m.inv_lag),
-            munk: f(|m| m.munk),
-            mg: f(|m| m.mg),
-            restoring: f(|m| m.restoring),
-            half_slot: f(|m| m.half_slot),
+            model: ModelLanes::new(&models.each_ref()),
         }
     }
 
     /// `l/2` of each lane's slot, m.
     pub fn half_slot(&self) -> F {
-        self.half_slot
+        self.model.half_slot
     }
 
     /// [`crate::PaperModel`]'s derivative in every lane, in still water, with the disturbance
@@ -108,37 +75,40 @@ impl PaperLanes {
         upper: F,
         lower: F,
     ) -> StateLanes {
-        let m = self.mass;
+        let m = self.model.mass;
         // Still water: the velocity relative to the water is (u, v) (EnvSample::relative_velocity).
         let (u_rel, v_rel) = (st.u, st.v);
         // Model::heave_pitch_accel.
         let (u, r, s) = (st.u, st.r, st.s);
         let ms = m * s;
         let two_m_sdot_r = 2.0 * m * st.s_dot * r;
-        let rhs_v = -self.m11 * u * r - (self.y_v + self.y_vv * v_rel.abs()) * v_rel - two_m_sdot_r
+        let rhs_v = -self.model.m11 * u * r
+            - (self.model.y_v + self.model.y_vv * v_rel.abs()) * v_rel
+            - two_m_sdot_r
             + tau[1];
-        let tau_r = tau[2] - self.restoring * sn;
-        let rhs_r = self.munk * u * st.v
-            - (self.n_r + self.n_rr * r.abs()) * r
-            - s * (self.mg * cs + m * u * r + two_m_sdot_r)
+        let tau_r = tau[2] - self.model.restoring * sn;
+        let rhs_r = self.model.munk * u * st.v
+            - (self.model.n_r + self.model.n_rr * r.abs()) * r
+            - s * (self.model.mg * cs + m * u * r + two_m_sdot_r)
             + tau_r;
-        let a22 = self.m33 + ms * s;
-        let inv_det = 1.0 / (self.m22 * a22 - ms * ms);
+        let a22 = self.model.m33 + ms * s;
+        let inv_det = 1.0 / (self.model.m22 * a22 - ms * ms);
         let v_dot = (a22 * rhs_v - ms * rhs_r) * inv_det;
-        let r_dot = (self.m22 * rhs_r - ms * rhs_v) * inv_det;
+        let r_dot = (self.model.m22 * rhs_r - ms * rhs_v) * inv_det;
         // Eq. (19), unless a stop holds the mass.
         let sr2 = st.s * st.r * st.r;
-        let s_ddot_free = sr2 - st.w1 * self.inv_mass;
+        let s_ddot_free = sr2 - st.w1 * self.model.inv_mass;
         let zero = F::splat(0.0);
         let held = (upper & s_ddot_free.simd_gt(zero)) | (lower & s_ddot_free.simd_lt(zero));
         let s_ddot = pick(held, zero, s_ddot_free);
         let surge_interaction = pick(held, m * sr2, st.w1);
         // Eq. (2), surge row.
-        let u_dot = (self.m22 * st.v * st.r - (self.x_u + self.x_uu * u_rel.abs()) * u_rel
+        let u_dot = (self.model.m22 * st.v * st.r
+            - (self.model.x_u + self.model.x_uu * u_rel.abs()) * u_rel
             + input.thrust
             + surge_interaction
             + tau[0])
-            * self.inv_m11;
+            * self.model.inv_m11;
         StateLanes {
             x: cs * st.u - sn * st.v,
             y: sn * st.u + cs * st.v,
@@ -148,7 +118,7 @@ impl PaperLanes {
             r: r_dot,
             s: st.s_dot,
             s_dot: s_ddot,
-            w1: (input.w1c - st.w1) * self.inv_lag,
+            w1: (input.w1c - st.w1) * self.model.inv_lag,
         }
     }
 
