@@ -37,7 +37,7 @@ use mmauv_core::batch::{
     PaperLanes, RefLanes, StateLanes,
 };
 use mmauv_core::{
-    Backstepping, Command, DisturbanceTerm, Dynamics, Model, Offset, PaperModel, Plant, PlantInput,
+    Backstepping, Command, DisturbanceTerm, Model, Offset, PaperModel, Plant, PlantInput,
     RefSample, Reference, SlotContact, State,
 };
 
@@ -170,8 +170,9 @@ impl<'t> Lane<'t> {
         self.t_end = t;
     }
 
-    /// What `Plant::step` does after its first RK4 step `next` (from `self.state` in
-    /// `self.contact`), and the divergence check after the step: `false` when the run diverged.
+    /// The rest of `Plant::step` after its first RK4 step `next` (from `self.state` in
+    /// `self.contact`, computed in lanes: `Plant::step_from`), and the divergence check after
+    /// the step: `false` when the run diverged.
     fn after_step(
         &mut self,
         next: State,
@@ -180,40 +181,17 @@ impl<'t> Lane<'t> {
         period: &mut StopStats,
     ) -> bool {
         let t = step as f64 * self.h;
-        match self.plant.end_stops {
-            None => self.state = next,
-            Some(_) => {
-                let half = self.plant.dynamics.half_slot();
-                let crosses = match self.contact {
-                    SlotContact::Upper => next.s < -half,
-                    SlotContact::Lower => next.s > half,
-                    SlotContact::Free => next.s > half || next.s < -half,
-                };
-                if crosses {
-                    // The impact search and what follows it: the scalar step, from the start.
-                    let report = self.plant.step(
-                        &mut self.state,
-                        &mut self.contact,
-                        input,
-                        &self.env,
-                        t,
-                        self.h,
-                    );
-                    period.contacts += u64::from(report.contacts);
-                    period.time_at_stop += report.time_at_stop;
-                } else {
-                    let mut time_at_stop = 0.0;
-                    if self.contact != SlotContact::Free {
-                        time_at_stop += self.h;
-                        if next.s != self.state.s || next.s_dot != 0.0 {
-                            self.contact = SlotContact::Free;
-                        }
-                    }
-                    period.time_at_stop += time_at_stop;
-                    self.state = next;
-                }
-            }
-        }
+        let report = self.plant.step_from(
+            &mut self.state,
+            &mut self.contact,
+            input,
+            &self.env,
+            t,
+            self.h,
+            next,
+        );
+        period.contacts += u64::from(report.contacts);
+        period.time_at_stop += report.time_at_stop;
         if self.limits.admits(&self.state, self.slot_length) {
             return true;
         }

@@ -222,36 +222,106 @@ impl<D: Dynamics> Plant<D> {
         t: f64,
         h: f64,
     ) -> StepReport {
-        let mut report = StepReport::default();
-        let Some(stops) = self.end_stops else {
-            *st = self.rk4_step(st, SlotContact::Free, input, env, t, h);
-            return report;
+        let mode = match self.end_stops {
+            Some(_) => *contact,
+            None => SlotContact::Free,
         };
+        let first = self.rk4_step(st, mode, input, env, t, h);
+        self.step_from(st, contact, input, env, t, h, first)
+    }
+
+    /// [`Plant::step`] given its first RK4 step: `first` is the RK4 solution from `st` in slot
+    /// mode `contact` over the whole `h` (free without end stops), as the batched campaign
+    /// engine computes it in SIMD lanes. What follows (an impact located inside the step, the
+    /// mass held or released at an end) is the same code for both.
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)] // `step`'s arguments and the step it already took
+    pub fn step_from<E: Environment>(
+        &self,
+        st: &mut State,
+        contact: &mut SlotContact,
+        input: &PlantInput,
+        env: &E,
+        t: f64,
+        h: f64,
+        first: State,
+    ) -> StepReport {
+        let mut report = StepReport::default();
+        match (self.end_stops, self.crossing(*contact, &first)) {
+            (None, _) => *st = first,
+            (Some(_), None) => Self::settle(st, contact, first, h, &mut report),
+            (Some(stops), Some(side)) => {
+                let at = (t, h);
+                self.step_with_impacts(
+                    st,
+                    contact,
+                    input,
+                    env,
+                    at,
+                    stops,
+                    first,
+                    side,
+                    &mut report,
+                );
+            }
+        }
+        report
+    }
+
+    /// The end (`+1`, `-1`) that the step to `next` would carry the mass past, starting in slot
+    /// mode `contact`; not the one it rests at (its acceleration is clamped there, so it cannot
+    /// pass it).
+    #[inline(always)]
+    fn crossing(&self, contact: SlotContact, next: &State) -> Option<f64> {
+        let half = self.dynamics.half_slot();
+        match contact {
+            SlotContact::Upper if next.s < -half => Some(-1.0),
+            SlotContact::Lower if next.s > half => Some(1.0),
+            SlotContact::Free if next.s > half => Some(1.0),
+            SlotContact::Free if next.s < -half => Some(-1.0),
+            _ => None,
+        }
+    }
+
+    /// A (sub)step of length `remaining` to `next` that reaches no end: a mass that began it at
+    /// an end was held there for all of it, or released during it.
+    #[inline(always)]
+    fn settle(
+        st: &mut State,
+        contact: &mut SlotContact,
+        next: State,
+        remaining: f64,
+        report: &mut StepReport,
+    ) {
+        if *contact != SlotContact::Free {
+            report.time_at_stop += remaining;
+            if next.s != st.s || next.s_dot != 0.0 {
+                *contact = SlotContact::Free;
+            }
+        }
+        *st = next;
+    }
+
+    /// The rest of a step whose first RK4 step `next` passes the end `side`: the impact located,
+    /// the mass stopped or bounced, and the rest of the step taken in its new mode, up to
+    /// [`MAX_EVENTS_PER_STEP`] times.
+    #[inline(never)]
+    #[allow(clippy::too_many_arguments)] // the step's full context
+    fn step_with_impacts<E: Environment>(
+        &self,
+        st: &mut State,
+        contact: &mut SlotContact,
+        input: &PlantInput,
+        env: &E,
+        (t, h): (f64, f64),
+        stops: EndStops,
+        mut next: State,
+        mut side: f64,
+        report: &mut StepReport,
+    ) {
         let half = self.dynamics.half_slot();
         let (mut t0, mut remaining) = (t, h);
-        for _ in 0..MAX_EVENTS_PER_STEP {
-            let next = self.rk4_step(st, *contact, input, env, t0, remaining);
-            // An end the mass would pass (not the one it rests at: its acceleration is clamped
-            // there, so it cannot pass it).
-            let side = match *contact {
-                SlotContact::Upper if next.s < -half => Some(-1.0),
-                SlotContact::Lower if next.s > half => Some(1.0),
-                SlotContact::Free if next.s > half => Some(1.0),
-                SlotContact::Free if next.s < -half => Some(-1.0),
-                _ => None,
-            };
-            let Some(side) = side else {
-                if *contact != SlotContact::Free {
-                    // The (sub)step began at the end; the mass was held for all of it, or
-                    // released during it.
-                    report.time_at_stop += remaining;
-                    if next.s != st.s || next.s_dot != 0.0 {
-                        *contact = SlotContact::Free;
-                    }
-                }
-                *st = next;
-                return report;
-            };
+        for event in 0..MAX_EVENTS_PER_STEP {
             let tau = self.locate_impact(st, *contact, side, next.s, input, env, t0, remaining);
             // (A mass that crosses to the other end left its own end at once: no time at a stop.)
             let mut hit = self.rk4_step(st, *contact, input, env, t0, tau);
@@ -276,14 +346,20 @@ impl<D: Dynamics> Plant<D> {
             *st = hit;
             t0 += tau;
             remaining -= tau;
-            if remaining <= 0.0 {
-                return report;
+            if remaining <= 0.0 || event + 1 == MAX_EVENTS_PER_STEP {
+                break;
+            }
+            next = self.rk4_step(st, *contact, input, env, t0, remaining);
+            match self.crossing(*contact, &next) {
+                Some(s) => side = s,
+                None => return Self::settle(st, contact, next, remaining, report),
             }
         }
         // Forces so large that the mass crosses the slot over and over within one step: keep it
         // at the end it reached, at rest, for the rest of the step.
-        report.time_at_stop += remaining;
-        report
+        if remaining > 0.0 {
+            report.time_at_stop += remaining;
+        }
     }
 
     /// The time `tau` in `[0, h]` after which the RK4 solution from `st` in slot mode `contact`
