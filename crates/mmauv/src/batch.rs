@@ -18,11 +18,10 @@
 //!    (the same [`Metrics`] and [`EnvelopeRecorder`], the same [`Sample`]), and a run at its
 //!    last sample is finished;
 //! 3. each RK4 step of the control period in lanes ([`PaperLanes::rk4`], each lane in its own
-//!    slot mode); then, lane by lane, what [`mmauv_core::Plant::step`] does after its first RK4
-//!    step: a step that would carry the mass past an end of its slot is taken again by the
-//!    scalar `Plant::step` from the lane's state before it (it computes the same first RK4
-//!    step, then locates the impact), a mass resting at an end is held or released, and the
-//!    state is checked for divergence ([`Limits::admits`]);
+//!    slot mode); then, lane by lane, the rest of [`mmauv_core::Plant::step`] given that first
+//!    RK4 step ([`mmauv_core::Plant::step_from`], the scalar code: the impact located when the
+//!    step would carry the mass past an end of its slot, a mass resting at an end held or
+//!    released), and the state checked for divergence ([`Limits::admits`]);
 //! 4. lane by lane, the next sample's reference (scalar: any trajectory kind).
 //!
 //! Everything a lane computes is the scalar path's arithmetic in the scalar path's order (see

@@ -23,9 +23,9 @@
 //! the scalar code bit for bit, and whole campaigns with the scalar path byte for byte.
 //!
 //! What needs the scalar code stays there: the caller (the `mmauv` crate's campaign engine)
-//! takes a lane's step again with [`crate::Plant::step`] when the step would carry the mass past
-//! an end of its slot (the impact search), checks each lane's state for divergence, samples the
-//! reference and records the samples lane by lane.
+//! finishes each lane's step with [`crate::Plant::step_from`] from the lanes' first RK4 step
+//! (the impact search when the step would carry the mass past an end of its slot), checks each
+//! lane's state for divergence, samples the reference and records the samples lane by lane.
 
 mod backstepping;
 mod env;
