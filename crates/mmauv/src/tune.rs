@@ -52,7 +52,6 @@ use std::sync::atomic::AtomicBool;
 
 use argmin::core::{CostFunction, Error as ArgminError, Executor, State};
 use argmin::solver::neldermead::NelderMead;
-use rayon::prelude::*;
 use serde::Serialize;
 use toml::{Table, Value};
 
@@ -602,16 +601,19 @@ impl TuneSpec {
     }
 }
 
-/// Runs every run of `c` on `pool` (metrics only) and returns the records in index order.
+/// Runs every run of `c` on `pool` (metrics only, in SIMD lanes where they can be: the same
+/// records either way) and returns the records in index order.
 fn evaluate_runs(c: &Campaign, pool: &rayon::ThreadPool) -> Vec<campaign::RunRecord> {
+    let indices: Vec<u64> = (0..c.total_runs()).collect();
+    let records = Mutex::new(Vec::with_capacity(indices.len()));
+    let emit = |r| records.lock().unwrap_or_else(|e| e.into_inner()).push(r);
+    let never = AtomicBool::new(false);
     pool.install(|| {
-        let indices: Vec<u64> = (0..c.total_runs()).collect();
-        indices
-            .par_iter()
-            .with_max_len(1)
-            .map(|&i| c.execute(i, &[]))
-            .collect()
-    })
+        campaign::runner::for_each_run(c, &indices, campaign::Engine::Lanes, &[], &never, &emit)
+    });
+    let mut records = records.into_inner().unwrap_or_else(|e| e.into_inner());
+    records.sort_unstable_by_key(|r| r.i);
+    records
 }
 
 /// The objective of the records of one evaluation.

@@ -151,27 +151,47 @@ pub fn run_all<W: Write + Send>(
             }
         }
     };
+    let counts = pool.install(|| for_each_run(c, todo, engine, &times, stop, &emit));
+    match failure.into_inner().unwrap_or_else(|e| e.into_inner()) {
+        Some(e) => Err(RunAllError::Journal(e)),
+        None => Ok((ran.into_inner(), counts)),
+    }
+}
+
+/// Computes runs `todo` of `c` with `engine` on the current rayon pool, handing each record to
+/// `emit` as it finishes (in no particular order), until `stop` is set. Returns how many runs
+/// were done in SIMD lanes and how many on the scalar path.
+pub(crate) fn for_each_run(
+    c: &Campaign,
+    todo: &[u64],
+    engine: Engine,
+    times: &[f64],
+    stop: &AtomicBool,
+    emit: &(dyn Fn(RunRecord) + Sync),
+) -> batch::Counts {
     let tally = batch::Tally::default();
     match engine {
-        Engine::Scalar => pool.install(|| {
+        Engine::Scalar => {
+            let ran = AtomicU64::new(0);
             todo.par_iter().with_max_len(1).for_each(|&i| {
                 if stop.load(Ordering::Relaxed) {
                     return;
                 }
-                emit(c.execute(i, &times));
+                emit(c.execute(i, times));
+                ran.fetch_add(1, Ordering::Relaxed);
             });
             tally.add(batch::Counts {
                 lanes: 0,
-                scalar: ran.load(Ordering::Relaxed),
+                scalar: ran.into_inner(),
             });
-        }),
+        }
         Engine::Lanes => {
             let queue = AtomicUsize::new(0);
             let scalar = |i, values, scenario: Result<Scenario, String>| match scenario {
-                Ok(s) => execute_scenario(i, values, &s, &times),
-                Err(reason) => RunRecord::invalid(i, values, reason, &times),
+                Ok(s) => execute_scenario(i, values, &s, times),
+                Err(reason) => RunRecord::invalid(i, values, reason, times),
             };
-            pool.broadcast(|_| {
+            rayon::broadcast(|_| {
                 let mut next = || {
                     if stop.load(Ordering::Relaxed) {
                         return None;
@@ -180,7 +200,7 @@ pub fn run_all<W: Write + Send>(
                 };
                 let counts = batch::work(
                     batch::Timing::of(&c.base),
-                    &times,
+                    times,
                     &mut next,
                     &|i| c.prepare(i),
                     &scalar,
@@ -190,8 +210,5 @@ pub fn run_all<W: Write + Send>(
             });
         }
     }
-    match failure.into_inner().unwrap_or_else(|e| e.into_inner()) {
-        Some(e) => Err(RunAllError::Journal(e)),
-        None => Ok((ran.into_inner(), tally.total())),
-    }
+    tally.total()
 }
