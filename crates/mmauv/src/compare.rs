@@ -16,7 +16,7 @@
 //! prints: progress goes to the [`Progress`] the caller passes.
 
 use std::io::Write;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::sync::atomic::AtomicBool;
 
 use serde::Serialize;
@@ -80,12 +80,7 @@ pub enum CompareError {
 }
 
 fn check_label(label: &str) -> Result<(), String> {
-    if label.is_empty()
-        || !label
-            .chars()
-            .all(|c| c.is_ascii_alphanumeric() || "-_.".contains(c))
-        || label.starts_with('.')
-    {
+    if !scenario::is_folder_name(label) {
         return Err(format!(
             "label = {label:?}: expected letters, digits, `-`, `_` and `.`, not starting with `.` (it names a folder)"
         ));
@@ -577,17 +572,7 @@ pub fn run(
         for name in PLOT_FILES {
             dir.claim(name)?;
         }
-        for png in plots(out, scenario, &buffers)?
-            .iter()
-            .filter(|p| p.extension().is_some_and(|e| e == "png"))
-        {
-            let bytes = std::fs::read(png).map_err(|source| crate::output::OutputError {
-                path: png.clone(),
-                source,
-            })?;
-            let title = png.file_stem().map(|s| s.to_string_lossy().into_owned());
-            images.push(report::Image::png(&title.unwrap_or_default(), &bytes));
-        }
+        images = report::Image::pngs(&plots(out, scenario, &buffers)?)?;
     }
     #[cfg(not(feature = "plots"))]
     let _ = (&buffers, &mut images);
@@ -731,7 +716,7 @@ pub fn plots(
     out: &Path,
     scenario: &Scenario,
     runs: &[(String, PlotBuffer)],
-) -> Result<Vec<PathBuf>, crate::output::OutputError> {
+) -> Result<Vec<std::path::PathBuf>, crate::output::OutputError> {
     use crate::buffer::Channel;
     use crate::plot::colors::{BLUE, GREEN, GREY, ORANGE, PURPLE, SKY, VERMILLION};
     use crate::plot::{Figure, Panel, Series, save};

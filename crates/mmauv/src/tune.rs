@@ -237,27 +237,7 @@ pub fn parse(text: &str, origin: &str, dir: &Path) -> Result<TuneSpec, TuneError
         Rule::Positive,
         "a step in logit units",
     );
-    let mut overrides = Vec::new();
-    if let Some(v) = top.get("set") {
-        match v {
-            Value::Array(items) => {
-                for (i, item) in items.iter().enumerate() {
-                    match item.as_str().map(str::parse::<Override>) {
-                        Some(Ok(o)) => overrides.push(o),
-                        Some(Err(e)) => d.error(format!("set[{i}]"), e),
-                        None => d.error(format!("set[{i}]"), "expected a string KEY=VALUE"),
-                    }
-                }
-            }
-            other => d.error(
-                "set",
-                format!(
-                    "expected an array of KEY=VALUE strings, found {}",
-                    reader::type_name(other)
-                ),
-            ),
-        }
-    }
+    let overrides = top.overrides(&mut d, "set");
     let start_table = match top.get("controller") {
         None => None,
         Some(Value::Table(t)) => Some(t.clone()),
@@ -388,12 +368,8 @@ pub fn parse(text: &str, origin: &str, dir: &Path) -> Result<TuneSpec, TuneError
     };
     o.finish(&mut d);
     top.finish(&mut d);
-    if !name.is_empty()
-        && !name
-            .chars()
-            .all(|c| c.is_ascii_alphanumeric() || "-_.".contains(c))
-    {
-        d.error("name", format!("= {name:?}: expected letters, digits, `-`, `_` and `.` (it names the output folder)"));
+    if !name.is_empty() && !scenario::is_folder_name(&name) {
+        d.error("name", format!("= {name:?}: expected letters, digits, `-`, `_` and `.`, not starting with `.` (it names the output folder)"));
     }
     for (key, n) in [
         ("runs", runs),

@@ -329,16 +329,11 @@ pub fn finish(
                     source: e.source,
                 }
             })?;
-        written.retain(|p| p.extension().is_some_and(|e| e == "png"));
         written.sort();
-        for png in written {
-            let bytes = std::fs::read(&png).map_err(|source| CampaignFailure::Read {
-                path: png.clone(),
-                source,
-            })?;
-            let title = png.file_stem().map(|s| s.to_string_lossy().into_owned());
-            images.push(report::Image::png(&title.unwrap_or_default(), &bytes));
-        }
+        images = report::Image::pngs(&written).map_err(|e| CampaignFailure::Read {
+            path: e.path,
+            source: e.source,
+        })?;
     }
     #[cfg(not(feature = "plots"))]
     let _ = (plots, &envelope, &mut images);

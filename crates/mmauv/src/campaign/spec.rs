@@ -230,27 +230,7 @@ pub fn parse(
     let seed = top.count(&mut d, "seed", 0, u64::MAX, "a seed");
 
     // The base scenario, then the fixed overrides.
-    let mut overrides = Vec::new();
-    if let Some(v) = top.get("set") {
-        match v {
-            Value::Array(items) => {
-                for (i, item) in items.iter().enumerate() {
-                    match item.as_str().map(str::parse::<Override>) {
-                        Some(Ok(o)) => overrides.push(o),
-                        Some(Err(e)) => d.error(format!("set[{i}]"), e),
-                        None => d.error(format!("set[{i}]"), "expected a string KEY=VALUE"),
-                    }
-                }
-            }
-            other => d.error(
-                "set",
-                format!(
-                    "expected an array of KEY=VALUE strings, found {}",
-                    reader::type_name(other)
-                ),
-            ),
-        }
-    }
+    let mut overrides = top.overrides(&mut d, "set");
     overrides.extend(extra.iter().cloned());
     let base = match top.get("base") {
         Some(Value::String(spec)) => {
@@ -387,12 +367,8 @@ pub fn parse(
     }
     top.finish(&mut d);
 
-    if !name.is_empty()
-        && !name
-            .chars()
-            .all(|c| c.is_ascii_alphanumeric() || "-_.".contains(c))
-    {
-        d.error("name", format!("= {name:?}: expected letters, digits, `-`, `_` and `.` (it names the output folder)"));
+    if !name.is_empty() && !scenario::is_folder_name(&name) {
+        d.error("name", format!("= {name:?}: expected letters, digits, `-`, `_` and `.`, not starting with `.` (it names the output folder)"));
     }
     let has_axes = vary.iter().any(Vary::is_axis);
     if !runs_given && !has_axes {

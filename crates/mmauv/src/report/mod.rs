@@ -108,6 +108,20 @@ impl Image {
             alt: title.into(),
         }
     }
+
+    /// The PNG files among `paths`, in their order, read back from disk and titled by their
+    /// file stems (the plots a command just wrote, embedded in its report).
+    pub fn pngs(paths: &[std::path::PathBuf]) -> Result<Vec<Image>, OutputError> {
+        paths
+            .iter()
+            .filter(|p| p.extension().is_some_and(|e| e == "png"))
+            .map(|png| {
+                let bytes = std::fs::read(png).map_err(at(png))?;
+                let title = png.file_stem().map(|s| s.to_string_lossy().into_owned());
+                Ok(Image::png(&title.unwrap_or_default(), &bytes))
+            })
+            .collect()
+    }
 }
 
 /// The hull and slot the animation draws, m, with what the scenario says of the thruster and

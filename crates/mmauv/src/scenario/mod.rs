@@ -41,7 +41,7 @@ pub use load::{
 };
 pub use read::ReadContext;
 pub use reader::{Diagnostics, Problem};
-pub use validate::{MAX_NOISE_POINTS, MAX_STEPS, RK4_STABILITY_LIMIT};
+pub use validate::{MAX_NOISE_POINTS, MAX_STEPS, RK4_STABILITY_LIMIT, is_folder_name};
 
 /// Time settings of a run.
 #[derive(Clone, Debug, PartialEq)]

@@ -10,6 +10,8 @@ use std::fmt;
 
 use toml::{Table, Value};
 
+use super::Override;
+
 /// One problem found in a scenario or campaign file.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Problem {
@@ -353,6 +355,33 @@ impl<'a> Section<'a> {
                 None
             }
         }
+    }
+
+    /// An optional array of `KEY=VALUE` override strings (the `set` of a campaign or tune file);
+    /// each bad element is reported at its index.
+    pub fn overrides(&mut self, d: &mut Diagnostics, key: &'static str) -> Vec<Override> {
+        let path = self.key_path(key);
+        let mut overrides = Vec::new();
+        match self.get(key) {
+            None => {}
+            Some(Value::Array(items)) => {
+                for (i, item) in items.iter().enumerate() {
+                    match item.as_str().map(str::parse::<Override>) {
+                        Some(Ok(o)) => overrides.push(o),
+                        Some(Err(e)) => d.error(format!("{path}[{i}]"), e),
+                        None => d.error(format!("{path}[{i}]"), "expected a string KEY=VALUE"),
+                    }
+                }
+            }
+            Some(other) => d.error(
+                path,
+                format!(
+                    "expected an array of KEY=VALUE strings, found {}",
+                    type_name(other)
+                ),
+            ),
+        }
+        overrides
     }
 
     /// One of the names in `choices`, with a suggestion when it is none of them.

@@ -12,15 +12,20 @@ pub const MAX_STEPS: f64 = 1e9;
 /// Gauss-Markov grid points drawn for a run, in all its terms together (8 bytes each).
 pub const MAX_NOISE_POINTS: f64 = 2e7;
 
-/// Checks between fields; only called when every field is individually valid.
-pub(super) fn validate(s: &Scenario, d: &mut Diagnostics) {
-    if s.name.is_empty()
-        || !s
-            .name
+/// True when `name` can name an output folder as it is: non-empty, letters, digits, `-`, `_`
+/// and `.`, not starting with `.` (so neither hidden nor `.` or `..`). Scenario, campaign and
+/// tune names and comparison labels all follow it.
+pub fn is_folder_name(name: &str) -> bool {
+    !name.is_empty()
+        && !name.starts_with('.')
+        && name
             .chars()
             .all(|c| c.is_ascii_alphanumeric() || "-_.".contains(c))
-        || s.name.starts_with('.')
-    {
+}
+
+/// Checks between fields; only called when every field is individually valid.
+pub(super) fn validate(s: &Scenario, d: &mut Diagnostics) {
+    if !is_folder_name(&s.name) {
         d.error(
             "name",
             format!("= {:?}: expected a non-empty name of letters, digits, `-`, `_` and `.` (it names the output folder)", s.name),

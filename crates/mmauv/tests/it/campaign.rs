@@ -368,6 +368,23 @@ fn a_huge_sweep_is_refused_at_once() {
     assert!(start.elapsed().as_secs_f64() < 1.0, "{:?}", start.elapsed());
 }
 
+/// A campaign's name names its output folder: `..`, a hidden name or a path is refused, with
+/// the same rule as a scenario's name.
+#[test]
+fn campaign_names_must_make_a_folder_name() {
+    for bad in ["..", ".hidden", "a/b", "with space"] {
+        let text = format!("name = {bad:?}\nbase = \"paper-nominal\"\nruns = 2\n");
+        let err = mmauv::campaign::spec::parse(&text, "c", std::path::Path::new("."), &[])
+            .expect_err(bad);
+        assert!(
+            err.to_string().contains("it names the output folder"),
+            "{bad:?}: {err}"
+        );
+    }
+    let ok = "name = \"my-mc_1.0\"\nbase = \"paper-nominal\"\nruns = 2\n";
+    mmauv::campaign::spec::parse(ok, "c", std::path::Path::new("."), &[]).unwrap();
+}
+
 /// Every way a journal can end after a crash resumes to the uninterrupted result: a torn last
 /// record, a whole last record without its newline, trailing garbage with or without a
 /// newline, and blank lines. Appending then always starts on a fresh line.
