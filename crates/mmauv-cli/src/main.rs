@@ -808,6 +808,17 @@ fn number(metric: &str, v: Option<f64>) -> String {
     }
 }
 
+/// A progress bar of `total` steps, drawn on stderr when it is a terminal and hidden otherwise.
+fn terminal_bar(total: u64) -> indicatif::ProgressBar {
+    use std::io::IsTerminal;
+    let target = if std::io::stderr().is_terminal() {
+        indicatif::ProgressDrawTarget::stderr()
+    } else {
+        indicatif::ProgressDrawTarget::hidden()
+    };
+    indicatif::ProgressBar::with_draw_target(Some(total), target)
+}
+
 /// The progress bar of a campaign, on stderr when it is a terminal; warnings printed above it.
 #[derive(Default)]
 struct Bar {
@@ -816,13 +827,7 @@ struct Bar {
 
 impl Progress for Bar {
     fn start(&self, total: u64) {
-        use std::io::IsTerminal;
-        let target = if std::io::stderr().is_terminal() {
-            indicatif::ProgressDrawTarget::stderr()
-        } else {
-            indicatif::ProgressDrawTarget::hidden()
-        };
-        let bar = indicatif::ProgressBar::with_draw_target(Some(total), target);
+        let bar = terminal_bar(total);
         if let Ok(style) = indicatif::ProgressStyle::with_template(
             "{elapsed_precise} [{wide_bar}] {pos}/{len} runs, {rate} runs/s, {eta} left",
         ) {
@@ -1033,13 +1038,7 @@ impl Bars {
 
 impl Progress for Bars {
     fn start(&self, total: u64) {
-        use std::io::IsTerminal;
-        let target = if std::io::stderr().is_terminal() {
-            indicatif::ProgressDrawTarget::stderr()
-        } else {
-            indicatif::ProgressDrawTarget::hidden()
-        };
-        let bar = indicatif::ProgressBar::with_draw_target(Some(total), target);
+        let bar = terminal_bar(total);
         if let Ok(style) = indicatif::ProgressStyle::with_template(
             "{elapsed_precise} [{wide_bar}] {pos}/{len} {msg}, {eta} left",
         ) {
