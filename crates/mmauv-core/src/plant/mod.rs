@@ -247,23 +247,24 @@ impl<D: Dynamics> Plant<D> {
         first: State,
     ) -> StepReport {
         let mut report = StepReport::default();
-        match (self.end_stops, self.crossing(*contact, &first)) {
-            (None, _) => *st = first,
-            (Some(_), None) => Self::settle(st, contact, first, h, &mut report),
-            (Some(stops), Some(side)) => {
-                let at = (t, h);
-                self.step_with_impacts(
-                    st,
-                    contact,
-                    input,
-                    env,
-                    at,
-                    stops,
-                    first,
-                    side,
-                    &mut report,
-                );
-            }
+        match self.end_stops {
+            None => *st = first,
+            Some(stops) => match self.crossing(*contact, &first) {
+                None => Self::settle(st, contact, first, h, &mut report),
+                Some(side) => {
+                    self.step_with_impacts(
+                        st,
+                        contact,
+                        input,
+                        env,
+                        (t, h),
+                        stops,
+                        first,
+                        side,
+                        &mut report,
+                    );
+                }
+            },
         }
         report
     }
