@@ -215,6 +215,10 @@ struct CampaignArgs {
     /// same, bit for bit).
     #[arg(long)]
     scalar: bool,
+    /// Compute the SIMD lanes in the target's baseline instruction set (SSE2 on x86-64) even
+    /// where the CPU has AVX2 (the results are the same, bit for bit).
+    #[arg(long, conflicts_with = "scalar")]
+    baseline_simd: bool,
     /// Run only shard I of N (I from 0): the runs with index % N == I. `env/N` takes I from
     /// SLURM_ARRAY_TASK_ID or JOB_COMPLETION_INDEX.
     #[arg(long, value_name = "I/N")]
@@ -539,14 +543,16 @@ fn stop_flag() -> &'static AtomicBool {
 
 /// Which path computed a campaign's runs: "1000 in SIMD lanes", "12 in SIMD lanes, 3 scalar",
 /// "scalar".
-fn engine_note(ran: u64, in_lanes: u64) -> String {
+fn engine_note(ran: u64, in_lanes: u64, engine: campaign::Engine) -> String {
+    let lanes = mmauv::core::batch::LANES;
+    let isa = match engine {
+        campaign::Engine::Lanes(isa) => isa.name(),
+        campaign::Engine::Scalar => "",
+    };
     match (in_lanes, ran - in_lanes.min(ran)) {
         (0, _) => "scalar".into(),
-        (n, 0) => format!("{n} in SIMD lanes of {}", mmauv::core::batch::LANES),
-        (n, m) => format!(
-            "{n} in SIMD lanes of {}, {m} scalar",
-            mmauv::core::batch::LANES
-        ),
+        (n, 0) => format!("{n} in SIMD lanes of {lanes}, {isa}"),
+        (n, m) => format!("{n} in SIMD lanes of {lanes}, {isa}; {m} scalar"),
     }
 }
 
@@ -575,8 +581,10 @@ fn run_campaign(args: CampaignArgs) -> Result<u8, Failure> {
         report: !args.outputs.no_report,
         engine: if args.scalar {
             campaign::Engine::Scalar
+        } else if args.baseline_simd {
+            campaign::Engine::Lanes(campaign::Isa::Baseline)
         } else {
-            campaign::Engine::Lanes
+            campaign::Engine::Lanes(campaign::Isa::Best)
         },
     };
     let total = c.total_runs();
@@ -619,7 +627,7 @@ fn run_campaign(args: CampaignArgs) -> Result<u8, Failure> {
                 "shard {}/{}: {ran} runs in {secs:.1} s ({}) written to {}; combine the shards with: mmauv merge DIR...",
                 shard[0],
                 shard[1],
-                engine_note(ran, in_lanes),
+                engine_note(ran, in_lanes, opts.engine),
                 dir.display()
             );
             Ok(0)
@@ -629,7 +637,10 @@ fn run_campaign(args: CampaignArgs) -> Result<u8, Failure> {
             in_lanes,
             aggregate: Some(a),
         } => {
-            outln!("{ran} runs in {secs:.1} s ({})", engine_note(ran, in_lanes));
+            outln!(
+                "{ran} runs in {secs:.1} s ({})",
+                engine_note(ran, in_lanes, opts.engine)
+            );
             print_aggregate(c, &a);
             let plots = if opts.plots { " plots" } else { "" };
             let report = if opts.report { " report.html" } else { "" };

@@ -12,6 +12,12 @@
 //! of different lengths, or that diverge early, never hold the others back; slots left empty
 //! at the end of the queue compute a copy of a live lane and their results are dropped.
 //!
+//! The worker runs in the instruction set its [`Isa`] picks ([`work`]): AVX2 where the CPU has
+//! it, one register per vector, or the target's baseline (SSE2 on x86-64). [`Batch`] is generic
+//! over it, and each [`Batch::tick`] is compiled for it (`Simd::vectorize`, everything on
+//! vectors inlined into it). The same binary runs anywhere and uses AVX2 where it can; the
+//! results are the same in both.
+//!
 //! At every control sample of the batch:
 //! 1. the four controllers, in lanes ([`BacksteppingLanes::command`]);
 //! 2. lane by lane, the sample is recorded exactly as [`crate::sim::Simulation::record`] does
@@ -32,8 +38,8 @@
 use std::sync::Mutex;
 
 use mmauv_core::batch::{
-    BacksteppingLanes, CommandLanes, EnvCache, EnvLanes, F, InputLanes, LANES, MAX_TERMS,
-    PaperLanes, RefLanes, StateLanes,
+    BacksteppingLanes, CommandLanes, EnvCache, EnvLanes, InputLanes, Isa, LANES, MAX_TERMS,
+    OnLanes, PaperLanes, RefLanes, Simd, StateLanes, is_set, lanes, mask, splat,
 };
 use mmauv_core::{
     Backstepping, Command, DisturbanceTerm, Model, Offset, PaperModel, Plant, PlantInput,
@@ -255,25 +261,36 @@ fn same_shape(a: &[Vec<DisturbanceTerm>; 3], b: &[Vec<DisturbanceTerm>; 3]) -> b
 }
 
 /// The vectors of the runs in the slots (a copy of a live lane in an empty slot).
-struct Vectors {
-    plant: PaperLanes,
-    controller: BacksteppingLanes,
-    env: EnvLanes,
+struct Vectors<S: Simd> {
+    plant: PaperLanes<S>,
+    controller: BacksteppingLanes<S>,
+    env: EnvLanes<S>,
 }
 
-/// [`LANES`] slots, each empty or holding a run.
-#[derive(Default)]
-pub struct Batch<'t> {
+/// [`LANES`] slots, each empty or holding a run, computed in instruction set `S`.
+pub struct Batch<'t, S: Simd> {
+    simd: S,
     slots: [Option<Lane<'t>>; LANES],
     /// The vectors of the slots' runs; `None` after a slot changed.
-    vectors: Option<Box<Vectors>>,
+    vectors: Option<Box<Vectors<S>>>,
     /// The lanes' disturbance at the end of the last step.
-    last: EnvCache,
+    last: EnvCache<S>,
     /// A slot emptied during the current tick.
     changed: bool,
 }
 
-impl<'t> Batch<'t> {
+impl<'t, S: Simd> Batch<'t, S> {
+    /// Empty slots.
+    pub fn new(simd: S) -> Self {
+        Batch {
+            simd,
+            slots: Default::default(),
+            vectors: None,
+            last: EnvCache::new(simd),
+            changed: false,
+        }
+    }
+
     /// True when no slot holds a run.
     pub fn is_empty(&self) -> bool {
         self.slots.iter().all(Option::is_none)
@@ -301,9 +318,10 @@ impl<'t> Batch<'t> {
     }
 
     /// The vectors of the current slots (rebuilt when a slot changed).
-    fn vectors(&mut self) -> Box<Vectors> {
+    fn vectors(&mut self) -> Box<Vectors<S>> {
+        let simd = self.simd;
         if self.vectors.is_none() {
-            self.last = EnvCache::default();
+            self.last = EnvCache::new(simd);
             let live = self.slots.iter().flatten().next().expect("a live lane");
             let pick = |j: usize| self.slots[j].as_ref().unwrap_or(live);
             let models = std::array::from_fn(|j| pick(j).model);
@@ -313,10 +331,10 @@ impl<'t> Batch<'t> {
                 [&t[0][..], &t[1][..], &t[2][..]]
             });
             self.vectors = Some(Box::new(Vectors {
-                plant: PaperLanes::new(&models),
-                controller: BacksteppingLanes::new(&controllers)
+                plant: PaperLanes::new(simd, &models),
+                controller: BacksteppingLanes::new(simd, &controllers)
                     .expect("every lane's controller runs in lanes"),
-                env: EnvLanes::new(&terms).expect("lanes of the same shape"),
+                env: EnvLanes::new(simd, &terms).expect("lanes of the same shape"),
             }));
         }
         self.vectors.take().expect("just built")
@@ -329,13 +347,19 @@ impl<'t> Batch<'t> {
             return;
         }
         let vectors = self.vectors();
-        self.tick_with(&vectors, done);
+        // The tick compiled for `S` (everything it calls on vectors is inlined into it).
+        self.simd.vectorize(
+            #[inline(always)]
+            || self.tick_with(&vectors, done),
+        );
         if !self.changed {
             self.vectors = Some(vectors);
         }
     }
 
-    fn tick_with(&mut self, vectors: &Vectors, done: &mut dyn FnMut(RunRecord)) {
+    #[inline(always)]
+    fn tick_with(&mut self, vectors: &Vectors<S>, done: &mut dyn FnMut(RunRecord)) {
+        let simd = self.simd;
         let Vectors {
             plant,
             controller,
@@ -346,16 +370,15 @@ impl<'t> Batch<'t> {
         let (substeps, h) = (live.substeps, live.h);
         let (states, refs) = (self.states(), self.references());
         let cmd = controller.command(
-            &StateLanes::from_states(&states),
-            &RefLanes::from_samples(&refs),
+            &StateLanes::from_states(simd, &states),
+            &RefLanes::from_samples(simd, &refs),
         );
         let commands = commands(&cmd);
-        let guarded = cmd.guarded.to_bitmask();
         let mut inputs = [PlantInput::default(); LANES];
         for (j, slot) in self.slots.iter_mut().enumerate() {
             let Some(lane) = slot else { continue };
-            let e_q = [cmd.e_q[0].to_array()[j], cmd.e_q[1].to_array()[j]];
-            lane.guarded += u64::from((guarded >> j) & 1 == 1);
+            let e_q = [cmd.e_q[0][j], cmd.e_q[1][j]];
+            lane.guarded += u64::from(is_set(cmd.guarded, j));
             lane.record(&commands[j], e_q);
             if lane.k >= lane.periods {
                 done(slot.take().expect("a lane").finish());
@@ -368,29 +391,29 @@ impl<'t> Batch<'t> {
             return;
         }
         let input = InputLanes {
-            thrust: F::from(inputs.map(|i| i.thrust)),
-            w1c: F::from(inputs.map(|i| i.w1c)),
+            thrust: lanes(simd, inputs.map(|i| i.thrust)),
+            w1c: lanes(simd, inputs.map(|i| i.w1c)),
         };
         let mut period = [StopStats::default(); LANES];
         let mut running: [bool; LANES] = std::array::from_fn(|j| self.slots[j].is_some());
         for sub in 0..substeps {
             let states = self.states();
             let contact = |c: SlotContact| {
-                F::from(std::array::from_fn(|j| {
-                    let here = self.slots[j].as_ref().is_some_and(|l| l.contact == c);
-                    if here { f64::from_bits(u64::MAX) } else { 0.0 }
-                }))
+                mask(
+                    simd,
+                    std::array::from_fn(|j| self.slots[j].as_ref().is_some_and(|l| l.contact == c)),
+                )
             };
             let (upper, lower) = (contact(SlotContact::Upper), contact(SlotContact::Lower));
             let steps: [usize; LANES] = std::array::from_fn(|j| {
                 self.slots[j].as_ref().map_or(0, |l| l.k * l.substeps + sub)
             });
-            let t = F::from(steps.map(|s| s as f64 * h));
+            let t = lanes(simd, steps.map(|s| s as f64 * h));
             // The first step starts from the states the controller saw.
             let trig = (sub == 0).then_some(cmd.trig);
             let next = plant
                 .rk4(
-                    &StateLanes::from_states(&states),
+                    &StateLanes::from_states(simd, &states),
                     trig,
                     &input,
                     env,
@@ -398,7 +421,7 @@ impl<'t> Batch<'t> {
                     upper,
                     lower,
                     t,
-                    F::splat(h),
+                    splat(simd, h),
                 )
                 .to_states();
             for (j, slot) in self.slots.iter_mut().enumerate() {
@@ -446,8 +469,10 @@ impl<'t> Batch<'t> {
 }
 
 /// Each lane's [`Command`], as [`Backstepping::compute`] returns it.
-fn commands(cmd: &CommandLanes) -> [Command; LANES] {
-    let [thrust, w1c, s_raw, s_c] = [cmd.thrust, cmd.w1c, cmd.s_raw, cmd.s_c].map(F::to_array);
+#[inline(always)]
+fn commands<S: Simd>(cmd: &CommandLanes<S>) -> [Command; LANES] {
+    let [thrust, w1c, s_raw, s_c] =
+        [cmd.thrust, cmd.w1c, cmd.s_raw, cmd.s_c].map(<[f64; LANES]>::from);
     std::array::from_fn(|j| Command {
         thrust: thrust[j],
         w1c: w1c[j],
@@ -467,10 +492,11 @@ pub struct Counts {
     pub scalar: u64,
 }
 
-/// Runs the queue's runs in one worker: `next` gives the next run index (`None`: no more, or
-/// stop), `prepare` its values and scenario, `scalar` runs one on the scalar path, and `done`
-/// takes each finished record.
+/// Runs the queue's runs in one worker, in SIMD lanes of instruction set `isa`: `next` gives
+/// the next run index (`None`: no more, or stop), `prepare` its values and scenario, `scalar`
+/// runs one on the scalar path, and `done` takes each finished record.
 pub fn work(
+    isa: Isa,
     timing: Timing,
     times: &[f64],
     next: &mut dyn FnMut() -> Option<u64>,
@@ -478,36 +504,69 @@ pub fn work(
     scalar: &dyn Fn(u64, Vec<serde_json::Value>, Result<Scenario, String>) -> RunRecord,
     done: &mut dyn FnMut(RunRecord),
 ) -> Counts {
-    let mut counts = Counts::default();
-    let mut batch = Batch::default();
-    let mut queue_open = true;
-    loop {
-        while queue_open && batch.has_room() {
-            let Some(i) = next() else {
-                queue_open = false;
-                break;
-            };
-            let (values, scenario) = prepare(i);
-            let lane = match &scenario {
-                Ok(s) => Lane::new(i, values, s, timing, times),
-                Err(_) => Err(values),
-            };
-            match lane.map(|lane| batch.insert(lane)) {
-                Ok(Ok(())) => counts.lanes += 1,
-                Ok(Err(lane)) => {
-                    counts.scalar += 1;
-                    done(scalar(i, lane.values, scenario));
-                }
-                Err(values) => {
-                    counts.scalar += 1;
-                    done(scalar(i, values, scenario));
+    isa.run(Worker {
+        timing,
+        times,
+        next,
+        prepare,
+        scalar,
+        done,
+    })
+}
+
+/// [`work`]'s arguments, for [`Isa::run`].
+struct Worker<'a> {
+    timing: Timing,
+    times: &'a [f64],
+    next: &'a mut dyn FnMut() -> Option<u64>,
+    prepare: &'a dyn Fn(u64) -> (Vec<serde_json::Value>, Result<Scenario, String>),
+    scalar: &'a dyn Fn(u64, Vec<serde_json::Value>, Result<Scenario, String>) -> RunRecord,
+    done: &'a mut dyn FnMut(RunRecord),
+}
+
+impl OnLanes for Worker<'_> {
+    type Output = Counts;
+
+    fn run<S: Simd>(self, simd: S) -> Counts {
+        let Worker {
+            timing,
+            times,
+            next,
+            prepare,
+            scalar,
+            done,
+        } = self;
+        let mut counts = Counts::default();
+        let mut batch = Batch::new(simd);
+        let mut queue_open = true;
+        loop {
+            while queue_open && batch.has_room() {
+                let Some(i) = next() else {
+                    queue_open = false;
+                    break;
+                };
+                let (values, scenario) = prepare(i);
+                let lane = match &scenario {
+                    Ok(s) => Lane::new(i, values, s, timing, times),
+                    Err(_) => Err(values),
+                };
+                match lane.map(|lane| batch.insert(lane)) {
+                    Ok(Ok(())) => counts.lanes += 1,
+                    Ok(Err(lane)) => {
+                        counts.scalar += 1;
+                        done(scalar(i, lane.values, scenario));
+                    }
+                    Err(values) => {
+                        counts.scalar += 1;
+                        done(scalar(i, values, scenario));
+                    }
                 }
             }
+            if batch.is_empty() {
+                return counts;
+            }
+            batch.tick(done);
         }
-        if batch.is_empty() {
-            return counts;
-        }
-        batch.tick(done);
     }
 }
 

@@ -585,7 +585,7 @@ fn evaluate_runs(c: &Campaign, pool: &rayon::ThreadPool) -> Vec<campaign::RunRec
     let emit = |r| records.lock().unwrap_or_else(|e| e.into_inner()).push(r);
     let never = AtomicBool::new(false);
     pool.install(|| {
-        campaign::runner::for_each_run(c, &indices, campaign::Engine::Lanes, &[], &never, &emit)
+        campaign::runner::for_each_run(c, &indices, campaign::Engine::default(), &[], &never, &emit)
     });
     let mut records = records.into_inner().unwrap_or_else(|e| e.into_inner());
     records.sort_unstable_by_key(|r| r.i);

@@ -2,46 +2,48 @@
 //! law (Sections 2 and 3), the guard on `A` and the slot's saturation per lane.
 
 use super::trig::sin_cos;
-use super::{F, LANES, ModelLanes, RefLanes, StateLanes, pick, saturate};
+use fearless_simd::prelude::*;
+
+use super::{F, LANES, M, ModelLanes, RefLanes, Simd, StateLanes, lanes, pick, saturate};
 use crate::Backstepping;
 use crate::control::{AlphaDotMode, ServoLaw};
 
 /// What four controllers command at a sample, with what the metrics read.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct CommandLanes {
+#[derive(Clone, Copy, Debug)]
+pub struct CommandLanes<S: Simd> {
     /// Thrust demand `F` of eq. (11), before saturation, N.
-    pub thrust: F,
+    pub thrust: F<S>,
     /// Servo command `w1c`, N.
-    pub w1c: F,
+    pub w1c: F<S>,
     /// Offset demand of eq. (14), before the slot's limits, m.
-    pub s_raw: F,
+    pub s_raw: F<S>,
     /// Commanded offset `s_c`, m.
-    pub s_c: F,
+    pub s_c: F<S>,
     /// Body-frame tracking error `e_q = R^T (q - q_d)`, m (the sample's `e_q`: the same
     /// arithmetic as [`crate::State::body_error`]).
-    pub e_q: [F; 2],
+    pub e_q: [F<S>; 2],
     /// The lanes where the guard on `|A|` acted.
-    pub guarded: F,
+    pub guarded: M<S>,
     /// `(sin(theta), cos(theta))` of the measured states (for the plant's first RK4 stage,
     /// which starts from the same states).
-    pub trig: (F, F),
+    pub trig: (F<S>, F<S>),
 }
 
 /// Four backstepping controllers, one per lane.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct BacksteppingLanes {
-    model: ModelLanes,
-    lag: F,
-    k_e: F,
-    k_z: F,
-    k_s: F,
-    delta: [F; 2],
-    a_min: F,
-    k_d: F,
-    k_p: F,
-    k_w: F,
-    b_inv_22: F,
-    m11_m22: F,
+#[derive(Clone, Copy, Debug)]
+pub struct BacksteppingLanes<S: Simd> {
+    model: ModelLanes<S>,
+    lag: F<S>,
+    k_e: F<S>,
+    k_z: F<S>,
+    k_s: F<S>,
+    delta: [F<S>; 2],
+    a_min: F<S>,
+    k_d: F<S>,
+    k_p: F<S>,
+    k_w: F<S>,
+    b_inv_22: F<S>,
+    m11_m22: F<S>,
 }
 
 impl Backstepping {
@@ -52,15 +54,15 @@ impl Backstepping {
     }
 }
 
-impl BacksteppingLanes {
+impl<S: Simd> BacksteppingLanes<S> {
     /// Four controllers, each of which [`Backstepping::runs_in_lanes`] (others give `None`).
-    pub fn new(c: &[Backstepping; LANES]) -> Option<Self> {
+    pub fn new(simd: S, c: &[Backstepping; LANES]) -> Option<Self> {
         if !c.iter().all(Backstepping::runs_in_lanes) {
             return None;
         }
-        let f = |g: &dyn Fn(&Backstepping) -> f64| F::from(core::array::from_fn(|j| g(&c[j])));
+        let f = |g: &dyn Fn(&Backstepping) -> f64| lanes(simd, core::array::from_fn(|j| g(&c[j])));
         Some(BacksteppingLanes {
-            model: ModelLanes::new(&c.each_ref().map(|b| &b.model)),
+            model: ModelLanes::new(simd, &c.each_ref().map(|b| &b.model)),
             // The servo's own copy of the model (the same as the controller's).
             lag: f(&|b| b.servo.model.params.moving_mass.lag),
             k_e: f(&|b| b.gains.k_e),
@@ -79,8 +81,8 @@ impl BacksteppingLanes {
     /// [`Backstepping::compute`] in every lane, from the measured states and the references at
     /// the sample.
     #[inline(always)]
-    pub fn command(&self, st: &StateLanes, rf: &RefLanes) -> CommandLanes {
-        let zero = F::splat(0.0);
+    pub fn command(&self, st: &StateLanes<S>, rf: &RefLanes<S>) -> CommandLanes<S> {
+        let zero = F::splat(st.x.simd, 0.0);
         let m = self.model.mass;
         // Backstepping::errors.
         let (sn, cs) = sin_cos(st.theta);
@@ -186,6 +188,10 @@ mod tests {
     /// whose guard on `A` acts and lanes whose offset demand saturates.
     #[test]
     fn lanes_command_as_the_scalar_controllers_do() {
+        super::super::on_every_isa!(check);
+    }
+
+    fn check<S: Simd>(simd: S) {
         let controllers: [Backstepping; 4] = core::array::from_fn(|i| {
             let f = i as f64;
             let error = ModelError {
@@ -211,7 +217,7 @@ mod tests {
             )
             .unwrap()
         });
-        let lanes = BacksteppingLanes::new(&controllers).unwrap();
+        let lanes = BacksteppingLanes::new(simd, &controllers).unwrap();
         let reference = PaperDive::default();
         for step in 0..50 {
             let times: [f64; 4] = core::array::from_fn(|j| 7.3 * (step * 4 + j) as f64);
@@ -231,14 +237,14 @@ mod tests {
             });
             let refs = times.map(|t| reference.sample(t));
             let out = lanes.command(
-                &StateLanes::from_states(&states),
-                &RefLanes::from_samples(&refs),
+                &StateLanes::from_states(simd, &states),
+                &RefLanes::from_samples(simd, &refs),
             );
             for j in 0..4 {
                 let mut c = controllers[j];
                 let cmd = c.command(times[j], &states[j], &refs[j]);
                 let o = cmd.offset.unwrap();
-                let lane = |v: F| v.to_array()[j].to_bits();
+                let lane = |v: F<S>| v[j].to_bits();
                 assert_eq!(lane(out.thrust), cmd.thrust.to_bits(), "thrust {step} {j}");
                 assert_eq!(lane(out.w1c), cmd.w1c.to_bits(), "w1c {step} {j}");
                 assert_eq!(lane(out.s_raw), o.demand.to_bits(), "s_raw {step} {j}");
@@ -248,7 +254,7 @@ mod tests {
                 assert_eq!(lane(out.e_q[1]), e_q[1].to_bits());
                 let mut counts = [0];
                 c.read_counters(&mut counts);
-                assert_eq!(out.guarded.to_array()[j] != 0.0, counts[0] == 1);
+                assert_eq!(super::super::is_set(out.guarded, j), counts[0] == 1);
             }
         }
     }

@@ -1,23 +1,29 @@
 //! A disturbance of constant and sine terms ([`DisturbanceTerm`]) in four lanes, in still water.
 
 use super::trig;
-use super::{F, LANES};
+use fearless_simd::prelude::*;
+
+use super::{F, LANES, Simd, lanes};
 use crate::DisturbanceTerm;
 
 /// Most terms per channel the lanes take; a run with more stays on the scalar path.
 pub const MAX_TERMS: usize = 4;
 
 /// One term of a channel in every lane: all lanes have the same kind of term there.
-#[derive(Clone, Copy, Debug, PartialEq)]
-enum TermLanes {
-    Constant(F),
-    Sine { amplitude: F, omega: F, phase: F },
+#[derive(Clone, Copy, Debug)]
+enum TermLanes<S: Simd> {
+    Constant(F<S>),
+    Sine {
+        amplitude: F<S>,
+        omega: F<S>,
+        phase: F<S>,
+    },
 }
 
-impl TermLanes {
+impl<S: Simd> TermLanes<S> {
     /// [`DisturbanceTerm::value`] in every lane.
     #[inline(always)]
-    fn value(&self, t: F) -> F {
+    fn value(&self, t: F<S>) -> F<S> {
         match *self {
             TermLanes::Constant(value) => value,
             TermLanes::Sine {
@@ -30,18 +36,18 @@ impl TermLanes {
 }
 
 /// One disturbance channel of four runs.
-#[derive(Clone, Copy, Debug, PartialEq)]
-struct ChannelLanes {
-    terms: [Option<TermLanes>; MAX_TERMS],
+#[derive(Clone, Copy, Debug)]
+struct ChannelLanes<S: Simd> {
+    terms: [Option<TermLanes<S>>; MAX_TERMS],
     /// What a sum of no terms is (`Iterator::sum` of `f64` starts from it).
-    empty: F,
+    empty: F<S>,
 }
 
-impl ChannelLanes {
+impl<S: Simd> ChannelLanes<S> {
     /// The channel's value: its terms summed in order, as `Iterator::sum` does, plus the sum of
     /// the (here absent) random terms, exactly as the scalar environment adds them.
     #[inline(always)]
-    fn at(&self, t: F) -> F {
+    fn at(&self, t: F<S>) -> F<S> {
         let mut sum = self.empty;
         for term in self.terms.iter().flatten() {
             sum += term.value(t);
@@ -52,20 +58,20 @@ impl ChannelLanes {
 
 /// The disturbance `tau_d` of four runs, each lane with its own terms (of the same kinds in the
 /// same places), and no water current.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct EnvLanes {
-    tau: [ChannelLanes; 3],
+#[derive(Clone, Copy, Debug)]
+pub struct EnvLanes<S: Simd> {
+    tau: [ChannelLanes<S>; 3],
 }
 
-impl EnvLanes {
+impl<S: Simd> EnvLanes<S> {
     /// The disturbance of four runs, from each run's `[surge, heave, pitch]` terms; `None` when
     /// the runs' terms are not of the same kinds in the same places, or a channel has more than
     /// [`MAX_TERMS`].
-    pub fn new(runs: &[[&[DisturbanceTerm]; 3]; LANES]) -> Option<Self> {
+    pub fn new(simd: S, runs: &[[&[DisturbanceTerm]; 3]; LANES]) -> Option<Self> {
         let empty: f64 = core::iter::empty::<f64>().sum();
         let mut tau = [ChannelLanes {
             terms: [None; MAX_TERMS],
-            empty: F::splat(empty),
+            empty: F::splat(simd, empty),
         }; 3];
         for (c, channel) in tau.iter_mut().enumerate() {
             let n = runs[0][c].len();
@@ -73,12 +79,12 @@ impl EnvLanes {
                 return None;
             }
             for k in 0..n {
-                let lane = |f: &dyn Fn(&DisturbanceTerm) -> Option<f64>| -> Option<F> {
+                let lane = |f: &dyn Fn(&DisturbanceTerm) -> Option<f64>| -> Option<F<S>> {
                     let mut v = [0.0; LANES];
                     for (j, r) in runs.iter().enumerate() {
                         v[j] = f(&r[c][k])?;
                     }
-                    Some(F::from(v))
+                    Some(lanes(simd, v))
                 };
                 channel.terms[k] = Some(match runs[0][c][k] {
                     DisturbanceTerm::Constant { .. } => TermLanes::Constant(lane(&|t| match t {
@@ -110,7 +116,7 @@ impl EnvLanes {
 
     /// `tau_d` of every lane at its time `t`.
     #[inline(always)]
-    pub fn tau(&self, t: F) -> [F; 3] {
+    pub fn tau(&self, t: F<S>) -> [F<S>; 3] {
         [self.tau[0].at(t), self.tau[1].at(t), self.tau[2].at(t)]
     }
 }

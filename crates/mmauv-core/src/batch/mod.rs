@@ -1,9 +1,14 @@
 //! Four closed loops at once, in SIMD lanes: the math of the batched campaign engine.
 //!
 //! A campaign runs the same closed loop many times with different values. Here four runs
-//! advance together, one per lane of a [`F`] (`wide::f64x4`: one AVX register when the crate is
-//! compiled for AVX, two SSE2 registers otherwise, plain arrays elsewhere), in structure of
-//! arrays: [`StateLanes`] holds each of the nine states as one vector. The scalar code stays the
+//! advance together, one per lane of an [`F`] (`fearless_simd`'s `f64x4`), in structure of
+//! arrays: [`StateLanes`] holds each of the nine states as one vector.
+//!
+//! Everything here is generic over the instruction set `S` ([`Simd`]): the `mmauv` crate's
+//! engine picks it when it starts (AVX2 where the CPU has it, one register per vector; the
+//! target's baseline otherwise, SSE2 on x86-64, two registers per vector) and runs each tick
+//! in that instruction set's context ([`Simd::vectorize`]). The code is the same for both, and
+//! so are the results: IEEE 754 operations lane by lane, never fused. The scalar code stays the
 //! reference; this module is the same arithmetic written for lanes:
 //!
 //! - [`trig`]: `sin` and `sin_cos` following `libm`'s algorithm lane by lane;
@@ -27,6 +32,24 @@
 //! (the impact search when the step would carry the mass past an end of its slot), checks each
 //! lane's state for divergence, samples the reference and records the samples lane by lane.
 
+/// Runs the test function `$f::<S>(simd)` in every instruction set [`Isa`] offers on this CPU.
+#[cfg(test)]
+macro_rules! on_every_isa {
+    ($f:ident) => {{
+        struct Op;
+        impl $crate::batch::OnLanes for Op {
+            type Output = ();
+            fn run<S: $crate::batch::Simd>(self, simd: S) {
+                $f(simd)
+            }
+        }
+        $crate::batch::Isa::Best.run(Op);
+        $crate::batch::Isa::Baseline.run(Op);
+    }};
+}
+#[cfg(test)]
+pub(crate) use on_every_isa;
+
 mod backstepping;
 mod env;
 mod paper;
@@ -36,33 +59,128 @@ pub use backstepping::{BacksteppingLanes, CommandLanes};
 pub use env::{EnvLanes, MAX_TERMS};
 pub use paper::{EnvCache, InputLanes, PaperLanes};
 
+pub use fearless_simd::Simd;
+use fearless_simd::prelude::*;
+
 use crate::{Model, RefSample, State};
 
 /// Runs per batch: the lanes of [`F`].
 pub const LANES: usize = 4;
 
-/// One value of each of the [`LANES`] runs.
-pub type F = wide::f64x4;
+/// One value of each of the [`LANES`] runs, in instruction set `S`.
+pub type F<S> = fearless_simd::f64x4<S>;
 
-/// The nine states of four runs, one vector each (structure of arrays).
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-#[allow(missing_docs)] // the fields of `State`, one lane per run
-pub struct StateLanes {
-    pub x: F,
-    pub y: F,
-    pub theta: F,
-    pub u: F,
-    pub v: F,
-    pub r: F,
-    pub s: F,
-    pub s_dot: F,
-    pub w1: F,
+/// One condition per lane (a comparison's result).
+pub type M<S> = fearless_simd::mask64x4<S>;
+
+/// An operation on lanes of any instruction set, for [`Isa::run`] (a closure cannot be generic).
+pub trait OnLanes {
+    /// What the operation returns.
+    type Output;
+    /// The operation in instruction set `S`.
+    fn run<S: Simd>(self, simd: S) -> Self::Output;
 }
 
-impl StateLanes {
+/// The instruction set the lanes run in.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Isa {
+    /// AVX2 (x86-64-v3) where the CPU has it (detected at run time, with the `std` feature),
+    /// the baseline otherwise.
+    #[default]
+    Best,
+    /// The target's baseline: SSE2 on x86-64, Neon on aarch64, scalar code where there is no
+    /// SIMD.
+    Baseline,
+}
+
+impl Isa {
+    /// Runs `op` in this instruction set. Only these two are compiled, not every level
+    /// `fearless_simd` knows, to keep the build and the binary small. The hot code establishes
+    /// the instruction set's context itself ([`Simd::vectorize`]).
+    pub fn run<O: OnLanes>(self, op: O) -> O::Output {
+        #[cfg(all(feature = "std", target_arch = "x86_64"))]
+        if self == Isa::Best
+            && let Some(avx2) = fearless_simd::Level::new().as_avx2()
+        {
+            return op.run(avx2);
+        }
+        Self::baseline(op)
+    }
+
+    /// The instruction set [`Isa::run`] picks on this CPU, by name.
+    pub fn name(self) -> &'static str {
+        #[cfg(all(feature = "std", target_arch = "x86_64"))]
+        if self == Isa::Best && fearless_simd::Level::new().as_avx2().is_some() {
+            return "AVX2";
+        }
+        if cfg!(target_arch = "x86_64") {
+            "SSE2"
+        } else if cfg!(target_arch = "aarch64") {
+            "Neon"
+        } else {
+            "the target's baseline"
+        }
+    }
+
+    fn baseline<O: OnLanes>(op: O) -> O::Output {
+        #[cfg(target_arch = "x86_64")]
+        {
+            let sse2 = fearless_simd::Level::baseline()
+                .as_sse2()
+                .expect("SSE2 is x86-64's baseline");
+            op.run(sse2)
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        {
+            fearless_simd::dispatch!(fearless_simd::Level::baseline(), simd => op.run(simd))
+        }
+    }
+}
+
+/// The vector of `a`'s values, lane by lane.
+#[inline(always)]
+pub fn lanes<S: Simd>(simd: S, a: [f64; LANES]) -> F<S> {
+    F::simd_from(simd, a)
+}
+
+/// Every lane `x`.
+#[inline(always)]
+pub fn splat<S: Simd>(simd: S, x: f64) -> F<S> {
+    F::splat(simd, x)
+}
+
+/// The mask whose lane `j` is `on[j]`.
+#[inline(always)]
+pub fn mask<S: Simd>(simd: S, on: [bool; LANES]) -> M<S> {
+    M::from_bitmask(simd, (0..LANES).map(|j| u64::from(on[j]) << j).sum())
+}
+
+/// True when lane `j` of `m` is set.
+#[inline(always)]
+pub fn is_set<S: Simd>(m: M<S>, j: usize) -> bool {
+    m.to_bitmask() & (1 << j) != 0
+}
+
+/// The nine states of four runs, one vector each (structure of arrays).
+#[derive(Clone, Copy, Debug)]
+#[allow(missing_docs)] // the fields of `State`, one lane per run
+pub struct StateLanes<S: Simd> {
+    pub x: F<S>,
+    pub y: F<S>,
+    pub theta: F<S>,
+    pub u: F<S>,
+    pub v: F<S>,
+    pub r: F<S>,
+    pub s: F<S>,
+    pub s_dot: F<S>,
+    pub w1: F<S>,
+}
+
+impl<S: Simd> StateLanes<S> {
     /// The states of four runs.
-    pub fn from_states(states: &[State; LANES]) -> Self {
-        let field = |f: fn(&State) -> f64| F::from(core::array::from_fn(|j| f(&states[j])));
+    #[inline(always)]
+    pub fn from_states(simd: S, states: &[State; LANES]) -> Self {
+        let field = |f: fn(&State) -> f64| lanes(simd, core::array::from_fn(|j| f(&states[j])));
         StateLanes {
             x: field(|s| s.x),
             y: field(|s| s.y),
@@ -77,11 +195,12 @@ impl StateLanes {
     }
 
     /// The state of each run.
+    #[inline(always)]
     pub fn to_states(&self) -> [State; LANES] {
         let [x, y, theta, u, v, r, s, s_dot, w1] = [
             self.x, self.y, self.theta, self.u, self.v, self.r, self.s, self.s_dot, self.w1,
         ]
-        .map(F::to_array);
+        .map(<[f64; LANES]>::from);
         core::array::from_fn(|j| State {
             x: x[j],
             y: y[j],
@@ -97,7 +216,7 @@ impl StateLanes {
 
     /// `self + a k`, state by state (the RK4 stages' `x + a k`).
     #[inline(always)]
-    fn axpy(&self, a: F, k: &StateLanes) -> StateLanes {
+    fn axpy(&self, a: F<S>, k: &StateLanes<S>) -> StateLanes<S> {
         StateLanes {
             x: self.x + a * k.x,
             y: self.y + a * k.y,
@@ -114,34 +233,34 @@ impl StateLanes {
 
 /// [`Model`] for four lanes: the parameters and constant inverses that the plant
 /// ([`PaperLanes`]) and the controllers ([`BacksteppingLanes`]) read, one parameter set per lane.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug)]
 #[allow(missing_docs)] // `Model`'s parameters and inverses, one lane per run
-pub struct ModelLanes {
-    pub m11: F,
-    pub m22: F,
-    pub m33: F,
-    pub x_u: F,
-    pub x_uu: F,
-    pub y_v: F,
-    pub y_vv: F,
-    pub n_r: F,
-    pub n_rr: F,
-    pub g: F,
-    pub mass: F,
-    pub inv_m11: F,
-    pub inv_m22: F,
-    pub inv_mass: F,
-    pub inv_lag: F,
-    pub munk: F,
-    pub mg: F,
-    pub restoring: F,
-    pub half_slot: F,
+pub struct ModelLanes<S: Simd> {
+    pub m11: F<S>,
+    pub m22: F<S>,
+    pub m33: F<S>,
+    pub x_u: F<S>,
+    pub x_uu: F<S>,
+    pub y_v: F<S>,
+    pub y_vv: F<S>,
+    pub n_r: F<S>,
+    pub n_rr: F<S>,
+    pub g: F<S>,
+    pub mass: F<S>,
+    pub inv_m11: F<S>,
+    pub inv_m22: F<S>,
+    pub inv_mass: F<S>,
+    pub inv_lag: F<S>,
+    pub munk: F<S>,
+    pub mg: F<S>,
+    pub restoring: F<S>,
+    pub half_slot: F<S>,
 }
 
-impl ModelLanes {
+impl<S: Simd> ModelLanes<S> {
     /// The models of four runs.
-    pub fn new(models: &[&Model; LANES]) -> Self {
-        let f = |g: fn(&Model) -> f64| F::from(core::array::from_fn(|j| g(models[j])));
+    pub fn new(simd: S, models: &[&Model; LANES]) -> Self {
+        let f = |g: fn(&Model) -> f64| lanes(simd, core::array::from_fn(|j| g(models[j])));
         ModelLanes {
             m11: f(|m| m.vehicle().m11),
             m22: f(|m| m.vehicle().m22),
@@ -167,20 +286,21 @@ impl ModelLanes {
 }
 
 /// The references of four runs at their sample times.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct RefLanes {
+#[derive(Clone, Copy, Debug)]
+pub struct RefLanes<S: Simd> {
     /// `q_d`.
-    pub q: [F; 2],
+    pub q: [F<S>; 2],
     /// `q_d_dot`.
-    pub q_dot: [F; 2],
+    pub q_dot: [F<S>; 2],
     /// `q_d_ddot`.
-    pub q_ddot: [F; 2],
+    pub q_ddot: [F<S>; 2],
 }
 
-impl RefLanes {
+impl<S: Simd> RefLanes<S> {
     /// The references of four runs.
-    pub fn from_samples(r: &[RefSample; LANES]) -> Self {
-        let f = |g: fn(&RefSample) -> f64| F::from(core::array::from_fn(|j| g(&r[j])));
+    #[inline(always)]
+    pub fn from_samples(simd: S, r: &[RefSample; LANES]) -> Self {
+        let f = |g: fn(&RefSample) -> f64| lanes(simd, core::array::from_fn(|j| g(&r[j])));
         RefLanes {
             q: [f(|r| r.q[0]), f(|r| r.q[1])],
             q_dot: [f(|r| r.q_dot[0]), f(|r| r.q_dot[1])],
@@ -191,12 +311,12 @@ impl RefLanes {
 
 /// `sat(a)` of Remark 1 ([`crate::saturate`]) in every lane: a NaN stays NaN.
 #[inline(always)]
-pub fn saturate(a: F, lo: F, hi: F) -> F {
+pub fn saturate<S: Simd>(a: F<S>, lo: F<S>, hi: F<S>) -> F<S> {
     a.simd_lt(lo).select(lo, a.simd_gt(hi).select(hi, a))
 }
 
 /// Per lane: `t` where `mask` is set, `f` elsewhere (a lane's `if`).
 #[inline(always)]
-fn pick(mask: F, t: F, f: F) -> F {
+fn pick<S: Simd>(mask: M<S>, t: F<S>, f: F<S>) -> F<S> {
     mask.select(t, f)
 }

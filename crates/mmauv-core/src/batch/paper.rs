@@ -2,51 +2,53 @@
 //! its RK4 step.
 
 use super::trig::sin_cos;
-use super::{EnvLanes, F, LANES, ModelLanes, StateLanes, pick};
+use fearless_simd::prelude::*;
+
+use super::{EnvLanes, F, LANES, M, ModelLanes, Simd, StateLanes, pick};
 use crate::Model;
 
 /// The inputs held over a step, per lane ([`crate::PlantInput`]).
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct InputLanes {
+#[derive(Clone, Copy, Debug)]
+pub struct InputLanes<S: Simd> {
     /// Thrust `F`, N, within the thruster's limits.
-    pub thrust: F,
+    pub thrust: F<S>,
     /// Servo command `w1c`, N.
-    pub w1c: F,
+    pub w1c: F<S>,
 }
 
 /// The disturbance of every lane at the last stage of the last step ([`PaperLanes::rk4`]).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct EnvCache {
-    t: F,
-    tau: [F; 3],
+#[derive(Clone, Copy, Debug)]
+pub struct EnvCache<S: Simd> {
+    t: F<S>,
+    tau: [F<S>; 3],
 }
 
-impl Default for EnvCache {
+impl<S: Simd> EnvCache<S> {
     /// Empty: no time equals NaN.
-    fn default() -> Self {
+    pub fn new(simd: S) -> Self {
         EnvCache {
-            t: F::splat(f64::NAN),
-            tau: [F::splat(0.0); 3],
+            t: F::splat(simd, f64::NAN),
+            tau: [F::splat(simd, 0.0); 3],
         }
     }
 }
 
 /// Four parameter sets of the paper's model, one per lane.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct PaperLanes {
-    model: ModelLanes,
+#[derive(Clone, Copy, Debug)]
+pub struct PaperLanes<S: Simd> {
+    model: ModelLanes<S>,
 }
 
-impl PaperLanes {
+impl<S: Simd> PaperLanes<S> {
     /// The models of four runs (the true parameters of each lane's plant).
-    pub fn new(models: &[Model; LANES]) -> Self {
+    pub fn new(simd: S, models: &[Model; LANES]) -> Self {
         PaperLanes {
-            model: ModelLanes::new(&models.each_ref()),
+            model: ModelLanes::new(simd, &models.each_ref()),
         }
     }
 
     /// `l/2` of each lane's slot, m.
-    pub fn half_slot(&self) -> F {
+    pub fn half_slot(&self) -> F<S> {
         self.model.half_slot
     }
 
@@ -55,12 +57,12 @@ impl PaperLanes {
     #[inline(always)]
     pub fn derivative(
         &self,
-        st: &StateLanes,
-        input: &InputLanes,
-        tau: &[F; 3],
-        upper: F,
-        lower: F,
-    ) -> StateLanes {
+        st: &StateLanes<S>,
+        input: &InputLanes<S>,
+        tau: &[F<S>; 3],
+        upper: M<S>,
+        lower: M<S>,
+    ) -> StateLanes<S> {
         self.derivative_at(st, sin_cos(st.theta), input, tau, upper, lower)
     }
 
@@ -68,13 +70,13 @@ impl PaperLanes {
     #[inline(always)]
     fn derivative_at(
         &self,
-        st: &StateLanes,
-        (sn, cs): (F, F),
-        input: &InputLanes,
-        tau: &[F; 3],
-        upper: F,
-        lower: F,
-    ) -> StateLanes {
+        st: &StateLanes<S>,
+        (sn, cs): (F<S>, F<S>),
+        input: &InputLanes<S>,
+        tau: &[F<S>; 3],
+        upper: M<S>,
+        lower: M<S>,
+    ) -> StateLanes<S> {
         let m = self.model.mass;
         // Still water: the velocity relative to the water is (u, v) (EnvSample::relative_velocity).
         let (u_rel, v_rel) = (st.u, st.v);
@@ -98,7 +100,7 @@ impl PaperLanes {
         // Eq. (19), unless a stop holds the mass.
         let sr2 = st.s * st.r * st.r;
         let s_ddot_free = sr2 - st.w1 * self.model.inv_mass;
-        let zero = F::splat(0.0);
+        let zero = F::splat(st.s.simd, 0.0);
         let held = (upper & s_ddot_free.simd_gt(zero)) | (lower & s_ddot_free.simd_lt(zero));
         let s_ddot = pick(held, zero, s_ddot_free);
         let surge_interaction = pick(held, m * sr2, st.w1);
@@ -132,19 +134,19 @@ impl PaperLanes {
     #[allow(clippy::too_many_arguments)] // the step's full context, as `Plant::step` has it
     pub fn rk4(
         &self,
-        st: &StateLanes,
-        trig: Option<(F, F)>,
-        input: &InputLanes,
-        env: &EnvLanes,
-        last: &mut EnvCache,
-        upper: F,
-        lower: F,
-        t: F,
-        h: F,
-    ) -> StateLanes {
+        st: &StateLanes<S>,
+        trig: Option<(F<S>, F<S>)>,
+        input: &InputLanes<S>,
+        env: &EnvLanes<S>,
+        last: &mut EnvCache<S>,
+        upper: M<S>,
+        lower: M<S>,
+        t: F<S>,
+        h: F<S>,
+    ) -> StateLanes<S> {
         let half = 0.5 * h;
         let trig = trig.unwrap_or_else(|| sin_cos(st.theta));
-        let tau_start = if t.simd_eq(last.t).all() {
+        let tau_start = if t.simd_eq(last.t).all_true() {
             last.tau
         } else {
             env.tau(t)
@@ -161,7 +163,8 @@ impl PaperLanes {
         };
         let k4 = self.derivative(&st.axpy(h, &k3), input, &tau_end, upper, lower);
         let sixth = h / 6.0;
-        let combine = |x: F, a: F, b: F, c: F, d: F| x + sixth * (a + 2.0 * (b + c) + d);
+        let combine =
+            |x: F<S>, a: F<S>, b: F<S>, c: F<S>, d: F<S>| x + sixth * (a + 2.0 * (b + c) + d);
         StateLanes {
             x: combine(st.x, k1.x, k2.x, k3.x, k4.x),
             y: combine(st.y, k1.y, k2.y, k3.y, k4.y),
@@ -215,6 +218,10 @@ mod tests {
     /// mode and with a sine disturbance.
     #[test]
     fn lanes_step_as_the_scalar_plant_does() {
+        super::super::on_every_isa!(check);
+    }
+
+    fn check<S: Simd>(simd: S) {
         let models: [Model; 4] = core::array::from_fn(model);
         let states: [State; 4] = core::array::from_fn(state);
         let contacts = [
@@ -244,27 +251,20 @@ mod tests {
             heave: &terms[i],
             pitch: &[],
         });
-        let lanes = PaperLanes::new(&models);
-        let env = EnvLanes::new(&core::array::from_fn(|i| {
-            [dist[i].surge, dist[i].heave, dist[i].pitch]
-        }))
+        let lanes = PaperLanes::new(simd, &models);
+        let env = EnvLanes::new(
+            simd,
+            &core::array::from_fn(|i| [dist[i].surge, dist[i].heave, dist[i].pitch]),
+        )
         .unwrap();
-        let mask = |c: SlotContact| {
-            F::from(core::array::from_fn::<f64, 4, _>(|j| {
-                if contacts[j] == c {
-                    f64::from_bits(u64::MAX)
-                } else {
-                    0.0
-                }
-            }))
-        };
-        let st = StateLanes::from_states(&states);
+        let mask = |c: SlotContact| super::super::mask(simd, contacts.map(|x| x == c));
+        let st = StateLanes::from_states(simd, &states);
         let input = InputLanes {
-            thrust: F::from(inputs.map(|i| i.thrust)),
-            w1c: F::from(inputs.map(|i| i.w1c)),
+            thrust: super::super::lanes(simd, inputs.map(|i| i.thrust)),
+            w1c: super::super::lanes(simd, inputs.map(|i| i.w1c)),
         };
-        let t = F::from([0.0, 12.3, 400.1, 999.9]);
-        let h = F::splat(0.1);
+        let t = super::super::lanes(simd, [0.0, 12.3, 400.1, 999.9]);
+        let h = F::splat(simd, 0.1);
         let tau = env.tau(t);
         let d = lanes
             .derivative(
@@ -281,7 +281,7 @@ mod tests {
                 None,
                 &input,
                 &env,
-                &mut EnvCache::default(),
+                &mut EnvCache::new(simd),
                 mask(SlotContact::Upper),
                 mask(SlotContact::Lower),
                 t,
@@ -298,7 +298,7 @@ mod tests {
                 w1_max: f64::INFINITY,
                 end_stops: Some(crate::EndStops { restitution: 0.0 }),
             };
-            let tj = t.to_array()[j];
+            let tj = t[j];
             let sample: EnvSample = dist[j].sample(tj);
             let scalar = plant
                 .dynamics

@@ -30,9 +30,10 @@
 // line by line.
 #![allow(clippy::excessive_precision, clippy::approx_constant)]
 
-use wide::{f64x4, u64x4};
+use fearless_simd::prelude::*;
+use fearless_simd::u64x4;
 
-use super::LANES;
+use super::{F, LANES, M, Simd};
 
 const S1: f64 = -1.666_666_666_666_663_243_48e-1;
 const S2: f64 = 8.333_333_333_322_489_461_24e-3;
@@ -59,14 +60,22 @@ const fn high(h: u32) -> f64 {
     f64::from_bits((h as u64) << 32)
 }
 
+/// Every lane `v`, in `x`'s instruction set.
 #[inline(always)]
-fn splat(x: f64) -> f64x4 {
-    f64x4::splat(x)
+fn splat<S: Simd>(x: F<S>, v: f64) -> F<S> {
+    F::splat(x.simd, v)
+}
+
+/// The power of two of each lane's exponent (`x` with its sign and mantissa bits cleared).
+#[inline(always)]
+fn exponent_of<S: Simd>(x: F<S>) -> F<S> {
+    let bits: u64x4<S> = x.bitcast();
+    (bits & u64x4::splat(x.simd, 0x7ff0_0000_0000_0000)).bitcast()
 }
 
 /// `k_sin(x, 0, 0)`.
 #[inline(always)]
-fn k_sin0(x: f64x4) -> f64x4 {
+fn k_sin0<S: Simd>(x: F<S>) -> F<S> {
     let z = x * x;
     let w = z * z;
     let r = S2 + z * (S3 + z * S4) + z * w * (S5 + z * S6);
@@ -76,7 +85,7 @@ fn k_sin0(x: f64x4) -> f64x4 {
 
 /// `k_sin(x, y, 1)`.
 #[inline(always)]
-fn k_sin1(x: f64x4, y: f64x4) -> f64x4 {
+fn k_sin1<S: Simd>(x: F<S>, y: F<S>) -> F<S> {
     let z = x * x;
     let w = z * z;
     let r = S2 + z * (S3 + z * S4) + z * w * (S5 + z * S6);
@@ -86,7 +95,7 @@ fn k_sin1(x: f64x4, y: f64x4) -> f64x4 {
 
 /// `k_cos(x, y)`.
 #[inline(always)]
-fn k_cos(x: f64x4, y: f64x4) -> f64x4 {
+fn k_cos<S: Simd>(x: F<S>, y: F<S>) -> F<S> {
     let z = x * x;
     let w = z * z;
     let r = z * (C1 + z * (C2 + z * C3)) + w * w * (C4 + z * (C5 + z * C6));
@@ -96,52 +105,52 @@ fn k_cos(x: f64x4, y: f64x4) -> f64x4 {
 }
 
 /// Where each lane's argument falls, and its reduction.
-struct Reduced {
+struct Reduced<S: Simd> {
     /// `|x| <= pi/4` (cases 1 and 2).
-    small: f64x4,
+    small: M<S>,
     /// Case 1, below `tiny`.
-    tiny: f64x4,
+    tiny: M<S>,
     /// Lanes left to the scalar function.
-    slow: f64x4,
+    slow: M<S>,
     /// The reduced argument `y0 + y1`.
-    y0: f64x4,
-    y1: f64x4,
+    y0: F<S>,
+    y1: F<S>,
     /// The quadrant `n & 3`, as 0.0 to 3.0.
-    q: f64x4,
+    q: F<S>,
 }
 
 #[inline(always)]
-fn in_word(ax: f64x4, h: u32) -> f64x4 {
-    ax.simd_ge(splat(high(h))) & ax.simd_lt(splat(high(h + 1)))
+fn in_word<S: Simd>(ax: F<S>, h: u32) -> M<S> {
+    ax.simd_ge(high(h)) & ax.simd_lt(high(h + 1))
 }
 
 /// Cases 1 to 4 of the module doc for every lane; `tiny` is the high word below which the
 /// function returns `x`.
 #[inline(always)]
-fn reduce(x: f64x4, tiny: u32) -> Reduced {
+fn reduce<S: Simd>(x: F<S>, tiny: u32) -> Reduced<S> {
     let ax = x.abs();
-    let small = ax.simd_lt(splat(high(0x3fe9_21fb + 1)));
-    let tiny = ax.simd_lt(splat(high(tiny)));
+    let small = ax.simd_lt(high(0x3fe9_21fb + 1));
+    let tiny = ax.simd_lt(high(tiny));
     // Case 3: |x| ~<= 9 pi/4, by ranges; the multiples of pi/2 themselves go to case 4.
-    let upto_5pio4 = ax.simd_lt(splat(high(0x400f_6a7a + 1)));
-    let upto_9pio4 = ax.simd_lt(splat(high(0x401c_463b + 1)));
+    let upto_5pio4 = ax.simd_lt(high(0x400f_6a7a + 1));
+    let upto_9pio4 = ax.simd_lt(high(0x401c_463b + 1));
     let near_multiple = in_word(ax, 0x3ff9_21fb)
         | in_word(ax, 0x4009_21fb)
         | in_word(ax, 0x4012_d97c)
         | in_word(ax, 0x4019_21fb);
     let k = upto_5pio4.select(
-        ax.simd_lt(splat(high(0x4002_d97c + 1)))
-            .select(splat(1.0), splat(2.0)),
-        ax.simd_lt(splat(high(0x4015_fdbc + 1)))
-            .select(splat(3.0), splat(4.0)),
+        ax.simd_lt(high(0x4002_d97c + 1))
+            .select(splat(x, 1.0), splat(x, 2.0)),
+        ax.simd_lt(high(0x4015_fdbc + 1))
+            .select(splat(x, 3.0), splat(x, 4.0)),
     );
     let by_range = upto_9pio4 & !near_multiple & !small;
-    let medium_range = ax.simd_lt(splat(high(0x4139_21fb)));
+    let medium_range = ax.simd_lt(high(0x4139_21fb));
     let medium = medium_range & !by_range & !small;
     // Case 4: n = rint(x 2/pi) (round to nearest by adding and subtracting 1.5 2^52).
     let f_n_medium = (x * INV_PIO2 + TO_INT) - TO_INT;
-    let k_signed = x.simd_lt(splat(0.0)).select(-k, k);
-    let f_n = small.select(splat(0.0), by_range.select(k_signed, f_n_medium));
+    let k_signed = x.simd_lt(0.0).select(-k, k);
+    let f_n = small.select(splat(x, 0.0), by_range.select(k_signed, f_n_medium));
     // One round, as both cases 3 and 4 do it (for f_n = 0: y0 = x, y1 = 0 exactly).
     let r = x - f_n * PIO2_1;
     let w = f_n * PIO2_1T;
@@ -149,13 +158,12 @@ fn reduce(x: f64x4, tiny: u32) -> Reduced {
     let y1 = (r - y0) - w;
     // The medium path's second round is needed when y0's exponent is more than 16 below x's:
     // |y0| < 2^(e_x - 16), with 2^e_x the power of two of x's exponent.
-    let exponent = u64x4::splat(0x7ff0_0000_0000_0000);
-    let pow2_x = f64x4::from_bits(x.to_bits() & exponent);
+    let pow2_x = exponent_of(x);
     let second_round = medium & y0.abs().simd_lt(pow2_x * (1.0 / 65536.0));
     let slow = !(medium_range | small) | second_round;
     // n & 3 of an integer-valued f_n: f_n - 4 rint(f_n / 4) is in -2..2, exactly.
     let q = f_n - 4.0 * ((f_n * 0.25 + TO_INT) - TO_INT);
-    let q = q.simd_lt(splat(0.0)).select(q + 4.0, q);
+    let q = q.simd_lt(0.0).select(q + 4.0, q);
     Reduced {
         small,
         tiny,
@@ -169,10 +177,10 @@ fn reduce(x: f64x4, tiny: u32) -> Reduced {
 /// The sine kernel each lane needs: `k_sin(x, 0, 0)` for `|x| <= pi/4`, `k_sin(y0, y1, 1)`
 /// otherwise (each computed only if some lane needs it).
 #[inline(always)]
-fn sine_kernel(x: f64x4, red: &Reduced) -> f64x4 {
-    if red.small.all() {
+fn sine_kernel<S: Simd>(x: F<S>, red: &Reduced<S>) -> F<S> {
+    if red.small.all_true() {
         k_sin0(x)
-    } else if red.small.none() {
+    } else if red.small.all_false() {
         k_sin1(red.y0, red.y1)
     } else {
         red.small.select(k_sin0(x), k_sin1(red.y0, red.y1))
@@ -181,46 +189,55 @@ fn sine_kernel(x: f64x4, red: &Reduced) -> f64x4 {
 
 /// The lanes of `out` where `slow` is set, recomputed by the scalar `f`.
 #[inline(never)]
-fn patch(out: f64x4, x: f64x4, slow: f64x4, f: fn(f64) -> f64) -> f64x4 {
-    let mut o = out.to_array();
-    let (x, slow) = (x.to_array(), slow.to_bitmask());
+fn patch<S: Simd>(out: F<S>, x: F<S>, slow: M<S>, f: fn(f64) -> f64) -> F<S> {
+    let mut o = <[f64; LANES]>::from(out);
+    let (x, slow) = (<[f64; LANES]>::from(x), slow.to_bitmask());
     for j in 0..LANES {
         if slow & (1 << j) != 0 {
             o[j] = f(x[j]);
         }
     }
-    f64x4::from(o)
+    F::simd_from(out.simd, o)
 }
 
 /// `libm::sincos` of every lane: `(sin, cos)`.
 #[inline(always)]
-pub fn sin_cos(x: f64x4) -> (f64x4, f64x4) {
+pub fn sin_cos<S: Simd>(x: F<S>) -> (F<S>, F<S>) {
     // The usual case of a pitch angle: every lane in case 2, the kernels on x itself.
     let ax = x.abs();
-    if (ax.simd_lt(splat(high(0x3fe9_21fb + 1))) & ax.simd_ge(splat(high(0x3e46_a09e)))).all() {
-        return (k_sin0(x), k_cos(x, splat(0.0)));
+    if (ax.simd_lt(high(0x3fe9_21fb + 1)) & ax.simd_ge(high(0x3e46_a09e))).all_true() {
+        return (k_sin0(x), k_cos(x, splat(x, 0.0)));
     }
     sin_cos_any(x)
 }
 
 /// [`sin_cos`] of any lanes.
 #[inline(never)]
-fn sin_cos_any(x: f64x4) -> (f64x4, f64x4) {
+fn sin_cos_any<S: Simd>(x: F<S>) -> (F<S>, F<S>) {
+    // Its own function, out of the hot path: compiled for `x`'s instruction set here.
+    x.simd.vectorize(
+        #[inline(always)]
+        || sin_cos_slow(x),
+    )
+}
+
+#[inline(always)]
+fn sin_cos_slow<S: Simd>(x: F<S>) -> (F<S>, F<S>) {
     let red = reduce(x, 0x3e46_a09e);
     let s = sine_kernel(x, &red);
     let c = k_cos(red.y0, red.y1);
     // Quadrants 0 (s, c), 1 (c, -s), 2 (-s, -c), 3 (-c, s).
     let q = red.q;
-    let swap = q.simd_eq(splat(1.0)) | q.simd_eq(splat(3.0));
-    let neg_sin = q.simd_ge(splat(2.0));
-    let neg_cos = q.simd_eq(splat(1.0)) | q.simd_eq(splat(2.0));
+    let swap = q.simd_eq(1.0) | q.simd_eq(3.0);
+    let neg_sin = q.simd_ge(2.0);
+    let neg_cos = q.simd_eq(1.0) | q.simd_eq(2.0);
     let sn = swap.select(c, s);
     let cs = swap.select(s, c);
     let sn = neg_sin.select(-sn, sn);
     let cs = neg_cos.select(-cs, cs);
     let sn = red.tiny.select(x, sn);
-    let cs = red.tiny.select(splat(1.0), cs);
-    if red.slow.any() {
+    let cs = red.tiny.select(splat(x, 1.0), cs);
+    if red.slow.any_true() {
         (
             patch(sn, x, red.slow, |x| libm::sincos(x).0),
             patch(cs, x, red.slow, |x| libm::sincos(x).1),
@@ -232,28 +249,27 @@ fn sin_cos_any(x: f64x4) -> (f64x4, f64x4) {
 
 /// `libm::sin` of every lane.
 #[inline(always)]
-pub fn sin(x: f64x4) -> f64x4 {
+pub fn sin<S: Simd>(x: F<S>) -> F<S> {
     // The usual case of a disturbance's phase: every lane in case 4 beyond the ranges of case 3.
     let ax = x.abs();
-    if (ax.simd_ge(splat(high(0x401c_463b + 1))) & ax.simd_lt(splat(high(0x4139_21fb)))).all() {
+    if (ax.simd_ge(high(0x401c_463b + 1)) & ax.simd_lt(high(0x4139_21fb))).all_true() {
         let f_n = (x * INV_PIO2 + TO_INT) - TO_INT;
         let r = x - f_n * PIO2_1;
         let w = f_n * PIO2_1T;
         let y0 = r - w;
-        let exponent = u64x4::splat(0x7ff0_0000_0000_0000);
-        let pow2_x = f64x4::from_bits(x.to_bits() & exponent);
-        if (y0.abs().simd_ge(pow2_x * (1.0 / 65536.0))).all() {
+        let pow2_x = exponent_of(x);
+        if (y0.abs().simd_ge(pow2_x * (1.0 / 65536.0))).all_true() {
             let y1 = (r - y0) - w;
             let q = f_n - 4.0 * ((f_n * 0.25 + TO_INT) - TO_INT);
-            let q = q.simd_lt(splat(0.0)).select(q + 4.0, q);
-            let odd = q.simd_eq(splat(1.0)) | q.simd_eq(splat(3.0));
+            let q = q.simd_lt(0.0).select(q + 4.0, q);
+            let odd = q.simd_eq(1.0) | q.simd_eq(3.0);
             let s = k_sin1(y0, y1);
-            let v = if odd.none() {
+            let v = if odd.all_false() {
                 s
             } else {
                 odd.select(k_cos(y0, y1), s)
             };
-            return q.simd_ge(splat(2.0)).select(-v, v);
+            return q.simd_ge(2.0).select(-v, v);
         }
     }
     sin_any(x)
@@ -261,19 +277,28 @@ pub fn sin(x: f64x4) -> f64x4 {
 
 /// [`sin`] of any lanes.
 #[inline(never)]
-fn sin_any(x: f64x4) -> f64x4 {
+fn sin_any<S: Simd>(x: F<S>) -> F<S> {
+    // Its own function, out of the hot path: compiled for `x`'s instruction set here.
+    x.simd.vectorize(
+        #[inline(always)]
+        || sin_slow(x),
+    )
+}
+
+#[inline(always)]
+fn sin_slow<S: Simd>(x: F<S>) -> F<S> {
     let red = reduce(x, 0x3e50_0000);
     let s = sine_kernel(x, &red);
     let q = red.q;
-    let odd = q.simd_eq(splat(1.0)) | q.simd_eq(splat(3.0));
-    let v = if odd.none() {
+    let odd = q.simd_eq(1.0) | q.simd_eq(3.0);
+    let v = if odd.all_false() {
         s
     } else {
         odd.select(k_cos(red.y0, red.y1), s)
     };
-    let v = q.simd_ge(splat(2.0)).select(-v, v);
+    let v = q.simd_ge(2.0).select(-v, v);
     let v = red.tiny.select(x, v);
-    if red.slow.any() {
+    if red.slow.any_true() {
         patch(v, x, red.slow, libm::sin)
     } else {
         v
@@ -284,16 +309,29 @@ fn sin_any(x: f64x4) -> f64x4 {
 mod tests {
     use super::*;
 
+    /// Checks `xs` in every instruction set.
     fn check(xs: [f64; 4]) {
-        let v = f64x4::from(xs);
+        struct Op([f64; 4]);
+        impl super::super::OnLanes for Op {
+            type Output = ();
+            fn run<S: Simd>(self, simd: S) {
+                check_in(simd, self.0)
+            }
+        }
+        super::super::Isa::Best.run(Op(xs));
+        super::super::Isa::Baseline.run(Op(xs));
+    }
+
+    fn check_in<S: Simd>(simd: S, xs: [f64; 4]) {
+        let v = F::simd_from(simd, xs);
         let (s, c) = sin_cos(v);
         let s1 = sin(v);
         for (j, &x) in xs.iter().enumerate() {
             let (es, ec) = libm::sincos(x);
-            assert_eq!(s.to_array()[j].to_bits(), es.to_bits(), "sincos.0({x:e})");
-            assert_eq!(c.to_array()[j].to_bits(), ec.to_bits(), "sincos.1({x:e})");
+            assert_eq!(s[j].to_bits(), es.to_bits(), "sincos.0({x:e})");
+            assert_eq!(c[j].to_bits(), ec.to_bits(), "sincos.1({x:e})");
             let e = libm::sin(x);
-            assert_eq!(s1.to_array()[j].to_bits(), e.to_bits(), "sin({x:e})");
+            assert_eq!(s1[j].to_bits(), e.to_bits(), "sin({x:e})");
         }
     }
 

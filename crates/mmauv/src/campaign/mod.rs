@@ -33,6 +33,7 @@ pub mod runner;
 pub mod spec;
 pub mod stats;
 
+pub use mmauv_core::batch::Isa;
 use std::collections::HashSet;
 use std::fs::OpenOptions;
 use std::io;
@@ -157,14 +158,20 @@ pub struct Options {
 }
 
 /// How a campaign's runs are computed. The results are the same either way, bit for bit.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Engine {
-    /// Four runs at a time in SIMD lanes where the lanes can compute them
-    /// ([`crate::batch`]), the others on the scalar path.
-    #[default]
-    Lanes,
+    /// Four runs at a time in SIMD lanes of the instruction set where the lanes can compute
+    /// them ([`crate::batch`]), the others on the scalar path.
+    Lanes(Isa),
     /// Every run on its own ([`crate::sim::Simulation`]).
     Scalar,
+}
+
+impl Default for Engine {
+    /// In lanes, in the best instruction set the CPU has.
+    fn default() -> Self {
+        Engine::Lanes(Isa::Best)
+    }
 }
 
 /// How [`run`] ended.

@@ -185,7 +185,7 @@ pub(crate) fn for_each_run(
                 scalar: ran.into_inner(),
             });
         }
-        Engine::Lanes => {
+        Engine::Lanes(isa) => {
             let queue = AtomicUsize::new(0);
             let scalar = |i, values, scenario: Result<Scenario, String>| match scenario {
                 Ok(s) => execute_scenario(i, values, &s, times),
@@ -199,6 +199,7 @@ pub(crate) fn for_each_run(
                     todo.get(queue.fetch_add(1, Ordering::Relaxed)).copied()
                 };
                 let counts = batch::work(
+                    isa,
                     batch::Timing::of(&c.base),
                     times,
                     &mut next,

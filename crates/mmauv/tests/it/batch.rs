@@ -5,7 +5,7 @@ use std::collections::BTreeMap;
 use std::path::Path;
 use std::sync::atomic::AtomicBool;
 
-use mmauv::campaign::{self, Ended, Engine, Options, RunRecord, RunStatus};
+use mmauv::campaign::{self, Ended, Engine, Isa, Options, RunRecord, RunStatus};
 
 /// Runs of different lengths (the lanes refill), runs that diverge at once or after a while,
 /// impacts on the end stops with and without restitution, two RK4 steps per control period,
@@ -97,9 +97,10 @@ fn every_run_in_lanes_has_exactly_the_scalar_paths_record() {
     let tmp = tempfile::tempdir().unwrap();
     let (scalar, none) = run(&c, &tmp.path().join("scalar"), 1, Engine::Scalar);
     assert_eq!(none, 0);
-    for threads in [1, 2] {
-        let dir = tmp.path().join(format!("lanes{threads}"));
-        let (lanes, in_lanes) = run(&c, &dir, threads, Engine::Lanes);
+    // Both instruction sets of the lanes (the same where the CPU has no AVX2).
+    for (threads, isa) in [(1, Isa::Best), (2, Isa::Best), (2, Isa::Baseline)] {
+        let dir = tmp.path().join(format!("lanes{threads}-{isa:?}"));
+        let (lanes, in_lanes) = run(&c, &dir, threads, Engine::Lanes(isa));
         assert_eq!(lanes.len(), 40);
         // Most runs in lanes, the rigid-body and finite-difference ones not.
         assert!((20..40).contains(&in_lanes), "{in_lanes} runs in lanes");
@@ -111,14 +112,14 @@ fn every_run_in_lanes_has_exactly_the_scalar_paths_record() {
         for f in ["runs.csv", "aggregate.json"] {
             let a = std::fs::read(tmp.path().join("scalar").join(f)).unwrap();
             let b = std::fs::read(dir.join(f)).unwrap();
-            assert!(a == b, "{f}: lanes ({threads} threads) vs scalar");
+            assert!(a == b, "{f}: lanes ({threads} threads, {isa:?}) vs scalar");
         }
     }
     // Sharded and resumed: each shard's records are the same runs' records.
     let mut sharded = BTreeMap::new();
     for shard in 0..3u64 {
         let dir = tmp.path().join(format!("shard{shard}"));
-        let mut o = opts(2, Engine::Lanes);
+        let mut o = opts(2, Engine::default());
         o.shard = [shard, 3];
         campaign::run(&c, &dir, &o, &AtomicBool::new(false), &()).unwrap();
         campaign::journal::scan(&dir.join("runs.jsonl"), |r, _| {
@@ -165,7 +166,7 @@ uniform = { low = -0.05, high = 0.05 }
     let c = load(text);
     let tmp = tempfile::tempdir().unwrap();
     let (scalar, _) = run(&c, &tmp.path().join("scalar"), 2, Engine::Scalar);
-    let (lanes, in_lanes) = run(&c, &tmp.path().join("lanes"), 2, Engine::Lanes);
+    let (lanes, in_lanes) = run(&c, &tmp.path().join("lanes"), 2, Engine::default());
     assert_eq!(in_lanes, 0);
     assert_eq!(scalar, lanes);
 }
