@@ -1,7 +1,7 @@
 //! The desired trajectory of Section 4.
 
 use super::{RefSample, Reference};
-use crate::math::{cos, sin};
+use crate::math::sin_cos;
 
 /// Section 4's path in the general form of `docs/model.md` §8: a constant-speed advance in `x`
 /// with a smooth dive of depth `2 a` in `y`:
@@ -54,12 +54,10 @@ impl Reference for PaperDive {
             [self.y0, 0.0, 0.0]
         } else if tau <= core::f64::consts::PI / self.omega {
             let (a, w) = (self.amplitude, self.omega);
-            let phase = w * tau;
-            [
-                self.y0 - a * (1.0 - cos(phase)),
-                -a * w * sin(phase),
-                -a * w * w * cos(phase),
-            ]
+            // `libm::sincos` returns exactly `libm::sin` and `libm::cos` (the same kernels; below
+            // 2^-26 `sin` returns `x`, which `k_sin` rounds to as well), with one reduction.
+            let (sn, cs) = sin_cos(w * tau);
+            [self.y0 - a * (1.0 - cs), -a * w * sn, -a * w * w * cs]
         } else {
             [self.y0 - 2.0 * self.amplitude, 0.0, 0.0]
         };
