@@ -194,20 +194,28 @@ impl<D: Dynamics> Plant<D> {
         // (3 samples per step instead of 4; the same values, since a sample depends on the
         // time alone).
         let mut last: Option<(f64, EnvSample)> = None;
-        let f = |ts: f64, x: &[f64; 9]| {
-            let sample = match last {
-                Some((t_last, sample)) if t_last == ts => sample,
-                _ => {
-                    let sample = env.sample(ts);
-                    last = Some((ts, sample));
-                    sample
-                }
-            };
-            self.dynamics
-                .derivative(&State::from_array(*x), input, &sample, contact)
-                .to_array()
-        };
-        State::from_array(rk4(f, t, &st.to_array(), h))
+        let next = rk4(
+            // Inlined into each of the four stages: no call, and the stage's state and
+            // derivative need not go through memory.
+            #[inline(always)]
+            |ts: f64, x: &[f64; 9]| {
+                let sample = match last {
+                    Some((t_last, sample)) if t_last == ts => sample,
+                    _ => {
+                        let sample = env.sample(ts);
+                        last = Some((ts, sample));
+                        sample
+                    }
+                };
+                self.dynamics
+                    .derivative(&State::from_array(*x), input, &sample, contact)
+                    .to_array()
+            },
+            t,
+            &st.to_array(),
+            h,
+        );
+        State::from_array(next)
     }
 
     /// Advances `st` from `t` by `h` with `input` held, handling the end stops; `contact`
