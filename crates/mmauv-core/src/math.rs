@@ -33,7 +33,10 @@ mod tests {
             let e = (i % 90) as i32 - 70;
             args.push((u - 0.5) * libm::pow(2.0, f64::from(e)));
         }
-        let (lo, hi) = (libm::sqrt(2.0) * libm::pow(2.0, -27.0), libm::pow(2.0, -26.0));
+        let (lo, hi) = (
+            libm::sqrt(2.0) * libm::pow(2.0, -27.0),
+            libm::pow(2.0, -26.0),
+        );
         for k in 0..=1000 {
             args.push(lo + (hi - lo) * f64::from(k) / 1000.0);
         }

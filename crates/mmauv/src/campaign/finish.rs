@@ -16,6 +16,8 @@ use super::stats::{self, Envelope, MetricStats};
 use super::{CampaignFailure, Progress, io_at};
 use crate::metrics::Summary;
 use crate::outdir::OutputDir;
+use rayon::prelude::*;
+
 use crate::{Outputs, RunError, report};
 
 /// Merges the shard folders `dirs` of one campaign into `out` and finishes it.
@@ -265,11 +267,16 @@ pub fn finish(
     if c.keep_worst > 0 {
         out.claim("worst")?;
     }
-    let mut worst = Vec::new();
-    // The kept runs the report plays, decimated at once for a page of several runs.
-    let mut playable = Vec::new();
+    // The kept runs the report plays, decimated at once for a page of several runs. Each is
+    // run again in its own folder, in parallel on the caller's rayon pool.
     let rows = report::rows_per_run(c.keep_worst.min(report::PLAYABLE_RUNS));
-    for (rank, r) in order.iter().take(c.keep_worst).enumerate() {
+    let kept: Vec<(usize, &RunRecord)> = order
+        .iter()
+        .copied()
+        .take(c.keep_worst)
+        .enumerate()
+        .collect();
+    let rerun = |&(rank, r): &(usize, &RunRecord)| -> Result<_, CampaignFailure> {
         let folder = format!("worst/{:02}-run{}", rank + 1, r.i);
         let mut run = None;
         if let (_, Ok(s)) = c.scenario(r.i) {
@@ -291,13 +298,19 @@ pub fn finish(
         if let Some(run) = &mut run {
             run.track.decimate_to(rows);
         }
-        playable.push(run);
-        worst.push(Worst {
+        let worst = Worst {
             index: r.i,
             value: r.metric(c.keep_by),
             folder,
-        });
-    }
+        };
+        Ok((run, worst))
+    };
+    let (playable, worst): (Vec<_>, Vec<_>) = kept
+        .par_iter()
+        .map(rerun)
+        .collect::<Result<Vec<_>, _>>()?
+        .into_iter()
+        .unzip();
     let aggregate = Aggregate {
         name: c.name.clone(),
         runs: total,

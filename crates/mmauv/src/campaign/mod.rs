@@ -285,7 +285,12 @@ pub fn run(
         plots: opts.plots,
         report: opts.report,
     };
-    let aggregate = finish(loaded, &mut out, &outputs)?;
+    // The worst runs are run again in parallel, on as many threads as the runs were.
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(opts.threads.unwrap_or(0))
+        .build()
+        .map_err(CampaignFailure::Threads)?;
+    let aggregate = pool.install(|| finish(loaded, &mut out, &outputs))?;
     Ok(Ended::Complete {
         ran,
         in_lanes: counts.lanes,
