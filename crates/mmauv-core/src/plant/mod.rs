@@ -331,9 +331,11 @@ impl<D: Dynamics> Plant<D> {
         let half = self.dynamics.half_slot();
         let (mut t0, mut remaining) = (t, h);
         for event in 0..MAX_EVENTS_PER_STEP {
-            let tau = self.locate_impact(st, *contact, side, next.s, input, env, t0, remaining);
+            let (tau, reached) =
+                self.locate_impact(st, *contact, side, next.s, input, env, t0, remaining);
             // (A mass that crosses to the other end left its own end at once: no time at a stop.)
-            let mut hit = self.rk4_step(st, *contact, input, env, t0, tau);
+            let mut hit =
+                reached.unwrap_or_else(|| self.rk4_step(st, *contact, input, env, t0, tau));
             report.contacts += 1;
             let e = if report.contacts > EndStops::MAX_BOUNCES {
                 0.0
@@ -372,7 +374,8 @@ impl<D: Dynamics> Plant<D> {
     }
 
     /// The time `tau` in `[0, h]` after which the RK4 solution from `st` in slot mode `contact`
-    /// reaches the end `side * l/2` (`s_end` is `s` after the whole step, beyond that end).
+    /// reaches the end `side * l/2` (`s_end` is `s` after the whole step, beyond that end), with
+    /// the RK4 step of length `tau` when the search computed it (its last evaluation).
     #[allow(clippy::too_many_arguments)] // the step's full context; a struct would only rename it
     fn locate_impact<E: Environment>(
         &self,
@@ -384,19 +387,21 @@ impl<D: Dynamics> Plant<D> {
         env: &E,
         t: f64,
         h: f64,
-    ) -> f64 {
+    ) -> (f64, Option<State>) {
         let half = self.dynamics.half_slot();
-        let g = |tau: f64| side * self.rk4_step(st, contact, input, env, t, tau).s - half;
         let (mut a, mut fa) = (0.0, side * st.s - half);
         if fa >= 0.0 {
-            return 0.0;
+            return (0.0, None);
         }
         let (mut b, mut fb) = (h, side * s_end - half);
         let mut c = b;
+        let mut at_c = None;
         let mut last = 0i8;
         for _ in 0..IMPACT_MAX_ITER {
             c = (a * fb - b * fa) / (fb - fa);
-            let fc = g(c);
+            let reached = self.rk4_step(st, contact, input, env, t, c);
+            at_c = Some(reached);
+            let fc = side * reached.s - half;
             if fc.abs() <= IMPACT_TOL {
                 break;
             }
@@ -414,7 +419,7 @@ impl<D: Dynamics> Plant<D> {
                 last = 1;
             }
         }
-        c
+        (c, at_c)
     }
 }
 
