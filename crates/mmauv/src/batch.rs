@@ -158,6 +158,7 @@ impl<'t> Lane<'t> {
     }
 
     /// `Simulation::record` of the lane's command at the current sample.
+    #[inline(always)]
     fn record(&mut self, command: &Command, e_q: [f64; 2]) {
         let t = self.stamps.stamp(self.time());
         self.recorders.record(&Sample {
@@ -178,6 +179,7 @@ impl<'t> Lane<'t> {
     /// The rest of `Plant::step` after its first RK4 step `next` (from `self.state` in
     /// `self.contact`, computed in lanes: `Plant::step_from`), and the divergence check after
     /// the step: `false` when the run diverged.
+    #[inline(always)]
     fn after_step(
         &mut self,
         next: State,
