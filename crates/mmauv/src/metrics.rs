@@ -176,7 +176,7 @@ fn finite(x: f64) -> Option<f64> {
 }
 
 impl Recorder for Metrics {
-    #[inline]
+    #[inline(always)]
     fn record(&mut self, sample: &Sample) {
         let [ex, ey] = sample.inertial_error();
         self.all.add(ex, ey, sample.e_q);

@@ -70,7 +70,7 @@ impl<'a> EnvelopeRecorder<'a> {
 }
 
 impl Recorder for EnvelopeRecorder<'_> {
-    #[inline]
+    #[inline(always)]
     fn record(&mut self, sample: &Sample) {
         // The first sample at or after each envelope time (to within a microsecond).
         while self.next < self.times.len() && sample.t >= self.times[self.next] - 1e-6 {
