@@ -11,9 +11,23 @@ pub fn rk4<const N: usize>(
     x: &[f64; N],
     h: f64,
 ) -> [f64; N] {
-    let half = 0.5 * h;
     let k1 = f(t, x);
-    let k2 = f(t + half, &axpy(x, half, &k1));
+    rk4_from(f, t, x, h, &k1)
+}
+
+/// [`rk4`] given its first stage `k1 = f(t, x)`, which is the same for every step length `h`
+/// from `(t, x)` (a search over `h` computes it once). `f` is called three times, for stages 2
+/// to 4; the arithmetic is [`rk4`]'s.
+#[inline(always)]
+pub fn rk4_from<const N: usize>(
+    mut f: impl FnMut(f64, &[f64; N]) -> [f64; N],
+    t: f64,
+    x: &[f64; N],
+    h: f64,
+    k1: &[f64; N],
+) -> [f64; N] {
+    let half = 0.5 * h;
+    let k2 = f(t + half, &axpy(x, half, k1));
     let k3 = f(t + half, &axpy(x, half, &k2));
     let k4 = f(t + h, &axpy(x, h, &k3));
     let sixth = h / 6.0;

@@ -35,7 +35,7 @@ pub use paper::PaperModel;
 pub use rigid_body::RigidBody;
 
 use crate::control::Command;
-use crate::rk4::rk4;
+use crate::rk4::{rk4, rk4_from};
 use crate::{EnvSample, Environment, State, ThrusterLimits};
 
 /// The inputs held over a step (zero-order hold, `docs/model.md` §7).
@@ -190,13 +190,45 @@ impl<D: Dynamics> Plant<D> {
         t: f64,
         h: f64,
     ) -> State {
+        self.rk4_step_from(st, contact, input, env, t, h, None)
+    }
+
+    /// The first RK4 stage from `(t, st)`: the derivative there, the same for every step length.
+    #[inline(always)]
+    fn first_stage<E: Environment>(
+        &self,
+        st: &State,
+        contact: SlotContact,
+        input: &PlantInput,
+        env: &E,
+        t: f64,
+    ) -> [f64; 9] {
+        self.dynamics
+            .derivative(st, input, &env.sample(t), contact)
+            .to_array()
+    }
+
+    /// [`Plant::rk4_step`], with its first stage given when `k1` is (from
+    /// [`Plant::first_stage`] at the same `st`, `contact` and `t`).
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)] // rk4_step's context and the stage
+    fn rk4_step_from<E: Environment>(
+        &self,
+        st: &State,
+        contact: SlotContact,
+        input: &PlantInput,
+        env: &E,
+        t: f64,
+        h: f64,
+        k1: Option<&[f64; 9]>,
+    ) -> State {
         // Stages 2 and 3 share the time `t + h/2`: the environment is sampled once for both
         // (3 samples per step instead of 4; the same values, since a sample depends on the
         // time alone).
         let mut last: Option<(f64, EnvSample)> = None;
-        let next = rk4(
-            // Inlined into each of the four stages: no call, and the stage's state and
-            // derivative need not go through memory.
+        // Inlined into each stage: no call, and the stage's state and derivative need not go
+        // through memory. (`identity` only puts the closure where an attribute may stand.)
+        let f = core::convert::identity(
             #[inline(always)]
             |ts: f64, x: &[f64; 9]| {
                 let sample = match last {
@@ -211,11 +243,12 @@ impl<D: Dynamics> Plant<D> {
                     .derivative(&State::from_array(*x), input, &sample, contact)
                     .to_array()
             },
-            t,
-            &st.to_array(),
-            h,
         );
-        State::from_array(next)
+        let x = st.to_array();
+        State::from_array(match k1 {
+            None => rk4(f, t, &x, h),
+            Some(k1) => rk4_from(f, t, &x, h, k1),
+        })
     }
 
     /// Advances `st` from `t` by `h` with `input` held, handling the end stops; `contact`
@@ -397,9 +430,11 @@ impl<D: Dynamics> Plant<D> {
         let mut c = b;
         let mut at_c = None;
         let mut last = 0i8;
+        // Every trial step starts from `(t, st)`: its first stage is computed once.
+        let k1 = self.first_stage(st, contact, input, env, t);
         for _ in 0..IMPACT_MAX_ITER {
             c = (a * fb - b * fa) / (fb - fa);
-            let reached = self.rk4_step(st, contact, input, env, t, c);
+            let reached = self.rk4_step_from(st, contact, input, env, t, c, Some(&k1));
             at_c = Some(reached);
             let fc = side * reached.s - half;
             if fc.abs() <= IMPACT_TOL {
