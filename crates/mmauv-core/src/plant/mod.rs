@@ -179,20 +179,6 @@ impl<D: Dynamics> Plant<D> {
         self.dynamics.derivative(st, input, env, contact)
     }
 
-    /// One RK4 step of length `h` from time `t` in a fixed contact mode, ignoring the stops.
-    #[inline(always)]
-    fn rk4_step<E: Environment>(
-        &self,
-        st: &State,
-        contact: SlotContact,
-        input: &PlantInput,
-        env: &E,
-        t: f64,
-        h: f64,
-    ) -> State {
-        self.rk4_step_from(st, contact, input, env, t, h, None)
-    }
-
     /// The first RK4 stage from `(t, st)`: the derivative there, the same for every step length.
     #[inline(always)]
     fn first_stage<E: Environment>(
@@ -208,11 +194,12 @@ impl<D: Dynamics> Plant<D> {
             .to_array()
     }
 
-    /// [`Plant::rk4_step`], with its first stage given when `k1` is (from
-    /// [`Plant::first_stage`] at the same `st`, `contact` and `t`).
+    /// One RK4 step of length `h` from time `t` in a fixed contact mode, ignoring the stops;
+    /// its first stage given when `k1` is (from [`Plant::first_stage`] at the same `st`,
+    /// `contact` and `t`).
     #[inline(always)]
-    #[allow(clippy::too_many_arguments)] // rk4_step's context and the stage
-    fn rk4_step_from<E: Environment>(
+    #[allow(clippy::too_many_arguments)] // the step's context and the stage
+    fn rk4_step<E: Environment>(
         &self,
         st: &State,
         contact: SlotContact,
@@ -267,7 +254,7 @@ impl<D: Dynamics> Plant<D> {
             Some(_) => *contact,
             None => SlotContact::Free,
         };
-        let first = self.rk4_step(st, mode, input, env, t, h);
+        let first = self.rk4_step(st, mode, input, env, t, h, None);
         self.step_from(st, contact, input, env, t, h, first)
     }
 
@@ -368,7 +355,7 @@ impl<D: Dynamics> Plant<D> {
                 self.locate_impact(st, *contact, side, next.s, input, env, t0, remaining);
             // (A mass that crosses to the other end left its own end at once: no time at a stop.)
             let mut hit =
-                reached.unwrap_or_else(|| self.rk4_step(st, *contact, input, env, t0, tau));
+                reached.unwrap_or_else(|| self.rk4_step(st, *contact, input, env, t0, tau, None));
             report.contacts += 1;
             let e = if report.contacts > EndStops::MAX_BOUNCES {
                 0.0
@@ -393,7 +380,7 @@ impl<D: Dynamics> Plant<D> {
             if remaining <= 0.0 || event + 1 == MAX_EVENTS_PER_STEP {
                 break;
             }
-            next = self.rk4_step(st, *contact, input, env, t0, remaining);
+            next = self.rk4_step(st, *contact, input, env, t0, remaining, None);
             match self.crossing(*contact, &next) {
                 Some(s) => side = s,
                 None => return Self::settle(st, contact, next, remaining, report),
@@ -434,7 +421,7 @@ impl<D: Dynamics> Plant<D> {
         let k1 = self.first_stage(st, contact, input, env, t);
         for _ in 0..IMPACT_MAX_ITER {
             c = (a * fb - b * fa) / (fb - fa);
-            let reached = self.rk4_step_from(st, contact, input, env, t, c, Some(&k1));
+            let reached = self.rk4_step(st, contact, input, env, t, c, Some(&k1));
             at_c = Some(reached);
             let fc = side * reached.s - half;
             if fc.abs() <= IMPACT_TOL {
