@@ -25,12 +25,12 @@ mod tests {
     fn sin_cos_is_sin_and_cos() {
         let mut args = vec![0.0, -0.0, f64::NAN, f64::INFINITY, 1e300, -1e-310];
         let mut seed = 0x2545_f491_4f6c_dd1d_u64;
-        for i in 0..200_000 {
+        for i in 0..200_000_i32 {
             seed ^= seed << 13;
             seed ^= seed >> 7;
             seed ^= seed << 17;
             let u = (seed >> 11) as f64 / (1u64 << 53) as f64;
-            let e = (i % 90) as i32 - 70;
+            let e = i % 90 - 70;
             args.push((u - 0.5) * libm::pow(2.0, f64::from(e)));
         }
         let (lo, hi) = (
