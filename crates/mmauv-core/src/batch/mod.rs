@@ -99,9 +99,7 @@ impl Isa {
     /// the instruction set's context itself ([`Simd::vectorize`]).
     pub fn run<O: OnLanes>(self, op: O) -> O::Output {
         #[cfg(all(feature = "std", target_arch = "x86_64"))]
-        if self == Isa::Best
-            && let Some(avx2) = fearless_simd::Level::new().as_avx2()
-        {
+        if let Some(avx2) = self.avx2() {
             return op.run(avx2);
         }
         Self::baseline(op)
@@ -110,7 +108,7 @@ impl Isa {
     /// The instruction set [`Isa::run`] picks on this CPU, by name.
     pub fn name(self) -> &'static str {
         #[cfg(all(feature = "std", target_arch = "x86_64"))]
-        if self == Isa::Best && fearless_simd::Level::new().as_avx2().is_some() {
+        if self.avx2().is_some() {
             return "AVX2";
         }
         if cfg!(target_arch = "x86_64") {
@@ -120,6 +118,14 @@ impl Isa {
         } else {
             "the target's baseline"
         }
+    }
+
+    /// AVX2, when this is [`Isa::Best`] and the CPU has it.
+    #[cfg(all(feature = "std", target_arch = "x86_64"))]
+    fn avx2(self) -> Option<fearless_simd::x86::Avx2> {
+        (self == Isa::Best)
+            .then(|| fearless_simd::Level::new().as_avx2())
+            .flatten()
     }
 
     fn baseline<O: OnLanes>(op: O) -> O::Output {

@@ -7,6 +7,7 @@ use std::fs::File;
 use std::io::{self, Write};
 use std::path::{Path, PathBuf};
 
+use rayon::prelude::*;
 use serde::Serialize;
 
 use super::folder::{Loaded, load_dir, write_identity};
@@ -16,8 +17,6 @@ use super::stats::{self, Envelope, MetricStats};
 use super::{CampaignFailure, Progress, io_at};
 use crate::metrics::Summary;
 use crate::outdir::OutputDir;
-use rayon::prelude::*;
-
 use crate::{Outputs, RunError, report};
 
 /// Merges the shard folders `dirs` of one campaign into `out` and finishes it.
