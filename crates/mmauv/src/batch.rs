@@ -157,9 +157,10 @@ impl<'t> Lane<'t> {
         (self.k * self.substeps) as f64 * self.h
     }
 
-    /// `Simulation::record` of the lane's command at the current sample.
+    /// `Simulation::record` of the lane's command at the current sample, `applied` as the
+    /// actuators apply it.
     #[inline(always)]
-    fn record(&mut self, command: &Command, e_q: [f64; 2]) {
+    fn record(&mut self, command: &Command, applied: PlantInput, e_q: [f64; 2]) {
         let t = self.stamps.stamp(self.time());
         self.recorders.record(&Sample {
             t,
@@ -167,7 +168,7 @@ impl<'t> Lane<'t> {
             reference: self.current,
             e_q,
             command: *command,
-            applied: self.plant.apply(command),
+            applied,
             contact: self.contact,
             contacts: self.stops.contacts,
             signals: &[],
@@ -370,24 +371,22 @@ impl<'t, S: Simd> Batch<'t, S> {
         self.changed = false;
         let live = self.slots.iter().flatten().next().expect("a live lane");
         let (substeps, h) = (live.substeps, live.h);
-        let (states, refs) = (self.states(), self.references());
-        let cmd = controller.command(
-            &StateLanes::from_states(simd, &states),
-            &RefLanes::from_samples(simd, &refs),
-        );
+        let mut st = StateLanes::from_states(simd, &self.states());
+        let cmd = controller.command(&st, &RefLanes::from_samples(simd, &self.references()));
         let commands = commands(&cmd);
         let mut inputs = [PlantInput::default(); LANES];
         for (j, slot) in self.slots.iter_mut().enumerate() {
             let Some(lane) = slot else { continue };
             let e_q = [cmd.e_q[0][j], cmd.e_q[1][j]];
             lane.guarded += u64::from(is_set(cmd.guarded, j));
-            lane.record(&commands[j], e_q);
+            let applied = lane.plant.apply(&commands[j]);
+            lane.record(&commands[j], applied, e_q);
             if lane.k >= lane.periods {
                 done(slot.take().expect("a lane").finish());
                 self.changed = true;
                 continue;
             }
-            inputs[j] = lane.plant.apply(&commands[j]);
+            inputs[j] = applied;
         }
         if self.is_empty() {
             return;
@@ -399,7 +398,10 @@ impl<'t, S: Simd> Batch<'t, S> {
         let mut period = [StopStats::default(); LANES];
         let mut running: [bool; LANES] = std::array::from_fn(|j| self.slots[j].is_some());
         for sub in 0..substeps {
-            let states = self.states();
+            // The first step starts from the states the controller saw (and their trig).
+            if sub > 0 {
+                st = StateLanes::from_states(simd, &self.states());
+            }
             let contact = |c: SlotContact| {
                 mask(
                     simd,
@@ -411,11 +413,10 @@ impl<'t, S: Simd> Batch<'t, S> {
                 self.slots[j].as_ref().map_or(0, |l| l.k * l.substeps + sub)
             });
             let t = lanes(simd, steps.map(|s| s as f64 * h));
-            // The first step starts from the states the controller saw.
             let trig = (sub == 0).then_some(cmd.trig);
             let next = plant
                 .rk4(
-                    &StateLanes::from_states(simd, &states),
+                    &st,
                     trig,
                     &input,
                     env,
