@@ -60,12 +60,6 @@ const fn high(h: u32) -> f64 {
     f64::from_bits((h as u64) << 32)
 }
 
-/// Every lane `v`, in `x`'s instruction set.
-#[inline(always)]
-fn splat<S: Simd>(x: F<S>, v: f64) -> F<S> {
-    F::splat(x.simd, v)
-}
-
 /// The power of two of each lane's exponent (`x` with its sign and mantissa bits cleared).
 #[inline(always)]
 fn exponent_of<S: Simd>(x: F<S>) -> F<S> {
@@ -140,9 +134,9 @@ fn reduce<S: Simd>(x: F<S>, tiny: u32) -> Reduced<S> {
         | in_word(ax, 0x4019_21fb);
     let k = upto_5pio4.select(
         ax.simd_lt(high(0x4002_d97c + 1))
-            .select(splat(x, 1.0), splat(x, 2.0)),
+            .select(F::splat(x.simd, 1.0), F::splat(x.simd, 2.0)),
         ax.simd_lt(high(0x4015_fdbc + 1))
-            .select(splat(x, 3.0), splat(x, 4.0)),
+            .select(F::splat(x.simd, 3.0), F::splat(x.simd, 4.0)),
     );
     let by_range = upto_9pio4 & !near_multiple & !small;
     let medium_range = ax.simd_lt(high(0x4139_21fb));
@@ -150,7 +144,7 @@ fn reduce<S: Simd>(x: F<S>, tiny: u32) -> Reduced<S> {
     // Case 4: n = rint(x 2/pi) (round to nearest by adding and subtracting 1.5 2^52).
     let f_n_medium = (x * INV_PIO2 + TO_INT) - TO_INT;
     let k_signed = x.simd_lt(0.0).select(-k, k);
-    let f_n = small.select(splat(x, 0.0), by_range.select(k_signed, f_n_medium));
+    let f_n = small.select(F::splat(x.simd, 0.0), by_range.select(k_signed, f_n_medium));
     // One round, as both cases 3 and 4 do it (for f_n = 0: y0 = x, y1 = 0 exactly).
     let r = x - f_n * PIO2_1;
     let w = f_n * PIO2_1T;
@@ -206,7 +200,7 @@ pub fn sin_cos<S: Simd>(x: F<S>) -> (F<S>, F<S>) {
     // The usual case of a pitch angle: every lane in case 2, the kernels on x itself.
     let ax = x.abs();
     if (ax.simd_lt(high(0x3fe9_21fb + 1)) & ax.simd_ge(high(0x3e46_a09e))).all_true() {
-        return (k_sin0(x), k_cos(x, splat(x, 0.0)));
+        return (k_sin0(x), k_cos(x, F::splat(x.simd, 0.0)));
     }
     sin_cos_any(x)
 }
@@ -236,7 +230,7 @@ fn sin_cos_slow<S: Simd>(x: F<S>) -> (F<S>, F<S>) {
     let sn = neg_sin.select(-sn, sn);
     let cs = neg_cos.select(-cs, cs);
     let sn = red.tiny.select(x, sn);
-    let cs = red.tiny.select(splat(x, 1.0), cs);
+    let cs = red.tiny.select(F::splat(x.simd, 1.0), cs);
     if red.slow.any_true() {
         (
             patch(sn, x, red.slow, |x| libm::sincos(x).0),
