@@ -74,4 +74,4 @@ pub use plant::{
     Dynamics, EndStops, PaperModel, Plant, PlantInput, RigidBody, SlotContact, StepReport,
 };
 pub use reference::{RefSample, Reference};
-pub use state::State;
+pub use state::{PitchTrig, State};

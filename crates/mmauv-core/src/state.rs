@@ -67,10 +67,51 @@ impl State {
     /// the desired position `q_d = [x_d, y_d]`.
     #[inline]
     pub fn body_error(&self, q_d: [f64; 2]) -> [f64; 2] {
-        let (sn, cs) = crate::math::sin_cos(self.theta);
+        self.body_error_at(&PitchTrig::of(self.theta), q_d)
+    }
+
+    /// [`State::body_error`] with `sin` and `cos` of the pitch angle taken from `trig` (when it
+    /// holds them for this state's `theta`).
+    #[inline]
+    pub fn body_error_at(&self, trig: &PitchTrig, q_d: [f64; 2]) -> [f64; 2] {
+        let (sn, cs) = trig.at(self.theta);
         let ex = self.x - q_d[0];
         let ey = self.y - q_d[1];
         [cs * ex + sn * ey, -sn * ex + cs * ey]
+    }
+}
+
+/// `sin` and `cos` of a pitch angle, kept with the angle.
+///
+/// Several parts of one control sample need them at the same state: the controller, the
+/// recorded tracking error and the first RK4 stage. The simulation computes them once per
+/// sample and hands them to each. [`PitchTrig::at`] returns the kept values only for the very
+/// angle they were computed at (bit for bit), and computes them afresh for any other angle,
+/// so a `PitchTrig` never gives stale values: the results are the same with or without it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PitchTrig {
+    theta: f64,
+    sin: f64,
+    cos: f64,
+}
+
+impl PitchTrig {
+    /// `sin` and `cos` of `theta`.
+    #[inline(always)]
+    pub fn of(theta: f64) -> Self {
+        let (sin, cos) = crate::math::sin_cos(theta);
+        PitchTrig { theta, sin, cos }
+    }
+
+    /// `(sin(theta), cos(theta))`: the kept values when `theta` is the angle they were
+    /// computed at, computed now otherwise.
+    #[inline(always)]
+    pub fn at(&self, theta: f64) -> (f64, f64) {
+        if theta.to_bits() == self.theta.to_bits() {
+            (self.sin, self.cos)
+        } else {
+            crate::math::sin_cos(theta)
+        }
     }
 }
 
@@ -97,6 +138,20 @@ mod tests {
         };
         let [e1, e2] = st.body_error([0.0, 0.0]);
         assert!((e1 - 1.0).abs() < 1e-15 && e2.abs() < 1e-15, "{e1} {e2}");
+    }
+
+    #[test]
+    fn pitch_trig_gives_its_values_only_at_its_own_angle() {
+        let t = PitchTrig::of(0.3);
+        assert_eq!(t.at(0.3), crate::math::sin_cos(0.3));
+        // Any other angle, even the next double or the other zero, is computed afresh.
+        let next = f64::from_bits(0.3f64.to_bits() + 1);
+        assert_eq!(t.at(next), crate::math::sin_cos(next));
+        assert_ne!(t.at(next).0.to_bits(), t.at(0.3).0.to_bits());
+        let zero = PitchTrig::of(0.0);
+        assert_eq!(zero.at(-0.0).0.to_bits(), (-0.0f64).to_bits());
+        // A NaN angle gives NaN either way.
+        assert!(PitchTrig::of(f64::NAN).at(f64::NAN).0.is_nan());
     }
 
     #[test]

@@ -13,7 +13,7 @@
 //! then is kept.
 
 use mmauv_core::{
-    Command, Controller, PlantInput, RefSample, Reference, Signal, SlotContact, State,
+    Command, Controller, PitchTrig, PlantInput, RefSample, Reference, Signal, SlotContact, State,
 };
 
 use crate::environment::ScenarioEnvironment;
@@ -191,14 +191,38 @@ impl TimeStamps {
     pub fn stamp(&self, t: f64) -> f64 {
         match self.scale {
             Some(scale) => {
-                let n = (t * scale).round();
-                // `n / scale` of two exact doubles is correctly rounded: the double nearest the
-                // decimal, as long as `n` is an exact integer.
-                if n.abs() < 9.0e15 { n / scale } else { t }
+                let n = t * scale;
+                // `round(n) / scale` of two exact doubles is correctly rounded: the double
+                // nearest the decimal, as long as `round(n)` is an exact integer.
+                if n.abs() < 9.0e15 {
+                    round(n) / scale
+                } else {
+                    t
+                }
             }
             None => t,
         }
     }
+}
+
+/// `x.round()` (half away from zero) for `|x| < 9e15`, without the library call that
+/// `f64::round` is on the x86-64 baseline (about 24 instructions of every control sample).
+/// `x - trunc(x)` is exact, and so is the integer `trunc(x) +- 1`.
+#[inline(always)]
+fn round(x: f64) -> f64 {
+    debug_assert!(x.abs() < 9.0e15);
+    #[allow(clippy::cast_possible_truncation)] // |x| < 9e15 fits an i64 exactly
+    let whole = x as i64 as f64;
+    let frac = x - whole;
+    let n = if frac >= 0.5 {
+        whole + 1.0
+    } else if frac <= -0.5 {
+        whole - 1.0
+    } else {
+        whole
+    };
+    // `-0.3` rounds to `-0.0`, as `f64::round` has it (`whole` is `+0.0` there).
+    n.copysign(x)
 }
 
 /// The decimals of the shortest decimal that reads back as `h` (`0.1` -> 1, `0.025` -> 3,
@@ -370,6 +394,9 @@ pub struct Simulation {
     /// The reference at the current sample.
     current: RefSample,
     state: State,
+    /// `sin` and `cos` of the state's pitch angle: computed once per sample for the controller,
+    /// the recorded tracking error and the first RK4 stage.
+    trig: PitchTrig,
     contact: SlotContact,
     stops: StopStats,
     divergence: Option<Divergence>,
@@ -416,6 +443,7 @@ impl Simulation {
             k: 0,
             current,
             state: scenario.initial,
+            trig: PitchTrig::of(scenario.initial.theta),
             contact: SlotContact::Free,
             stops: StopStats::default(),
             divergence: None,
@@ -486,7 +514,7 @@ impl Simulation {
     /// The scenario's controller's command at the current sample.
     pub fn command(&mut self) -> Command {
         self.controller
-            .command(self.time(), &self.state, &self.current)
+            .command_at(self.time(), &self.state, &self.current, &self.trig)
     }
 
     /// Hands the current sample with `command` to `recorder`. `from_controller` says whether the
@@ -513,7 +541,7 @@ impl Simulation {
             t,
             state: self.state,
             reference: self.current,
-            e_q: self.state.body_error(self.current.q),
+            e_q: self.state.body_error_at(&self.trig, self.current.q),
             command: *command,
             applied: self.plant.apply(command),
             contact: self.contact,
@@ -543,7 +571,9 @@ impl Simulation {
             self.substeps,
             self.h,
             &self.limits,
+            &self.trig,
         );
+        self.trig = PitchTrig::of(self.state.theta);
         self.stops.contacts += done.contacts;
         self.stops.time_at_stop += done.time_at_stop;
         if let Some((step, reason)) = done.diverged {
@@ -610,6 +640,28 @@ pub fn simulate<R: Recorder + ?Sized>(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The stamps' rounding is `f64::round`, bit for bit, over its whole range: halves, the
+    /// doubles next to them, signed zeros, and every magnitude up to the limit.
+    #[test]
+    fn round_is_f64_round() {
+        let mut xs = vec![0.0, -0.0, 0.3, -0.3, 0.5, -0.5, 1.5, -2.5, 8.99e15, -8.99e15];
+        for k in -2000..2000_i32 {
+            let half = f64::from(k) + 0.5;
+            xs.extend([half, half.next_up(), half.next_down()]);
+        }
+        let mut seed = 0x9e37_79b9_7f4a_7c15_u64;
+        for i in 0..100_000_u32 {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            let u = (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5;
+            xs.push(u * 2f64.powi((i % 54) as i32));
+        }
+        for x in xs.into_iter().filter(|x| x.abs() < 9.0e15) {
+            assert_eq!(round(x).to_bits(), x.round().to_bits(), "round({x:e})");
+        }
+    }
 
     #[test]
     fn time_stamps_read_back_as_the_decimals_they_are() {

@@ -19,8 +19,7 @@ use crate::control::servo::ServoContext;
 use crate::control::{
     Command, Controller, Offset, PointMassServo, ServoGains, ServoLaw, Signal, saturate,
 };
-use crate::math::sin_cos;
-use crate::{Model, RefSample, State};
+use crate::{Model, PitchTrig, RefSample, State};
 
 /// Gains of the tracking controller of Section 2 (the paper's values of Section 4 in brackets:
 /// nominal / robustness); the point-mass loop's are [`ServoGains`].
@@ -290,8 +289,8 @@ impl Backstepping {
         &self.model
     }
 
-    fn errors(&self, st: &State, rf: &RefSample) -> Errors {
-        let (sn, cs) = sin_cos(st.theta);
+    fn errors(&self, st: &State, trig: &PitchTrig, rf: &RefSample) -> Errors {
+        let (sn, cs) = trig.at(st.theta);
         let ex = st.x - rf.q[0];
         let ey = st.y - rf.q[1];
         let e_q = [cs * ex + sn * ey, -sn * ex + cs * ey];
@@ -335,7 +334,8 @@ impl Backstepping {
     /// `sigma = [F, alpha]` of `docs/model.md` §6 at `state` with the interaction forces
     /// `w = [w1, w2]` (exposed for tests of its derivative).
     pub fn sigma(&self, state: &State, reference: &RefSample, w: [f64; 2]) -> [f64; 2] {
-        self.sigma_from(state, &self.errors(state, reference), w)
+        let trig = PitchTrig::of(state.theta);
+        self.sigma_from(state, &self.errors(state, &trig, reference), w)
     }
 
     /// `alpha_dot`: the time derivative of `alpha = [0, 1] sigma` by the chain rule through
@@ -359,10 +359,16 @@ impl Backstepping {
 
     /// The command and all internal signals at one sample.
     pub fn compute(&mut self, t: f64, st: &State, rf: &RefSample) -> Command {
+        self.compute_at(t, st, rf, &PitchTrig::of(st.theta))
+    }
+
+    /// [`Backstepping::compute`] with `sin` and `cos` of the pitch angle from `trig`
+    /// ([`Controller::command_at`]).
+    pub fn compute_at(&mut self, t: f64, st: &State, rf: &RefSample, trig: &PitchTrig) -> Command {
         let p = *self.model.vehicle();
         let g = self.gains;
         let m = self.model.mass();
-        let err = self.errors(st, rf);
+        let err = self.errors(st, trig, rf);
         // Remark 3 (`docs/model.md` §6): the controller's model, without tau_d.
         let (v_dot, r_dot) = self
             .model
@@ -438,6 +444,17 @@ impl Controller for Backstepping {
         self.compute(t, state, reference)
     }
 
+    #[inline]
+    fn command_at(
+        &mut self,
+        t: f64,
+        state: &State,
+        reference: &RefSample,
+        trig: &PitchTrig,
+    ) -> Command {
+        self.compute_at(t, state, reference, trig)
+    }
+
     fn signals(&self) -> &'static [Signal] {
         &SIGNALS
     }
@@ -476,6 +493,7 @@ fn sq(x: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::math::sin_cos;
     use crate::reference::{Line, Reference, Sine};
     use crate::{ModelError, ModelParams};
     use proptest::prelude::*;

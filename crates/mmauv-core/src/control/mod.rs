@@ -39,7 +39,7 @@ pub use path::PathErrors;
 pub use pid::{Pid, PidGains, PidIntegrators, PidSignals};
 pub use servo::{PointMassServo, ServoCommand, ServoContext, ServoGains, ServoLaw};
 
-use crate::{RefSample, State};
+use crate::{PitchTrig, RefSample, State};
 
 /// What a controller asks of the actuators for the coming control period.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -88,6 +88,22 @@ pub trait Controller {
     /// the reference sampled at `t`.
     fn command(&mut self, t: f64, state: &State, reference: &RefSample) -> Command;
 
+    /// [`Controller::command`] with `sin` and `cos` of the pitch angle in `trig` (the simulation
+    /// computes them once per sample, since it needs them too; [`PitchTrig::at`] gives them for
+    /// `state.theta`). The default ignores `trig`; a law that rotates by the pitch angle uses it
+    /// instead of computing them again. The command is [`Controller::command`]'s.
+    #[inline]
+    fn command_at(
+        &mut self,
+        t: f64,
+        state: &State,
+        reference: &RefSample,
+        trig: &PitchTrig,
+    ) -> Command {
+        let _ = trig;
+        self.command(t, state, reference)
+    }
+
     /// The signals this controller publishes at each command, in the order
     /// [`Controller::read_signals`] writes them.
     fn signals(&self) -> &'static [Signal] {
@@ -113,6 +129,16 @@ impl<C: Controller + ?Sized> Controller for &mut C {
     #[inline]
     fn command(&mut self, t: f64, state: &State, reference: &RefSample) -> Command {
         (**self).command(t, state, reference)
+    }
+    #[inline]
+    fn command_at(
+        &mut self,
+        t: f64,
+        state: &State,
+        reference: &RefSample,
+        trig: &PitchTrig,
+    ) -> Command {
+        (**self).command_at(t, state, reference, trig)
     }
     fn signals(&self) -> &'static [Signal] {
         (**self).signals()

@@ -36,7 +36,7 @@ pub use rigid_body::RigidBody;
 
 use crate::control::Command;
 use crate::rk4::{rk4, rk4_from};
-use crate::{EnvSample, Environment, State, ThrusterLimits};
+use crate::{EnvSample, Environment, PitchTrig, State, ThrusterLimits};
 
 /// The inputs held over a step (zero-order hold, `docs/model.md` §7).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -88,6 +88,22 @@ pub trait Dynamics {
         env: &EnvSample,
         contact: SlotContact,
     ) -> State;
+
+    /// [`Dynamics::derivative`] with `trig = (sin(st.theta), cos(st.theta))` given, computed
+    /// already for the same state (the first RK4 stage is at the state the controller saw). The
+    /// default ignores `trig`; a model that needs them uses these instead of computing them.
+    #[inline(always)]
+    fn derivative_with_trig(
+        &self,
+        st: &State,
+        trig: (f64, f64),
+        input: &PlantInput,
+        env: &EnvSample,
+        contact: SlotContact,
+    ) -> State {
+        let _ = trig;
+        self.derivative(st, input, env, contact)
+    }
 
     /// Half the slot length `l/2`, m: where the ends are.
     fn half_slot(&self) -> f64;
@@ -179,18 +195,20 @@ impl<D: Dynamics> Plant<D> {
         self.dynamics.derivative(st, input, env, contact)
     }
 
-    /// The first RK4 stage from `(t, st)`: the derivative there, the same for every step length.
+    /// The first RK4 stage from `(t, st)`: the derivative there, the same for every step length,
+    /// with `sin` and `cos` of `st.theta` from `trig`.
     #[inline(always)]
     fn first_stage<E: Environment>(
         &self,
         st: &State,
+        trig: &PitchTrig,
         contact: SlotContact,
         input: &PlantInput,
         env: &E,
         t: f64,
     ) -> [f64; 9] {
         self.dynamics
-            .derivative(st, input, &env.sample(t), contact)
+            .derivative_with_trig(st, trig.at(st.theta), input, &env.sample(t), contact)
             .to_array()
     }
 
@@ -250,11 +268,28 @@ impl<D: Dynamics> Plant<D> {
         t: f64,
         h: f64,
     ) -> StepReport {
+        self.step_at(st, contact, input, env, (t, h), &PitchTrig::of(st.theta))
+    }
+
+    /// [`Plant::step`] with `sin` and `cos` of the pitch angle at the start taken from `trig`
+    /// (when it holds them for `st.theta`): the simulation computes them once per control
+    /// sample, for the controller and the first stage alike. The result is [`Plant::step`]'s.
+    #[inline]
+    pub fn step_at<E: Environment>(
+        &self,
+        st: &mut State,
+        contact: &mut SlotContact,
+        input: &PlantInput,
+        env: &E,
+        (t, h): (f64, f64),
+        trig: &PitchTrig,
+    ) -> StepReport {
         let mode = match self.end_stops {
             Some(_) => *contact,
             None => SlotContact::Free,
         };
-        let first = self.rk4_step(st, mode, input, env, t, h, None);
+        let k1 = self.first_stage(st, trig, mode, input, env, t);
+        let first = self.rk4_step(st, mode, input, env, t, h, Some(&k1));
         self.step_from(st, contact, input, env, t, h, first)
     }
 
@@ -418,7 +453,7 @@ impl<D: Dynamics> Plant<D> {
         let mut at_c = None;
         let mut last = 0i8;
         // Every trial step starts from `(t, st)`: its first stage is computed once.
-        let k1 = self.first_stage(st, contact, input, env, t);
+        let k1 = self.first_stage(st, &PitchTrig::of(st.theta), contact, input, env, t);
         for _ in 0..IMPACT_MAX_ITER {
             c = (a * fb - b * fa) / (fb - fa);
             let reached = self.rk4_step(st, contact, input, env, t, c, Some(&k1));

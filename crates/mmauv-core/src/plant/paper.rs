@@ -32,10 +32,21 @@ impl Dynamics for PaperModel {
         env: &EnvSample,
         contact: SlotContact,
     ) -> State {
+        self.derivative_with_trig(st, sin_cos(st.theta), input, env, contact)
+    }
+
+    #[inline(always)]
+    fn derivative_with_trig(
+        &self,
+        st: &State,
+        (sn, cs): (f64, f64),
+        input: &PlantInput,
+        env: &EnvSample,
+        contact: SlotContact,
+    ) -> State {
         let model = &self.model;
         let p = model.vehicle();
         let m = model.mass();
-        let (sn, cs) = sin_cos(st.theta);
         let (u_rel, v_rel) = env.relative_velocity(st, (sn, cs));
         let (v_dot, r_dot) = model.heave_pitch_accel(st, (sn, cs), v_rel, env.tau[1], env.tau[2]);
         // Eq. (19): s_ddot = s r^2 - w1/m, unless a stop holds the mass.

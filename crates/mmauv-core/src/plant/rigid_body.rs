@@ -48,8 +48,19 @@ impl Dynamics for RigidBody {
         env: &EnvSample,
         contact: SlotContact,
     ) -> State {
+        self.derivative_with_trig(st, sin_cos(st.theta), input, env, contact)
+    }
+
+    #[inline(always)]
+    fn derivative_with_trig(
+        &self,
+        st: &State,
+        (sn, cs): (f64, f64),
+        input: &PlantInput,
+        env: &EnvSample,
+        contact: SlotContact,
+    ) -> State {
         let model = &self.model;
-        let (sn, cs) = sin_cos(st.theta);
         let (u_rel, v_rel) = env.relative_velocity(st, (sn, cs));
         let (v_dot, r_dot) = model.heave_pitch_accel(st, (sn, cs), v_rel, env.tau[1], env.tau[2]);
         let (r1, r2) = model.surge_slot_rhs(st, sn, u_rel, input.thrust, env.tau[0]);

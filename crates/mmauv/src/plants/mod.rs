@@ -17,7 +17,9 @@ use std::any::Any;
 use std::fmt::Debug;
 use std::sync::Arc;
 
-use mmauv_core::{Command, Dynamics, EndStops, PaperModel, Plant, PlantInput, SlotContact, State};
+use mmauv_core::{
+    Command, Dynamics, EndStops, PaperModel, PitchTrig, Plant, PlantInput, SlotContact, State,
+};
 use toml::Table;
 
 use crate::environment::ScenarioEnvironment;
@@ -90,7 +92,7 @@ pub trait Stepper: Send {
 
     /// Advances `state` by `steps` RK4 steps of `h` from step index `first_step` with `input`
     /// held, checking the state against `limits` after each step (stopping at the first bad
-    /// one).
+    /// one). `trig` has `sin` and `cos` of the pitch angle at the start ([`Plant::step_at`]).
     #[allow(clippy::too_many_arguments)] // the period's whole context
     fn advance(
         &self,
@@ -102,6 +104,7 @@ pub trait Stepper: Send {
         steps: usize,
         h: f64,
         limits: &Limits,
+        trig: &PitchTrig,
     ) -> Advanced;
 }
 
@@ -121,12 +124,17 @@ impl<D: Dynamics + Send + Sync> Stepper for Plant<D> {
         steps: usize,
         h: f64,
         limits: &Limits,
+        trig: &PitchTrig,
     ) -> Advanced {
         let mut out = Advanced::default();
         let slot_length = 2.0 * self.dynamics.half_slot();
         for j in 0..steps {
             let step = first_step + j;
-            let report = self.step(state, contact, input, env, step as f64 * h, h);
+            let t = step as f64 * h;
+            let report = match j {
+                0 => self.step_at(state, contact, input, env, (t, h), trig),
+                _ => self.step(state, contact, input, env, t, h),
+            };
             out.contacts += u64::from(report.contacts);
             out.time_at_stop += report.time_at_stop;
             if !limits.admits(state, slot_length) {
