@@ -645,7 +645,9 @@ mod tests {
     /// doubles next to them, signed zeros, and every magnitude up to the limit.
     #[test]
     fn round_is_f64_round() {
-        let mut xs = vec![0.0, -0.0, 0.3, -0.3, 0.5, -0.5, 1.5, -2.5, 8.99e15, -8.99e15];
+        let mut xs = vec![
+            0.0, -0.0, 0.3, -0.3, 0.5, -0.5, 1.5, -2.5, 8.99e15, -8.99e15,
+        ];
         for k in -2000..2000_i32 {
             let half = f64::from(k) + 0.5;
             xs.extend([half, half.next_up(), half.next_down()]);

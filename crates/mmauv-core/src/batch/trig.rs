@@ -33,7 +33,7 @@
 use fearless_simd::prelude::*;
 use fearless_simd::u64x4;
 
-use super::{F, LANES, M, Simd};
+use super::{F, Isa, LANES, M, OnLanes, Simd};
 
 const S1: f64 = -1.666_666_666_666_663_243_48e-1;
 const S2: f64 = 8.333_333_333_322_489_461_24e-3;
@@ -299,6 +299,50 @@ fn sin_slow<S: Simd>(x: F<S>) -> F<S> {
     }
 }
 
+/// `out[k] = libm::sin(omega[k] t + phase[k])` for every `k`, four at a time in the instruction
+/// set `isa` picks: for scalar code that takes several sine terms at one time (a disturbance's
+/// channels). Each value is the scalar `libm::sin(omega[k] * t + phase[k])`, bit for bit. The
+/// three slices have the same length, a multiple of [`LANES`].
+pub fn sine_terms(isa: Isa, omega: &[f64], phase: &[f64], t: f64, out: &mut [f64]) {
+    struct Op<'a> {
+        omega: &'a [f64],
+        phase: &'a [f64],
+        t: f64,
+        out: &'a mut [f64],
+    }
+    impl OnLanes for Op<'_> {
+        type Output = ();
+        #[inline(always)]
+        fn run<S: Simd>(self, simd: S) {
+            let Op {
+                omega,
+                phase,
+                t,
+                out,
+            } = self;
+            simd.vectorize(
+                #[inline(always)]
+                || {
+                    let t = F::splat(simd, t);
+                    let chunks = omega.chunks_exact(LANES).zip(phase.chunks_exact(LANES));
+                    for ((w, p), o) in chunks.zip(out.chunks_exact_mut(LANES)) {
+                        let x = F::from_slice(simd, w) * t + F::from_slice(simd, p);
+                        sin(x).store_slice(o);
+                    }
+                },
+            )
+        }
+    }
+    debug_assert!(omega.len() == phase.len() && omega.len() == out.len());
+    debug_assert!(omega.len() % LANES == 0);
+    isa.run(Op {
+        omega,
+        phase,
+        t,
+        out,
+    });
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -314,6 +358,18 @@ mod tests {
         }
         super::super::Isa::Best.run(Op(xs));
         super::super::Isa::Baseline.run(Op(xs));
+        // The same arguments as sine terms `omega t + phase`, with t = 1 and t = 3.
+        let phase: [f64; 4] = core::array::from_fn(|j| 0.5 * xs[j]);
+        for isa in [Isa::Best, Isa::Baseline] {
+            for t in [1.0, 3.0] {
+                let mut out = [0.0; 4];
+                sine_terms(isa, &xs, &phase, t, &mut out);
+                for j in 0..4 {
+                    let e = libm::sin(xs[j] * t + phase[j]);
+                    assert_eq!(out[j].to_bits(), e.to_bits(), "sine_terms({:e})", xs[j]);
+                }
+            }
+        }
     }
 
     fn check_in<S: Simd>(simd: S, xs: [f64; 4]) {
