@@ -52,7 +52,7 @@ use crate::environment::ScenarioEnvironment;
 use crate::metrics::Metrics;
 use crate::plants;
 use crate::scenario::{Scenario, Term};
-use crate::sim::{Divergence, Limits, Outcome, Recorder, Sample, StopStats, TimeStamps};
+use crate::sim::{Divergence, Limits, Outcome, Recorder, Sample, StopStats, TimeStamps, step_time};
 
 /// The RK4 step and the RK4 steps per control period every lane of a batch shares (a run with
 /// others goes to the scalar path).
@@ -154,7 +154,7 @@ impl<'t> Lane<'t> {
     /// `Simulation::time`: the current sample's time as computed, `index * h`.
     #[inline]
     fn time(&self) -> f64 {
-        (self.k * self.substeps) as f64 * self.h
+        step_time(self.k * self.substeps, self.h)
     }
 
     /// `Simulation::record` of the lane's command at the current sample, `applied` as the
@@ -188,7 +188,7 @@ impl<'t> Lane<'t> {
         step: usize,
         period: &mut StopStats,
     ) -> bool {
-        let t = step as f64 * self.h;
+        let t = step_time(step, self.h);
         let report = self.plant.step_from(
             &mut self.state,
             &mut self.contact,
@@ -208,7 +208,7 @@ impl<'t> Lane<'t> {
             .violation(&self.state, self.slot_length)
             .unwrap_or_default();
         self.divergence = Some(Divergence {
-            t: self.stamps.stamp((step + 1) as f64 * self.h),
+            t: self.stamps.stamp(step_time(step + 1, self.h)),
             state: self.state,
             reason,
         });
@@ -412,7 +412,7 @@ impl<'t, S: Simd> Batch<'t, S> {
             let steps: [usize; LANES] = std::array::from_fn(|j| {
                 self.slots[j].as_ref().map_or(0, |l| l.k * l.substeps + sub)
             });
-            let t = lanes(simd, steps.map(|s| s as f64 * h));
+            let t = lanes(simd, steps.map(|s| step_time(s, h)));
             let trig = (sub == 0).then_some(cmd.trig);
             let next = plant
                 .rk4(

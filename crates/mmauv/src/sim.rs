@@ -205,6 +205,18 @@ impl TimeStamps {
     }
 }
 
+/// The time of step `index` of a run with RK4 step `h`, `index * h`: how every part of a run
+/// computes its times (not by summing steps, so that they do not drift).
+#[inline(always)]
+pub fn step_time(index: usize, h: f64) -> f64 {
+    // `usize as f64` is a sequence of instructions on x86-64 (it has no unsigned conversion
+    // before AVX-512); `i64 as f64` is one, and the same value for any index below 2^63.
+    debug_assert!(i64::try_from(index).is_ok());
+    #[allow(clippy::cast_possible_wrap)] // an index of a run's steps is far below 2^63
+    let i = index as i64;
+    i as f64 * h
+}
+
 /// `x.round()` (half away from zero) for `|x| < 9e15`, without the library call that
 /// `f64::round` is on the x86-64 baseline (about 24 instructions of every control sample).
 /// `x - trunc(x)` is exact, and so is the integer `trunc(x) +- 1`.
@@ -463,7 +475,7 @@ impl Simulation {
     /// reference, the controller and the integrator see.
     #[inline]
     fn time(&self) -> f64 {
-        (self.k * self.substeps) as f64 * self.h
+        step_time(self.k * self.substeps, self.h)
     }
 
     /// Index of the current control sample (0 at the start, [`Simulation::periods`] at the end).
@@ -578,7 +590,7 @@ impl Simulation {
         self.stops.time_at_stop += done.time_at_stop;
         if let Some((step, reason)) = done.diverged {
             let d = Divergence {
-                t: self.stamps.stamp(step as f64 * self.h),
+                t: self.stamps.stamp(step_time(step, self.h)),
                 state: self.state,
                 reason,
             };

@@ -130,7 +130,7 @@ impl<D: Dynamics + Send + Sync> Stepper for Plant<D> {
         let slot_length = 2.0 * self.dynamics.half_slot();
         for j in 0..steps {
             let step = first_step + j;
-            let t = step as f64 * h;
+            let t = crate::sim::step_time(step, h);
             let report = match j {
                 0 => self.step_at(state, contact, input, env, (t, h), trig),
                 _ => self.step(state, contact, input, env, t, h),
