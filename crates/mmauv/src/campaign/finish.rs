@@ -240,21 +240,21 @@ pub fn finish(
     }
     records.sort_by_key(|r| r.i);
 
-    out.write("runs.csv", |f| write_runs_csv(f, c, &records))?;
-
     let count = |s: RunStatus| records.iter().filter(|r| r.status == s).count() as u64;
     let successes = records.iter().filter(|r| r.success(c)).count() as u64;
-    let metrics = metric_names(&records)
-        .iter()
-        .map(|m| {
-            let values = records
-                .iter()
-                .filter(|r| r.status == RunStatus::Ok)
-                .filter_map(|r| r.metric(m))
-                .collect();
-            (m.to_string(), MetricStats::of(values))
-        })
-        .collect();
+    let statistics = || -> BTreeMap<String, MetricStats> {
+        metric_names(&records)
+            .iter()
+            .map(|m| {
+                let values = records
+                    .iter()
+                    .filter(|r| r.status == RunStatus::Ok)
+                    .filter_map(|r| r.metric(m))
+                    .collect();
+                (m.to_string(), MetricStats::of(values))
+            })
+            .collect()
+    };
 
     // The worst runs, run again in full.
     let mut order: Vec<&RunRecord> = records.iter().collect();
@@ -304,12 +304,16 @@ pub fn finish(
         };
         Ok((run, worst))
     };
-    let (playable, worst): (Vec<_>, Vec<_>) = kept
-        .par_iter()
-        .map(rerun)
-        .collect::<Result<Vec<_>, _>>()?
-        .into_iter()
-        .unzip();
+    // `runs.csv` and the statistics meanwhile, on a thread the re-runs leave free.
+    let (tables, reruns) = rayon::join(
+        || -> Result<_, CampaignFailure> {
+            out.write("runs.csv", |f| write_runs_csv(f, c, &records))?;
+            Ok(statistics())
+        },
+        || kept.par_iter().map(rerun).collect::<Result<Vec<_>, _>>(),
+    );
+    let metrics = tables?;
+    let (playable, worst): (Vec<_>, Vec<_>) = reruns?.into_iter().unzip();
     let aggregate = Aggregate {
         name: c.name.clone(),
         runs: total,
@@ -372,7 +376,8 @@ fn write_runs_csv(f: &mut File, c: &Campaign, records: &[RunRecord]) -> io::Resu
     // One column per varied key: a tied entry (`keys = [...]`) shows its value under each.
     header.extend(c.vary.iter().flat_map(|v| v.keys.iter().cloned()));
     header.extend(["status".to_string(), "success".to_string()]);
-    header.extend(metric_names(records));
+    let names = metric_names(records);
+    header.extend(names.iter().cloned());
     header.push("reason".into());
     writeln!(w, "{}", header.join(","))?;
     let mut buf = ryu::Buffer::new();
@@ -395,7 +400,7 @@ fn write_runs_csv(f: &mut File, c: &Campaign, records: &[RunRecord]) -> io::Resu
         };
         fields.push(status.into());
         fields.push(r.success(c).to_string());
-        fields.extend(metric_names(records).iter().map(|m| match r.metric(m) {
+        fields.extend(names.iter().map(|m| match r.metric(m) {
             None => String::new(),
             // Counts as whole numbers (178, not 178.0).
             Some(x) if Summary::is_count(m) && x.fract() == 0.0 && x.abs() < 9e15 => {

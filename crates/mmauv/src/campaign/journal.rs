@@ -95,28 +95,47 @@ pub fn scan(
     scan_reader(BufReader::new(file), path, visit)
 }
 
-/// [`scan`] over any reader (`path` names it in errors).
+/// Lines [`scan_reader`] reads and parses at a time, in parallel on the current rayon pool.
+const SCAN_BATCH: usize = 256;
+
+/// [`scan`] over any reader (`path` names it in errors). The lines are parsed a batch at a
+/// time in parallel and visited in order, so that the result is that of parsing them one by
+/// one (a campaign's finish reads its whole journal while the other cores would idle).
 pub fn scan_reader(
     reader: impl BufRead,
     path: &Path,
     mut visit: impl FnMut(RunRecord, &[u8]) -> Result<(), CampaignFailure>,
 ) -> Result<usize, CampaignFailure> {
+    use rayon::prelude::*;
     let mut seen = HashSet::new();
     let mut skipped = 0;
-    for line in reader.split(b'\n') {
-        let line = line.map_err(|source| CampaignFailure::Read {
-            path: path.to_path_buf(),
-            source,
-        })?;
-        if line.is_empty() {
-            continue;
+    let mut lines = reader.split(b'\n');
+    loop {
+        let batch = lines
+            .by_ref()
+            .take(SCAN_BATCH)
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(|source| CampaignFailure::Read {
+                path: path.to_path_buf(),
+                source,
+            })?;
+        if batch.is_empty() {
+            return Ok(skipped);
         }
-        match serde_json::from_slice::<RunRecord>(&line) {
-            Ok(r) if seen.insert(r.i) => visit(r, &line)?,
-            Ok(_) | Err(_) => skipped += 1,
+        let parsed: Vec<_> = batch
+            .par_iter()
+            .map(|line| serde_json::from_slice::<RunRecord>(line).ok())
+            .collect();
+        for (line, record) in batch.iter().zip(parsed) {
+            if line.is_empty() {
+                continue;
+            }
+            match record {
+                Some(r) if seen.insert(r.i) => visit(r, line)?,
+                _ => skipped += 1,
+            }
         }
     }
-    Ok(skipped)
 }
 
 /// True when the journal at `path` is empty, missing, or ends with a newline.
