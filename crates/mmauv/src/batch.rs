@@ -37,8 +37,9 @@
 
 use std::sync::Mutex;
 
+use mmauv_core::batch::prelude::*;
 use mmauv_core::batch::{
-    BacksteppingLanes, CommandLanes, EnvCache, EnvLanes, InputLanes, Isa, LANES, MAX_TERMS,
+    BacksteppingLanes, CommandLanes, EnvCache, EnvLanes, F, InputLanes, Isa, LANES, M, MAX_TERMS,
     OnLanes, PaperLanes, RefLanes, Simd, StateLanes, is_set, lanes, mask, splat,
 };
 use mmauv_core::{
@@ -179,11 +180,13 @@ impl<'t> Lane<'t> {
 
     /// The rest of `Plant::step` after its first RK4 step `next` (from `self.state` in
     /// `self.contact`, computed in lanes: `Plant::step_from`), and the divergence check after
-    /// the step: `false` when the run diverged.
+    /// the step: `false` when the run diverged. `next_admitted` is [`Limits::admits`] of
+    /// `next`, computed in lanes: the step's state when it met no end of the slot.
     #[inline(always)]
     fn after_step(
         &mut self,
         next: State,
+        next_admitted: bool,
         input: &PlantInput,
         step: usize,
         period: &mut StopStats,
@@ -200,7 +203,17 @@ impl<'t> Lane<'t> {
         );
         period.contacts += u64::from(report.contacts);
         period.time_at_stop += report.time_at_stop;
-        if self.limits.admits(&self.state, self.slot_length) {
+        // Without an impact, `step_from` ends at `next` itself.
+        let admitted = if report.contacts == 0 {
+            debug_assert_eq!(
+                self.state.to_array().map(f64::to_bits),
+                next.to_array().map(f64::to_bits)
+            );
+            next_admitted
+        } else {
+            self.limits.admits(&self.state, self.slot_length)
+        };
+        if admitted {
             return true;
         }
         let reason = self
@@ -268,6 +281,50 @@ struct Vectors<S: Simd> {
     plant: PaperLanes<S>,
     controller: BacksteppingLanes<S>,
     env: EnvLanes<S>,
+    limits: LimitLanes<S>,
+}
+
+/// The [`Limits`] of four lanes, each with its slot's bound on `|s|`.
+#[derive(Clone, Copy, Debug)]
+struct LimitLanes<S: Simd> {
+    position: F<S>,
+    speed: F<S>,
+    pitch_rate: F<S>,
+    slot: F<S>,
+    slot_speed: F<S>,
+    force: F<S>,
+}
+
+impl<S: Simd> LimitLanes<S> {
+    /// The limits of four lanes, each with its slot length.
+    fn new(simd: S, of: [(Limits, f64); LANES]) -> Self {
+        let f = |g: &dyn Fn(&Limits, f64) -> f64| lanes(simd, of.map(|(l, slot)| g(&l, slot)));
+        LimitLanes {
+            position: f(&|l, _| l.position),
+            speed: f(&|l, _| l.speed),
+            pitch_rate: f(&|l, _| l.pitch_rate),
+            // As `Limits::admits` computes the bound on `|s|`.
+            slot: f(&|l, slot_length| l.slot_lengths * slot_length),
+            slot_speed: f(&|l, _| l.slot_speed),
+            force: f(&|l, _| l.force),
+        }
+    }
+
+    /// [`Limits::admits`] in every lane: the same comparisons.
+    #[inline(always)]
+    fn admits(&self, st: &StateLanes<S>) -> M<S> {
+        let finite = |v: F<S>| v.abs().simd_lt(f64::INFINITY);
+        let within = |v: F<S>, limit: F<S>| v.abs().simd_le(limit) & finite(v);
+        within(st.x, self.position)
+            & within(st.y, self.position)
+            & finite(st.theta)
+            & within(st.u, self.speed)
+            & within(st.v, self.speed)
+            & within(st.r, self.pitch_rate)
+            & within(st.s, self.slot)
+            & within(st.s_dot, self.slot_speed)
+            & within(st.w1, self.force)
+    }
 }
 
 /// [`LANES`] slots, each empty or holding a run, computed in instruction set `S`.
@@ -338,6 +395,10 @@ impl<'t, S: Simd> Batch<'t, S> {
                 controller: BacksteppingLanes::new(simd, &controllers)
                     .expect("every lane's controller runs in lanes"),
                 env: EnvLanes::new(simd, &terms).expect("lanes of the same shape"),
+                limits: LimitLanes::new(
+                    simd,
+                    std::array::from_fn(|j| (pick(j).limits, pick(j).slot_length)),
+                ),
             }));
         }
         self.vectors.take().expect("just built")
@@ -367,6 +428,7 @@ impl<'t, S: Simd> Batch<'t, S> {
             plant,
             controller,
             env,
+            limits,
         } = vectors;
         self.changed = false;
         let live = self.slots.iter().flatten().next().expect("a live lane");
@@ -414,22 +476,30 @@ impl<'t, S: Simd> Batch<'t, S> {
             });
             let t = lanes(simd, steps.map(|s| step_time(s, h)));
             let trig = (sub == 0).then_some(cmd.trig);
-            let next = plant
-                .rk4(
-                    &st,
-                    trig,
-                    &input,
-                    env,
-                    &mut self.last,
-                    upper,
-                    lower,
-                    t,
-                    splat(simd, h),
-                )
-                .to_states();
+            let next = plant.rk4(
+                &st,
+                trig,
+                &input,
+                env,
+                &mut self.last,
+                upper,
+                lower,
+                t,
+                splat(simd, h),
+            );
+            let admitted = limits.admits(&next);
+            let next = next.to_states();
             for (j, slot) in self.slots.iter_mut().enumerate() {
                 let Some(lane) = slot else { continue };
-                if running[j] && !lane.after_step(next[j], &inputs[j], steps[j], &mut period[j]) {
+                if running[j]
+                    && !lane.after_step(
+                        next[j],
+                        is_set(admitted, j),
+                        &inputs[j],
+                        steps[j],
+                        &mut period[j],
+                    )
+                {
                     running[j] = false;
                 }
             }
@@ -588,5 +658,87 @@ impl Tally {
     /// The sum.
     pub fn total(&self) -> Counts {
         *self.0.lock().unwrap_or_else(|e| e.into_inner())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The lanes' divergence check is `Limits::admits`, lane by lane, in every instruction set:
+    /// at the limits, just beyond them, and for NaN and infinities in each state.
+    #[test]
+    fn the_lanes_admit_exactly_the_states_limits_admit() {
+        struct Op;
+        impl OnLanes for Op {
+            type Output = ();
+            fn run<S: Simd>(self, simd: S) {
+                check(simd);
+            }
+        }
+        Isa::Best.run(Op);
+        Isa::Baseline.run(Op);
+    }
+
+    fn check<S: Simd>(simd: S) {
+        let tight = Limits {
+            position: 10.0,
+            speed: 1.0,
+            pitch_rate: 0.5,
+            slot_lengths: 2.0,
+            slot_speed: 0.3,
+            force: 4.0,
+        };
+        let of = [
+            (Limits::default(), 0.2),
+            (tight, 0.2),
+            (tight, 0.3),
+            (
+                Limits {
+                    force: f64::INFINITY,
+                    ..tight
+                },
+                0.1,
+            ),
+        ];
+        let limits = LimitLanes::new(simd, of);
+        let base = State {
+            x: 1.0,
+            y: -2.0,
+            theta: 0.3,
+            u: 0.5,
+            v: -0.1,
+            r: 0.05,
+            s: 0.01,
+            s_dot: 0.02,
+            w1: 1.5,
+        };
+        let mut states = vec![base];
+        let specials = [f64::NAN, f64::INFINITY, f64::NEG_INFINITY, 0.0, -0.0];
+        for i in 0..State::LEN {
+            for v in specials
+                .into_iter()
+                .chain([10.0, 1.0, 0.5, 0.4, 0.6, 0.3, 4.0, 1e6, 1e7])
+            {
+                for x in [v, -v, v.next_up(), v.next_down()] {
+                    let mut a = base.to_array();
+                    a[i] = x;
+                    states.push(State::from_array(a));
+                }
+            }
+        }
+        for chunk in states.chunks(LANES) {
+            let four: [State; LANES] = std::array::from_fn(|j| chunk[j % chunk.len()]);
+            let got = limits.admits(&StateLanes::from_states(simd, &four));
+            for j in 0..LANES {
+                let (l, slot) = of[j];
+                assert_eq!(
+                    is_set(got, j),
+                    l.admits(&four[j], slot),
+                    "{:?} in lane {j}",
+                    four[j]
+                );
+            }
+        }
     }
 }

@@ -60,6 +60,8 @@ pub use env::{EnvLanes, MAX_TERMS};
 pub use paper::{EnvCache, InputLanes, PaperLanes};
 
 pub use fearless_simd::Simd;
+/// The traits of `fearless_simd`'s vectors (their methods), for code on lanes elsewhere.
+pub use fearless_simd::prelude;
 use fearless_simd::prelude::*;
 
 use crate::{Model, RefSample, State};
