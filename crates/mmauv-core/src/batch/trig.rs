@@ -334,7 +334,7 @@ pub fn sine_terms(isa: Isa, omega: &[f64], phase: &[f64], t: f64, out: &mut [f64
         }
     }
     debug_assert!(omega.len() == phase.len() && omega.len() == out.len());
-    debug_assert!(omega.len() % LANES == 0);
+    debug_assert!(omega.len().is_multiple_of(LANES));
     isa.run(Op {
         omega,
         phase,
