@@ -224,7 +224,10 @@ fn scaled(a: f64, d: usize) -> Option<u64> {
     // Dekker's error-free product: a p = x + e exactly.
     let ((ah, al), (ph, pl)) = (split(a), split(p));
     let e = ((ah * ph - x) + ah * pl + al * ph) + al * pl;
-    let f = x.floor();
+    // floor(x) for 0 <= x < 2^52, without `f64::floor`'s library call on the x86-64 baseline.
+    #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+    let whole = x as u64;
+    let f = whole as f64;
     // g - 1/2 is exact where it matters (g >= 1/4, or x >= 1 whose fraction is a multiple
     // of its ulp >= 2^-52); below 1/4 the sum is plainly under a half.
     let g = x - f;
@@ -234,9 +237,9 @@ fn scaled(a: f64, d: usize) -> Option<u64> {
     } else if half < -e {
         false
     } else {
-        (f as u64) % 2 == 1
+        whole % 2 == 1
     };
-    Some(f as u64 + up as u64)
+    Some(whole + u64::from(up))
 }
 
 /// Appends the number `n 10^-d` (negative when `negative` and not 0), trailing zeros removed.
@@ -252,25 +255,19 @@ fn push_fixed(out: &mut String, negative: bool, mut n: u64, mut d: usize) {
     if negative {
         out.push('-');
     }
-    let mut digits = [0u8; 20];
-    let mut k = digits.len();
-    while n > 0 {
-        k -= 1;
-        digits[k] = b'0' + (n % 10) as u8;
-        n /= 10;
-    }
-    let digits = &digits[k..];
+    let mut buf = itoa::Buffer::new();
+    let digits = buf.format(n);
     if d == 0 {
-        out.extend(digits.iter().map(|&c| c as char));
+        out.push_str(digits);
     } else if digits.len() > d {
         let (int, frac) = digits.split_at(digits.len() - d);
-        out.extend(int.iter().map(|&c| c as char));
+        out.push_str(int);
         out.push('.');
-        out.extend(frac.iter().map(|&c| c as char));
+        out.push_str(frac);
     } else {
         out.push_str("0.");
         out.extend(std::iter::repeat_n('0', d - digits.len()));
-        out.extend(digits.iter().map(|&c| c as char));
+        out.push_str(digits);
     }
 }
 
