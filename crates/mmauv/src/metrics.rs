@@ -17,19 +17,30 @@ struct ErrorStats {
     sum_ex2: f64,
     sum_ey2: f64,
     /// Body-frame errors.
-    max_e1: Option<f64>,
-    max_e2: Option<f64>,
+    max_e1: f64,
+    max_e2: f64,
+}
+
+/// `*max = max.max(x)` for a running maximum of magnitudes: `*max` starts at `+0.0` and is never
+/// NaN, and `x` is `+0.0` or more, or NaN (which `f64::max` ignores). For such values the
+/// comparison gives `f64::max`'s result, in one `maxsd`, without its NaN fix-up.
+#[inline(always)]
+fn raise(max: &mut f64, x: f64) {
+    if x > *max {
+        *max = x;
+    }
 }
 
 impl ErrorStats {
+    #[inline(always)]
     fn add(&mut self, ex: f64, ey: f64, [e1, e2]: [f64; 2]) {
         self.n += 1;
-        self.max_ex = self.max_ex.max(ex.abs());
-        self.max_ey = self.max_ey.max(ey.abs());
+        raise(&mut self.max_ex, ex.abs());
+        raise(&mut self.max_ey, ey.abs());
         self.sum_ex2 += ex * ex;
         self.sum_ey2 += ey * ey;
-        self.max_e1 = Some(self.max_e1.unwrap_or(0.0).max(e1.abs()));
-        self.max_e2 = Some(self.max_e2.unwrap_or(0.0).max(e2.abs()));
+        raise(&mut self.max_e1, e1.abs());
+        raise(&mut self.max_e2, e2.abs());
     }
 
     fn some(&self, x: f64) -> Option<f64> {
@@ -133,14 +144,14 @@ impl Metrics {
             max_abs_ey: a.some(a.max_ey),
             rms_ex: a.rms(a.sum_ex2),
             rms_ey: a.rms(a.sum_ey2),
-            max_abs_e1: a.max_e1,
-            max_abs_e2: a.max_e2,
+            max_abs_e1: a.some(a.max_e1),
+            max_abs_e2: a.some(a.max_e2),
             max_abs_ex_settled: s.some(s.max_ex),
             max_abs_ey_settled: s.some(s.max_ey),
             rms_ex_settled: s.rms(s.sum_ex2),
             rms_ey_settled: s.rms(s.sum_ey2),
-            max_abs_e1_settled: s.max_e1,
-            max_abs_e2_settled: s.max_e2,
+            max_abs_e1_settled: s.some(s.max_e1),
+            max_abs_e2_settled: s.some(s.max_e2),
             final_ex: finite(self.last_error[0]),
             final_ey: finite(self.last_error[1]),
             t_converged: if outcome.divergence.is_some() {
@@ -190,8 +201,8 @@ impl Recorder for Metrics {
             self.converged_since = None;
         }
         self.samples += 1;
-        self.max_s = self.max_s.max(sample.state.s.abs());
-        self.max_w1 = self.max_w1.max(sample.state.w1.abs());
+        raise(&mut self.max_s, sample.state.s.abs());
+        raise(&mut self.max_w1, sample.state.w1.abs());
         if sample.applied.w1c != sample.command.w1c {
             self.w1c_saturated += 1;
         }
@@ -431,6 +442,31 @@ impl Summary {
 
 #[cfg(test)]
 mod tests {
+    /// `raise` is `f64::max` bit for bit on running maxima of magnitudes (the only use).
+    #[test]
+    fn raise_is_f64_max_on_magnitudes() {
+        let values = [
+            0.0,
+            f64::MIN_POSITIVE / 4.0,
+            f64::MIN_POSITIVE,
+            1e-300,
+            0.1,
+            1.0,
+            1.0 + f64::EPSILON,
+            3.5e7,
+            f64::MAX,
+            f64::INFINITY,
+            f64::NAN,
+        ];
+        for &m in values.iter().filter(|m| !m.is_nan()) {
+            for &x in &values {
+                let mut r = m;
+                raise(&mut r, x);
+                assert_eq!(r.to_bits(), m.max(x).to_bits(), "max({m:e}, {x:e})");
+            }
+        }
+    }
+
     use super::*;
     use mmauv_core::{Command, PlantInput, RefSample, SlotContact, State};
 
