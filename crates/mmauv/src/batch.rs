@@ -433,8 +433,8 @@ impl<'t, S: Simd> Batch<'t, S> {
         self.changed = false;
         let live = self.slots.iter().flatten().next().expect("a live lane");
         let (substeps, h) = (live.substeps, live.h);
-        let mut st = StateLanes::from_states(simd, &self.states());
-        let cmd = controller.command(&st, &RefLanes::from_samples(simd, &self.references()));
+        let mut st = StateLanes::from_states(simd, self.states());
+        let cmd = controller.command(&st, &RefLanes::from_samples(simd, self.references()));
         let commands = commands(&cmd);
         let mut inputs = [PlantInput::default(); LANES];
         for (j, slot) in self.slots.iter_mut().enumerate() {
@@ -462,7 +462,7 @@ impl<'t, S: Simd> Batch<'t, S> {
         for sub in 0..substeps {
             // The first step starts from the states the controller saw (and their trig).
             if sub > 0 {
-                st = StateLanes::from_states(simd, &self.states());
+                st = StateLanes::from_states(simd, self.states());
             }
             let contact = |c: SlotContact| {
                 mask(
@@ -518,26 +518,23 @@ impl<'t, S: Simd> Batch<'t, S> {
         }
     }
 
+    /// The lanes in the slots (a live one in an empty slot); at least one slot holds a run.
+    #[inline(always)]
+    fn live_lanes(&self) -> [&Lane<'t>; LANES] {
+        let live = self.slots.iter().flatten().next().expect("a live lane");
+        std::array::from_fn(|j| self.slots[j].as_ref().unwrap_or(live))
+    }
+
     /// The states in the slots (a live lane's in an empty one).
-    fn states(&self) -> [State; LANES] {
-        let live = self
-            .slots
-            .iter()
-            .flatten()
-            .next()
-            .map_or(State::default(), |l| l.state);
-        std::array::from_fn(|j| self.slots[j].as_ref().map_or(live, |l| l.state))
+    #[inline(always)]
+    fn states(&self) -> [&State; LANES] {
+        self.live_lanes().map(|l| &l.state)
     }
 
     /// The references in the slots (a live lane's in an empty one).
-    fn references(&self) -> [RefSample; LANES] {
-        let live = self
-            .slots
-            .iter()
-            .flatten()
-            .next()
-            .map_or(RefSample::default(), |l| l.current);
-        std::array::from_fn(|j| self.slots[j].as_ref().map_or(live, |l| l.current))
+    #[inline(always)]
+    fn references(&self) -> [&RefSample; LANES] {
+        self.live_lanes().map(|l| &l.current)
     }
 }
 
@@ -729,7 +726,7 @@ mod tests {
         }
         for chunk in states.chunks(LANES) {
             let four: [State; LANES] = std::array::from_fn(|j| chunk[j % chunk.len()]);
-            let got = limits.admits(&StateLanes::from_states(simd, &four));
+            let got = limits.admits(&StateLanes::from_states(simd, four.each_ref()));
             for j in 0..LANES {
                 let (l, slot) = of[j];
                 assert_eq!(

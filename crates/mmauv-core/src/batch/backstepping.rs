@@ -237,8 +237,8 @@ mod tests {
             });
             let refs = times.map(|t| reference.sample(t));
             let out = lanes.command(
-                &StateLanes::from_states(simd, &states),
-                &RefLanes::from_samples(simd, &refs),
+                &StateLanes::from_states(simd, states.each_ref()),
+                &RefLanes::from_samples(simd, refs.each_ref()),
             );
             for j in 0..4 {
                 let mut c = controllers[j];

@@ -185,10 +185,10 @@ pub struct StateLanes<S: Simd> {
 }
 
 impl<S: Simd> StateLanes<S> {
-    /// The states of four runs.
+    /// The states of four runs (read where they are: no copy of them is made).
     #[inline(always)]
-    pub fn from_states(simd: S, states: &[State; LANES]) -> Self {
-        let field = |f: fn(&State) -> f64| lanes(simd, core::array::from_fn(|j| f(&states[j])));
+    pub fn from_states(simd: S, states: [&State; LANES]) -> Self {
+        let field = |f: fn(&State) -> f64| lanes(simd, states.map(f));
         StateLanes {
             x: field(|s| s.x),
             y: field(|s| s.y),
@@ -305,10 +305,10 @@ pub struct RefLanes<S: Simd> {
 }
 
 impl<S: Simd> RefLanes<S> {
-    /// The references of four runs.
+    /// The references of four runs (read where they are).
     #[inline(always)]
-    pub fn from_samples(simd: S, r: &[RefSample; LANES]) -> Self {
-        let f = |g: fn(&RefSample) -> f64| lanes(simd, core::array::from_fn(|j| g(&r[j])));
+    pub fn from_samples(simd: S, r: [&RefSample; LANES]) -> Self {
+        let f = |g: fn(&RefSample) -> f64| lanes(simd, r.map(g));
         RefLanes {
             q: [f(|r| r.q[0]), f(|r| r.q[1])],
             q_dot: [f(|r| r.q_dot[0]), f(|r| r.q_dot[1])],

@@ -258,7 +258,7 @@ mod tests {
         )
         .unwrap();
         let mask = |c: SlotContact| super::super::mask(simd, contacts.map(|x| x == c));
-        let st = StateLanes::from_states(simd, &states);
+        let st = StateLanes::from_states(simd, states.each_ref());
         let input = InputLanes {
             thrust: super::super::lanes(simd, inputs.map(|i| i.thrust)),
             w1c: super::super::lanes(simd, inputs.map(|i| i.w1c)),

@@ -54,6 +54,8 @@ pub fn envelope_times(duration: f64) -> Vec<f64> {
 pub struct EnvelopeRecorder<'a> {
     times: &'a [f64],
     next: usize,
+    /// When the next time is due: `times[next] - 1e-6`, or infinity after the last.
+    due: f64,
     /// `2 * times.len()` bins; [`MISSING`] where the run ended before the time.
     pub bins: Vec<u16>,
 }
@@ -64,21 +66,29 @@ impl<'a> EnvelopeRecorder<'a> {
         EnvelopeRecorder {
             times,
             next: 0,
+            due: due(times, 0),
             bins: vec![MISSING; 2 * times.len()],
         }
     }
+}
+
+/// When time `next` of `times` is due (to within a microsecond), infinity past the last.
+fn due(times: &[f64], next: usize) -> f64 {
+    times.get(next).map_or(f64::INFINITY, |t| t - 1e-6)
 }
 
 impl Recorder for EnvelopeRecorder<'_> {
     #[inline(always)]
     fn record(&mut self, sample: &Sample) {
         // The first sample at or after each envelope time (to within a microsecond).
-        while self.next < self.times.len() && sample.t >= self.times[self.next] - 1e-6 {
+        // One comparison per sample (`t >= due` is false for a NaN `t`, as before).
+        while sample.t >= self.due && self.next < self.times.len() {
             let [ex, ey] = sample.inertial_error();
             let n = self.times.len();
             self.bins[self.next] = bin(ex);
             self.bins[n + self.next] = bin(ey);
             self.next += 1;
+            self.due = due(self.times, self.next);
         }
     }
 }
