@@ -382,24 +382,17 @@ impl<'t, S: Simd> Batch<'t, S> {
         let simd = self.simd;
         if self.vectors.is_none() {
             self.last = EnvCache::new(simd);
-            let live = self.slots.iter().flatten().next().expect("a live lane");
-            let pick = |j: usize| self.slots[j].as_ref().unwrap_or(live);
-            let models = std::array::from_fn(|j| pick(j).model);
-            let controllers = std::array::from_fn(|j| pick(j).controller);
-            let terms: [[&[DisturbanceTerm]; 3]; LANES] = std::array::from_fn(|j| {
-                let t = &pick(j).terms;
-                [&t[0][..], &t[1][..], &t[2][..]]
-            });
-            self.vectors = Some(Box::new(Vectors {
-                plant: PaperLanes::new(simd, &models),
-                controller: BacksteppingLanes::new(simd, &controllers)
+            let lanes = self.live_lanes();
+            let terms: [[&[DisturbanceTerm]; 3]; LANES] =
+                lanes.map(|l| [&l.terms[0][..], &l.terms[1][..], &l.terms[2][..]]);
+            let vectors = Vectors {
+                plant: PaperLanes::new(simd, &lanes.map(|l| l.model)),
+                controller: BacksteppingLanes::new(simd, &lanes.map(|l| l.controller))
                     .expect("every lane's controller runs in lanes"),
                 env: EnvLanes::new(simd, &terms).expect("lanes of the same shape"),
-                limits: LimitLanes::new(
-                    simd,
-                    std::array::from_fn(|j| (pick(j).limits, pick(j).slot_length)),
-                ),
-            }));
+                limits: LimitLanes::new(simd, lanes.map(|l| (l.limits, l.slot_length))),
+            };
+            self.vectors = Some(Box::new(vectors));
         }
         self.vectors.take().expect("just built")
     }
