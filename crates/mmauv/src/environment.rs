@@ -44,10 +44,11 @@ impl Sines {
     fn push(&mut self, omega: f64, phase: f64) -> usize {
         let k = self.len;
         self.len += 1;
+        // The padding dropped, the term added, and the padding made again of copies of it.
+        let padded = self.len.next_multiple_of(LANES);
         self.omega.truncate(k);
-        self.phase.truncate(k);
-        let padded = k + 1 + (LANES - (k + 1) % LANES) % LANES;
         self.omega.resize(padded, omega);
+        self.phase.truncate(k);
         self.phase.resize(padded, phase);
         self.values.get_mut().resize(padded, 0.0);
         k
