@@ -27,7 +27,9 @@
 //!    slot mode); then, lane by lane, the rest of [`mmauv_core::Plant::step`] given that first
 //!    RK4 step ([`mmauv_core::Plant::step_from`], the scalar code: the impact located when the
 //!    step would carry the mass past an end of its slot, a mass resting at an end held or
-//!    released), and the state checked for divergence ([`Limits::admits`]);
+//!    released), and the state checked for divergence ([`Limits::admits`]: in lanes on the
+//!    RK4 step's end state, which is the lane's state unless the step met an end of the slot,
+//!    where the scalar check runs);
 //! 4. lane by lane, the next sample's reference (scalar: any trajectory kind).
 //!
 //! Everything a lane computes is the scalar path's arithmetic in the scalar path's order (see
