@@ -47,11 +47,6 @@ impl<S: Simd> PaperLanes<S> {
         }
     }
 
-    /// `l/2` of each lane's slot, m.
-    pub fn half_slot(&self) -> F<S> {
-        self.model.half_slot
-    }
-
     /// [`crate::PaperModel`]'s derivative in every lane, in still water, with the disturbance
     /// `tau` and each lane's slot mode (`upper`, `lower`: the lanes resting at that end).
     #[inline(always)]
@@ -63,12 +58,12 @@ impl<S: Simd> PaperLanes<S> {
         upper: M<S>,
         lower: M<S>,
     ) -> StateLanes<S> {
-        self.derivative_at(st, sin_cos(st.theta), input, tau, upper, lower)
+        self.derivative_with_trig(st, sin_cos(st.theta), input, tau, upper, lower)
     }
 
     /// [`PaperLanes::derivative`] with `(sin(theta), cos(theta))` of the lanes given.
     #[inline(always)]
-    fn derivative_at(
+    fn derivative_with_trig(
         &self,
         st: &StateLanes<S>,
         (sn, cs): (F<S>, F<S>),
@@ -151,7 +146,7 @@ impl<S: Simd> PaperLanes<S> {
         } else {
             env.tau(t)
         };
-        let k1 = self.derivative_at(st, trig, input, &tau_start, upper, lower);
+        let k1 = self.derivative_with_trig(st, trig, input, &tau_start, upper, lower);
         let tau_mid = env.tau(t + half);
         let k2 = self.derivative(&st.axpy(half, &k1), input, &tau_mid, upper, lower);
         let k3 = self.derivative(&st.axpy(half, &k2), input, &tau_mid, upper, lower);

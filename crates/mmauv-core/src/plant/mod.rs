@@ -35,7 +35,7 @@ pub use paper::PaperModel;
 pub use rigid_body::RigidBody;
 
 use crate::control::Command;
-use crate::rk4::{rk4, rk4_from};
+use crate::rk4::rk4_from;
 use crate::{EnvSample, Environment, PitchTrig, State, ThrusterLimits};
 
 /// The inputs held over a step (zero-order hold, `docs/model.md` §7).
@@ -212,9 +212,8 @@ impl<D: Dynamics> Plant<D> {
             .to_array()
     }
 
-    /// One RK4 step of length `h` from time `t` in a fixed contact mode, ignoring the stops;
-    /// its first stage given when `k1` is (from [`Plant::first_stage`] at the same `st`,
-    /// `contact` and `t`).
+    /// One RK4 step of length `h` from time `t` in a fixed contact mode, ignoring the stops,
+    /// from its first stage `k1` ([`Plant::first_stage`] at the same `st`, `contact` and `t`).
     #[inline(always)]
     #[allow(clippy::too_many_arguments)] // the step's context and the stage
     fn rk4_step<E: Environment>(
@@ -225,7 +224,7 @@ impl<D: Dynamics> Plant<D> {
         env: &E,
         t: f64,
         h: f64,
-        k1: Option<&[f64; 9]>,
+        k1: &[f64; 9],
     ) -> State {
         // Stages 2 and 3 share the time `t + h/2`: the environment is sampled once for both
         // (3 samples per step instead of 4; the same values, since a sample depends on the
@@ -249,11 +248,7 @@ impl<D: Dynamics> Plant<D> {
                     .to_array()
             },
         );
-        let x = st.to_array();
-        State::from_array(match k1 {
-            None => rk4(f, t, &x, h),
-            Some(k1) => rk4_from(f, t, &x, h, k1),
-        })
+        State::from_array(rk4_from(f, t, &st.to_array(), h, k1))
     }
 
     /// Advances `st` from `t` by `h` with `input` held, handling the end stops; `contact`
@@ -289,7 +284,7 @@ impl<D: Dynamics> Plant<D> {
             None => SlotContact::Free,
         };
         let k1 = self.first_stage(st, trig, mode, input, env, t);
-        let first = self.rk4_step(st, mode, input, env, t, h, Some(&k1));
+        let first = self.rk4_step(st, mode, input, env, t, h, &k1);
         self.step_from(st, contact, input, env, t, h, first)
     }
 
@@ -385,12 +380,18 @@ impl<D: Dynamics> Plant<D> {
     ) {
         let half = self.dynamics.half_slot();
         let (mut t0, mut remaining) = (t, h);
+        // The first RK4 stage of every step from `(t0, st)`: the search's trial steps and, after
+        // an impact, the rest of the step share it.
+        let stage = |st: &State, contact, t0| {
+            self.first_stage(st, &PitchTrig::of(st.theta), contact, input, env, t0)
+        };
+        let mut k1 = stage(st, *contact, t0);
         for event in 0..MAX_EVENTS_PER_STEP {
             let (tau, reached) =
-                self.locate_impact(st, *contact, side, next.s, input, env, t0, remaining);
+                self.locate_impact(st, *contact, side, next.s, input, env, (t0, remaining), &k1);
             // (A mass that crosses to the other end left its own end at once: no time at a stop.)
             let mut hit =
-                reached.unwrap_or_else(|| self.rk4_step(st, *contact, input, env, t0, tau, None));
+                reached.unwrap_or_else(|| self.rk4_step(st, *contact, input, env, t0, tau, &k1));
             report.contacts += 1;
             let e = if report.contacts > EndStops::MAX_BOUNCES {
                 0.0
@@ -415,7 +416,8 @@ impl<D: Dynamics> Plant<D> {
             if remaining <= 0.0 || event + 1 == MAX_EVENTS_PER_STEP {
                 break;
             }
-            next = self.rk4_step(st, *contact, input, env, t0, remaining, None);
+            k1 = stage(st, *contact, t0);
+            next = self.rk4_step(st, *contact, input, env, t0, remaining, &k1);
             match self.crossing(*contact, &next) {
                 Some(s) => side = s,
                 None => return Self::settle(st, contact, next, remaining, report),
@@ -430,7 +432,8 @@ impl<D: Dynamics> Plant<D> {
 
     /// The time `tau` in `[0, h]` after which the RK4 solution from `st` in slot mode `contact`
     /// reaches the end `side * l/2` (`s_end` is `s` after the whole step, beyond that end), with
-    /// the RK4 step of length `tau` when the search computed it (its last evaluation).
+    /// the RK4 step of length `tau` when the search computed it (its last evaluation). `k1` is
+    /// the first RK4 stage from `(t, st)`, the same for every trial step.
     #[allow(clippy::too_many_arguments)] // the step's full context; a struct would only rename it
     fn locate_impact<E: Environment>(
         &self,
@@ -440,8 +443,8 @@ impl<D: Dynamics> Plant<D> {
         s_end: f64,
         input: &PlantInput,
         env: &E,
-        t: f64,
-        h: f64,
+        (t, h): (f64, f64),
+        k1: &[f64; 9],
     ) -> (f64, Option<State>) {
         let half = self.dynamics.half_slot();
         let (mut a, mut fa) = (0.0, side * st.s - half);
@@ -452,11 +455,9 @@ impl<D: Dynamics> Plant<D> {
         let mut c = b;
         let mut at_c = None;
         let mut last = 0i8;
-        // Every trial step starts from `(t, st)`: its first stage is computed once.
-        let k1 = self.first_stage(st, &PitchTrig::of(st.theta), contact, input, env, t);
         for _ in 0..IMPACT_MAX_ITER {
             c = (a * fb - b * fa) / (fb - fa);
-            let reached = self.rk4_step(st, contact, input, env, t, c, Some(&k1));
+            let reached = self.rk4_step(st, contact, input, env, t, c, k1);
             at_c = Some(reached);
             let fc = side * reached.s - half;
             if fc.abs() <= IMPACT_TOL {
