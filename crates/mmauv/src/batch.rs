@@ -557,36 +557,26 @@ pub struct Counts {
     pub scalar: u64,
 }
 
-/// Runs the queue's runs in one worker, in SIMD lanes of instruction set `isa`: `next` gives
-/// the next run index (`None`: no more, or stop), `prepare` its values and scenario, `scalar`
-/// runs one on the scalar path, and `done` takes each finished record.
-pub fn work(
-    isa: Isa,
-    timing: Timing,
-    times: &[f64],
-    next: &mut dyn FnMut() -> Option<u64>,
-    prepare: &dyn Fn(u64) -> (Vec<serde_json::Value>, Result<Scenario, String>),
-    scalar: &dyn Fn(u64, Vec<serde_json::Value>, Result<Scenario, String>) -> RunRecord,
-    done: &mut dyn FnMut(RunRecord),
-) -> Counts {
-    isa.run(Worker {
-        timing,
-        times,
-        next,
-        prepare,
-        scalar,
-        done,
-    })
+/// One worker's part of a campaign, for [`work`].
+pub struct Worker<'a> {
+    /// The step and period every lane shares.
+    pub timing: Timing,
+    /// The envelope's times.
+    pub times: &'a [f64],
+    /// The next run index (`None`: no more, or stop).
+    pub next: &'a mut dyn FnMut() -> Option<u64>,
+    /// Run `i`'s drawn values and scenario.
+    pub prepare: &'a dyn Fn(u64) -> (Vec<serde_json::Value>, Result<Scenario, String>),
+    /// Runs one on the scalar path.
+    pub scalar: &'a dyn Fn(u64, Vec<serde_json::Value>, Result<Scenario, String>) -> RunRecord,
+    /// Takes each finished record.
+    pub done: &'a mut dyn FnMut(RunRecord),
 }
 
-/// [`work`]'s arguments, for [`Isa::run`].
-struct Worker<'a> {
-    timing: Timing,
-    times: &'a [f64],
-    next: &'a mut dyn FnMut() -> Option<u64>,
-    prepare: &'a dyn Fn(u64) -> (Vec<serde_json::Value>, Result<Scenario, String>),
-    scalar: &'a dyn Fn(u64, Vec<serde_json::Value>, Result<Scenario, String>) -> RunRecord,
-    done: &'a mut dyn FnMut(RunRecord),
+/// Runs the queue's runs in one worker, in SIMD lanes of instruction set `isa`, the runs the
+/// lanes cannot compute on the scalar path.
+pub fn work(isa: Isa, worker: Worker<'_>) -> Counts {
+    isa.run(worker)
 }
 
 impl OnLanes for Worker<'_> {

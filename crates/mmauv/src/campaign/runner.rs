@@ -200,12 +200,14 @@ pub(crate) fn for_each_run(
                 };
                 let counts = batch::work(
                     isa,
-                    batch::Timing::of(&c.base),
-                    times,
-                    &mut next,
-                    &|i| c.prepare(i),
-                    &scalar,
-                    &mut |record| emit(record),
+                    batch::Worker {
+                        timing: batch::Timing::of(&c.base),
+                        times,
+                        next: &mut next,
+                        prepare: &|i| c.prepare(i),
+                        scalar: &scalar,
+                        done: &mut |record| emit(record),
+                    },
                 );
                 tally.add(counts);
             });
