@@ -30,7 +30,8 @@
 //!    released), and the state checked for divergence ([`Limits::admits`]: in lanes on the
 //!    RK4 step's end state, which is the lane's state unless the step met an end of the slot,
 //!    where the scalar check runs);
-//! 4. lane by lane, the next sample's reference (scalar: any trajectory kind).
+//! 4. the next sample's reference: in lanes when every lane's is the paper's
+//!    ([`PaperDiveLanes`]), else lane by lane (any trajectory kind).
 //!
 //! Everything a lane computes is the scalar path's arithmetic in the scalar path's order (see
 //! [`mmauv_core::batch`]), and the bookkeeping around it (times as `index * h`, the end-stop
@@ -42,8 +43,9 @@ use std::sync::Mutex;
 use mmauv_core::batch::prelude::*;
 use mmauv_core::batch::{
     BacksteppingLanes, CommandLanes, EnvCache, EnvLanes, F, InputLanes, Isa, LANES, M, MAX_TERMS,
-    OnLanes, PaperLanes, RefLanes, Simd, StateLanes, is_set, lanes, mask, splat,
+    OnLanes, PaperDiveLanes, PaperLanes, RefLanes, Simd, StateLanes, is_set, lanes, mask, splat,
 };
+use mmauv_core::reference::PaperDive;
 use mmauv_core::{
     Backstepping, Command, DisturbanceTerm, Model, Offset, PaperModel, Plant, PlantInput,
     RefSample, Reference, SlotContact, State,
@@ -88,6 +90,8 @@ pub struct Lane<'t> {
     plant: Plant<PaperModel>,
     env: ScenarioEnvironment,
     reference: Box<dyn Reference + Send>,
+    /// The reference, when the lanes can sample it.
+    dive: Option<PaperDive>,
     recorders: (Metrics, EnvelopeRecorder<'t>),
     limits: Limits,
     slot_length: f64,
@@ -135,6 +139,7 @@ impl<'t> Lane<'t> {
             plant: plants::plant(s, dynamics),
             env: ScenarioEnvironment::new(s),
             reference,
+            dive: s.trajectory.lanes_reference(),
             recorders: (Metrics::new(s), EnvelopeRecorder::new(times)),
             limits: Limits::default(),
             slot_length: 2.0 * dynamics.model.half_slot(),
@@ -284,6 +289,8 @@ struct Vectors<S: Simd> {
     controller: BacksteppingLanes<S>,
     env: EnvLanes<S>,
     limits: LimitLanes<S>,
+    /// The lanes' reference, when every lane's is the paper's (else sampled lane by lane).
+    reference: Option<PaperDiveLanes<S>>,
 }
 
 /// The [`Limits`] of four lanes, each with its slot's bound on `|s|`.
@@ -393,6 +400,11 @@ impl<'t, S: Simd> Batch<'t, S> {
                     .expect("every lane's controller runs in lanes"),
                 env: EnvLanes::new(simd, &terms).expect("lanes of the same shape"),
                 limits: LimitLanes::new(simd, lanes.map(|l| (l.limits, l.slot_length))),
+                reference: lanes
+                    .iter()
+                    .map(|l| l.dive)
+                    .collect::<Option<Vec<_>>>()
+                    .map(|d| PaperDiveLanes::new(simd, &std::array::from_fn(|j| d[j]))),
             };
             self.vectors = Some(Box::new(vectors));
         }
@@ -424,6 +436,7 @@ impl<'t, S: Simd> Batch<'t, S> {
             controller,
             env,
             limits,
+            reference,
         } = vectors;
         self.changed = false;
         let live = self.slots.iter().flatten().next().expect("a live lane");
@@ -509,7 +522,20 @@ impl<'t, S: Simd> Batch<'t, S> {
                 continue;
             }
             lane.k += 1;
-            lane.current = lane.reference.sample(lane.time());
+            if reference.is_none() {
+                lane.current = lane.reference.sample(lane.time());
+            }
+        }
+        if let Some(reference) = reference
+            && !self.is_empty()
+        {
+            let t = lanes(simd, self.live_lanes().map(Lane::time));
+            let samples = reference.sample(t).to_samples();
+            for (slot, sample) in self.slots.iter_mut().zip(samples) {
+                if let Some(lane) = slot {
+                    lane.current = sample;
+                }
+            }
         }
     }
 

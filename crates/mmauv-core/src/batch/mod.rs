@@ -17,7 +17,9 @@
 //! - [`EnvLanes`]: a disturbance made of constant and sine terms ([`crate::DisturbanceTerm`]), in
 //!   still water, each lane with its own values;
 //! - [`BacksteppingLanes`]: [`crate::Backstepping`] with the analytic `alpha_dot` on the paper's
-//!   point-mass law ([`crate::ServoLaw::Paper`]), for four controllers.
+//!   point-mass law ([`crate::ServoLaw::Paper`]), for four controllers;
+//! - [`PaperDiveLanes`]: the paper's desired trajectory ([`crate::reference::PaperDive`]) for
+//!   four runs, each at its own time.
 //!
 //! # Bit-identical lanes
 //! Every lane computes exactly what the scalar code computes for its run: the same operations
@@ -30,7 +32,8 @@
 //! What needs the scalar code stays there: the caller (the `mmauv` crate's campaign engine)
 //! finishes each lane's step with [`crate::Plant::step_from`] from the lanes' first RK4 step
 //! (the impact search when the step would carry the mass past an end of its slot), checks each
-//! lane's state for divergence, samples the reference and records the samples lane by lane.
+//! lane's state for divergence, samples any other trajectory and records the samples lane by
+//! lane.
 
 /// Runs the test function `$f::<S>(simd)` in every instruction set [`Isa`] offers on this CPU.
 #[cfg(test)]
@@ -53,11 +56,13 @@ pub(crate) use on_every_isa;
 mod backstepping;
 mod env;
 mod paper;
+mod reference;
 pub mod trig;
 
 pub use backstepping::{BacksteppingLanes, CommandLanes};
 pub use env::{EnvLanes, MAX_TERMS};
 pub use paper::{EnvCache, InputLanes, PaperLanes};
+pub use reference::PaperDiveLanes;
 
 pub use fearless_simd::Simd;
 /// The traits of `fearless_simd`'s vectors (their methods), for code on lanes elsewhere.
@@ -314,6 +319,25 @@ impl<S: Simd> RefLanes<S> {
             q_dot: [f(|r| r.q_dot[0]), f(|r| r.q_dot[1])],
             q_ddot: [f(|r| r.q_ddot[0]), f(|r| r.q_ddot[1])],
         }
+    }
+
+    /// The reference of each run.
+    #[inline(always)]
+    pub fn to_samples(&self) -> [RefSample; LANES] {
+        let [q0, q1, d0, d1, dd0, dd1] = [
+            self.q[0],
+            self.q[1],
+            self.q_dot[0],
+            self.q_dot[1],
+            self.q_ddot[0],
+            self.q_ddot[1],
+        ]
+        .map(<[f64; LANES]>::from);
+        core::array::from_fn(|j| RefSample {
+            q: [q0[j], q1[j]],
+            q_dot: [d0[j], d1[j]],
+            q_ddot: [dd0[j], dd1[j]],
+        })
     }
 }
 

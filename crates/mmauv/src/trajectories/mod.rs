@@ -15,6 +15,7 @@ use std::fmt::Debug;
 use std::sync::Arc;
 
 use mmauv_core::Reference;
+use mmauv_core::reference::PaperDive;
 use toml::Table;
 
 use crate::scenario::reader::{Diagnostics, Section};
@@ -45,6 +46,12 @@ pub trait TrajectorySpec: Debug + Send + Sync + 'static {
     fn write(&self, table: &mut Table);
     /// The reference, ready to sample.
     fn build(&self) -> Box<dyn Reference + Send>;
+    /// The paper's trajectory, when this kind is it: the batched campaign engine
+    /// ([`crate::batch`]) samples it in SIMD lanes; other kinds (`None`, the default) are sampled
+    /// lane by lane.
+    fn lanes_reference(&self) -> Option<PaperDive> {
+        None
+    }
     /// The spec as `Any`, to reach the kind's own type.
     fn as_any(&self) -> &dyn Any;
 }

@@ -87,6 +87,10 @@ impl TrajectorySpec for PaperDive {
         Box::new(*self)
     }
 
+    fn lanes_reference(&self) -> Option<PaperDive> {
+        Some(*self)
+    }
+
     fn as_any(&self) -> &dyn Any {
         self
     }

@@ -9,8 +9,9 @@ use mmauv::campaign::{self, Ended, Engine, Isa, Options, RunRecord, RunStatus};
 
 /// Runs of different lengths (the lanes refill), runs that diverge at once or after a while,
 /// impacts on the end stops with and without restitution, two RK4 steps per control period,
-/// controller gains that differ per lane, and runs the lanes cannot compute: the rigid-body
-/// plant, and the finite-difference `alpha_dot`.
+/// controller gains that differ per lane, dives that start, and end, at different times in
+/// different lanes, and runs the lanes cannot compute: the rigid-body plant, and the
+/// finite-difference `alpha_dot`.
 const MIXED: &str = r#"
 name = "lanes-mixed"
 base = "paper-robustness"
@@ -39,6 +40,12 @@ choice = [0.0, 0.0, 0.5]
 [[vary]]
 key = "initial.r"
 choice = [0.0, 0.0, 0.0, 0.0, 0.0, 120.0, 2.0]
+[[vary]]
+key = "trajectory.t_start"
+choice = [10.0, 300.0, 40.0, 25.0]
+[[vary]]
+key = "trajectory.omega"
+choice = [0.01, 0.1]
 [[vary]]
 key = "vehicle.model"
 choice = ["paper", "paper", "paper", "paper", "rigid-body"]
