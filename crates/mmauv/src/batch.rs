@@ -166,10 +166,10 @@ impl<'t> Lane<'t> {
     }
 
     /// `Simulation::record` of the lane's command at the current sample, `applied` as the
-    /// actuators apply it.
+    /// actuators apply it; `t` is the sample's time stamp (`self.stamps.stamp(self.time())`,
+    /// computed in lanes).
     #[inline(always)]
-    fn record(&mut self, command: &Command, applied: PlantInput, e_q: [f64; 2]) {
-        let t = self.stamps.stamp(self.time());
+    fn record(&mut self, t: f64, command: &Command, applied: PlantInput, e_q: [f64; 2]) {
         self.recorders.record(&Sample {
             t,
             state: self.state,
@@ -440,7 +440,9 @@ impl<'t, S: Simd> Batch<'t, S> {
         } = vectors;
         self.changed = false;
         let live = self.slots.iter().flatten().next().expect("a live lane");
-        let (substeps, h) = (live.substeps, live.h);
+        let (substeps, h, stamps) = (live.substeps, live.h, live.stamps);
+        let stamps = stamps.stamp_lanes(lanes(simd, self.live_lanes().map(Lane::time)));
+        let stamps = <[f64; LANES]>::from(stamps);
         let mut st = StateLanes::from_states(simd, self.states());
         let cmd = controller.command(&st, &RefLanes::from_samples(simd, self.references()));
         let commands = commands(&cmd);
@@ -450,7 +452,7 @@ impl<'t, S: Simd> Batch<'t, S> {
             let e_q = [cmd.e_q[0][j], cmd.e_q[1][j]];
             lane.guarded += u64::from(is_set(cmd.guarded, j));
             let applied = lane.plant.apply(&commands[j]);
-            lane.record(&commands[j], applied, e_q);
+            lane.record(stamps[j], &commands[j], applied, e_q);
             if lane.k >= lane.periods {
                 done(slot.take().expect("a lane").finish());
                 self.changed = true;
