@@ -54,10 +54,10 @@ use mmauv_core::{
 use crate::campaign::RunRecord;
 use crate::campaign::stats::EnvelopeRecorder;
 use crate::environment::ScenarioEnvironment;
-use crate::metrics::Metrics;
+use crate::metrics::{Metrics, MetricsLanes, SampleLanes};
 use crate::plants;
 use crate::scenario::{Scenario, Term};
-use crate::sim::{Divergence, Limits, Outcome, Recorder, Sample, StopStats, TimeStamps, step_time};
+use crate::sim::{Divergence, Limits, Outcome, StopStats, TimeStamps, step_time};
 
 /// The RK4 step and the RK4 steps per control period every lane of a batch shares (a run with
 /// others goes to the scalar path).
@@ -165,22 +165,11 @@ impl<'t> Lane<'t> {
         step_time(self.k * self.substeps, self.h)
     }
 
-    /// `Simulation::record` of the lane's command at the current sample, `applied` as the
-    /// actuators apply it; `t` is the sample's time stamp (`self.stamps.stamp(self.time())`,
-    /// computed in lanes).
+    /// The rest of `Simulation::record` of the current sample, at time stamp `t` with errors
+    /// `x - x_d`, `y - y_d` of `error`, after its [`Metrics`] were recorded in lanes.
     #[inline(always)]
-    fn record(&mut self, t: f64, command: &Command, applied: PlantInput, e_q: [f64; 2]) {
-        self.recorders.record(&Sample {
-            t,
-            state: self.state,
-            reference: self.current,
-            e_q,
-            command: *command,
-            applied,
-            contact: self.contact,
-            contacts: self.stops.contacts,
-            signals: &[],
-        });
+    fn record(&mut self, t: f64, error: impl Fn() -> [f64; 2]) {
+        self.recorders.1.record_error(t, error);
         self.samples += 1;
         self.t_end = t;
     }
@@ -289,8 +278,21 @@ struct Vectors<S: Simd> {
     controller: BacksteppingLanes<S>,
     env: EnvLanes<S>,
     limits: LimitLanes<S>,
+    /// The lanes' metrics, stored back into each lane's before the slots change.
+    metrics: MetricsLanes<S>,
     /// The lanes' reference, when every lane's is the paper's (else sampled lane by lane).
     reference: Option<PaperDiveLanes<S>>,
+}
+
+impl<S: Simd> Vectors<S> {
+    /// Each run's metrics from the lanes back into its own.
+    fn store_metrics(&self, slots: &mut [Option<Lane<'_>>; LANES]) {
+        for (j, slot) in slots.iter_mut().enumerate() {
+            if let Some(lane) = slot {
+                self.metrics.store(j, &mut lane.recorders.0);
+            }
+        }
+    }
 }
 
 /// The [`Limits`] of four lanes, each with its slot's bound on `|s|`.
@@ -382,8 +384,15 @@ impl<'t, S: Simd> Batch<'t, S> {
             return Err(Box::new(lane));
         };
         *free = Some(lane);
-        self.vectors = None;
+        self.release();
         Ok(())
+    }
+
+    /// Drops the vectors, the lanes' metrics stored back first.
+    fn release(&mut self) {
+        if let Some(vectors) = self.vectors.take() {
+            vectors.store_metrics(&mut self.slots);
+        }
     }
 
     /// The vectors of the current slots (rebuilt when a slot changed).
@@ -400,6 +409,7 @@ impl<'t, S: Simd> Batch<'t, S> {
                     .expect("every lane's controller runs in lanes"),
                 env: EnvLanes::new(simd, &terms).expect("lanes of the same shape"),
                 limits: LimitLanes::new(simd, lanes.map(|l| (l.limits, l.slot_length))),
+                metrics: MetricsLanes::new(simd, lanes.map(|l| &l.recorders.0)),
                 reference: lanes
                     .iter()
                     .map(|l| l.dive)
@@ -417,56 +427,79 @@ impl<'t, S: Simd> Batch<'t, S> {
         if self.is_empty() {
             return;
         }
-        let vectors = self.vectors();
+        let mut vectors = self.vectors();
         // The tick compiled for `S` (everything it calls on vectors is inlined into it).
         self.simd.vectorize(
             #[inline(always)]
-            || self.tick_with(&vectors, done),
+            || self.tick_with(&mut vectors, done),
         );
-        if !self.changed {
-            self.vectors = Some(vectors);
+        self.vectors = Some(vectors);
+        if self.changed {
+            self.release();
         }
     }
 
     #[inline(always)]
-    fn tick_with(&mut self, vectors: &Vectors<S>, done: &mut dyn FnMut(RunRecord)) {
+    fn tick_with(&mut self, vectors: &mut Vectors<S>, done: &mut dyn FnMut(RunRecord)) {
         let simd = self.simd;
         let Vectors {
             plant,
             controller,
             env,
             limits,
+            metrics,
             reference,
         } = vectors;
         self.changed = false;
         let live = self.slots.iter().flatten().next().expect("a live lane");
         let (substeps, h, stamps) = (live.substeps, live.h, live.stamps);
         let stamps = stamps.stamp_lanes(lanes(simd, self.live_lanes().map(Lane::time)));
-        let stamps = <[f64; LANES]>::from(stamps);
         let mut st = StateLanes::from_states(simd, self.states());
-        let cmd = controller.command(&st, &RefLanes::from_samples(simd, self.references()));
+        let refs = RefLanes::from_samples(simd, self.references());
+        let cmd = controller.command(&st, &refs);
         let commands = commands(&cmd);
+        let mut applied = [PlantInput::default(); LANES];
+        for (j, slot) in self.slots.iter_mut().enumerate() {
+            if let Some(lane) = slot {
+                lane.guarded += u64::from(is_set(cmd.guarded, j));
+                applied[j] = lane.plant.apply(&commands[j]);
+            }
+        }
+        let input = InputLanes {
+            thrust: lanes(simd, applied.map(|i| i.thrust)),
+            w1c: lanes(simd, applied.map(|i| i.w1c)),
+        };
+        let error = [st.x - refs.q[0], st.y - refs.q[1]];
+        metrics.record(&SampleLanes {
+            t: stamps,
+            error,
+            e_q: cmd.e_q,
+            s: st.s,
+            w1: st.w1,
+            thrust: cmd.thrust,
+            applied_thrust: input.thrust,
+            w1c: cmd.w1c,
+            applied_w1c: input.w1c,
+            demand: cmd.s_raw,
+            s_c: cmd.s_c,
+        });
+        let stamps = <[f64; LANES]>::from(stamps);
+        let error = error.map(<[f64; LANES]>::from);
         let mut inputs = [PlantInput::default(); LANES];
         for (j, slot) in self.slots.iter_mut().enumerate() {
             let Some(lane) = slot else { continue };
-            let e_q = [cmd.e_q[0][j], cmd.e_q[1][j]];
-            lane.guarded += u64::from(is_set(cmd.guarded, j));
-            let applied = lane.plant.apply(&commands[j]);
-            lane.record(stamps[j], &commands[j], applied, e_q);
+            lane.record(stamps[j], || [error[0][j], error[1][j]]);
             if lane.k >= lane.periods {
+                metrics.store(j, &mut lane.recorders.0);
                 done(slot.take().expect("a lane").finish());
                 self.changed = true;
                 continue;
             }
-            inputs[j] = applied;
+            inputs[j] = applied[j];
         }
         if self.is_empty() {
             return;
         }
-        let input = InputLanes {
-            thrust: lanes(simd, inputs.map(|i| i.thrust)),
-            w1c: lanes(simd, inputs.map(|i| i.w1c)),
-        };
         let mut period = [StopStats::default(); LANES];
         let mut running: [bool; LANES] = std::array::from_fn(|j| self.slots[j].is_some());
         for sub in 0..substeps {
@@ -519,6 +552,7 @@ impl<'t, S: Simd> Batch<'t, S> {
             lane.stops.contacts += period[j].contacts;
             lane.stops.time_at_stop += period[j].time_at_stop;
             if !running[j] {
+                metrics.store(j, &mut lane.recorders.0);
                 done(slot.take().expect("a lane").finish());
                 self.changed = true;
                 continue;

@@ -751,7 +751,15 @@ mod tests {
                 }
             }
         }
-        let mut ts = vec![0.0, -0.0, f64::NAN, f64::INFINITY, f64::NEG_INFINITY, 9.0e14, 1e300];
+        let mut ts = vec![
+            0.0,
+            -0.0,
+            f64::NAN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            9.0e14,
+            1e300,
+        ];
         for k in -3000..30_000_i32 {
             ts.push(step_time(k.unsigned_abs() as usize, 0.1) * f64::from(k.signum()));
             let half = (f64::from(k) + 0.5) / 40.0;

@@ -77,19 +77,27 @@ fn due(times: &[f64], next: usize) -> f64 {
     times.get(next).map_or(f64::INFINITY, |t| t - 1e-6)
 }
 
-impl Recorder for EnvelopeRecorder<'_> {
+impl EnvelopeRecorder<'_> {
+    /// Records the sample at time stamp `t` whose errors `x - x_d`, `y - y_d` are `error`.
     #[inline(always)]
-    fn record(&mut self, sample: &Sample) {
+    pub fn record_error(&mut self, t: f64, error: impl Fn() -> [f64; 2]) {
         // The first sample at or after each envelope time (to within a microsecond).
         // One comparison per sample (`t >= due` is false for a NaN `t`, as before).
-        while sample.t >= self.due && self.next < self.times.len() {
-            let [ex, ey] = sample.inertial_error();
+        while t >= self.due && self.next < self.times.len() {
+            let [ex, ey] = error();
             let n = self.times.len();
             self.bins[self.next] = bin(ex);
             self.bins[n + self.next] = bin(ey);
             self.next += 1;
             self.due = due(self.times, self.next);
         }
+    }
+}
+
+impl Recorder for EnvelopeRecorder<'_> {
+    #[inline(always)]
+    fn record(&mut self, sample: &Sample) {
+        self.record_error(sample.t, || sample.inertial_error());
     }
 }
 

@@ -8,6 +8,9 @@ use serde::Serialize;
 use crate::scenario::Scenario;
 use crate::sim::{Outcome, Recorder, Sample};
 
+mod lanes;
+pub use lanes::{MetricsLanes, SampleLanes};
+
 /// Error statistics over a set of samples.
 #[derive(Clone, Copy, Debug, Default)]
 struct ErrorStats {
@@ -207,8 +210,14 @@ impl Recorder for Metrics {
             self.w1c_saturated += 1;
         }
         let f = sample.applied.thrust;
-        self.f_lo = self.f_lo.min(f);
-        self.f_hi = self.f_hi.max(f);
+        // `f64::min` and `f64::max` but for a tie of `+0.0` and `-0.0`, where those may return
+        // either and this keeps the first seen (a NaN is ignored by both).
+        if f < self.f_lo {
+            self.f_lo = f;
+        }
+        if f > self.f_hi {
+            self.f_hi = f;
+        }
         if f != sample.command.thrust {
             self.f_saturated += 1;
         }
