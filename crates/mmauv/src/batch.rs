@@ -20,9 +20,11 @@
 //!
 //! At every control sample of the batch:
 //! 1. the four controllers, in lanes ([`BacksteppingLanes::command`]);
-//! 2. lane by lane, the sample is recorded exactly as [`crate::sim::Simulation::record`] does
-//!    (the same [`Metrics`] and [`EnvelopeRecorder`], the same [`Sample`]), and a run at its
-//!    last sample is finished;
+//! 2. the sample is recorded as [`crate::sim::Simulation::record`] does: its time stamp and
+//!    [`Metrics`] in lanes ([`crate::sim::TimeStamps::stamp_lanes`], [`MetricsLanes`]: each
+//!    lane's metrics are loaded into the vectors when the slots are filled and stored back
+//!    before they change), the envelope ([`EnvelopeRecorder`]) lane by lane; a run at its last
+//!    sample is finished;
 //! 3. each RK4 step of the control period in lanes ([`PaperLanes::rk4`], each lane in its own
 //!    slot mode); then, lane by lane, the rest of [`mmauv_core::Plant::step`] given that first
 //!    RK4 step ([`mmauv_core::Plant::step_from`], the scalar code: the impact located when the

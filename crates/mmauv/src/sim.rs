@@ -207,7 +207,7 @@ impl TimeStamps {
         }
     }
 
-    /// [`TimeStamps::stamp`] of every lane, bit for bit: `round` as [`round`] computes it
+    /// [`TimeStamps::stamp`] of every lane, bit for bit: `round` as the scalar stamp computes it
     /// (`trunc` for its integer part, which differs from `as i64 as f64` only in the sign of a
     /// zero, and the result takes `n`'s sign), and the same division.
     #[inline(always)]

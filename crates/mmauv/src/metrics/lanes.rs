@@ -1,5 +1,6 @@
 //! [`Metrics`] of the four runs of a batch ([`crate::batch`]), recorded in SIMD lanes: the same
-//! operations as [`Metrics::record`], lane by lane, with its branches as selections.
+//! operations as `Metrics::record` ([`crate::sim::Recorder::record`]), lane by lane, with its
+//! branches as selections.
 //!
 //! A batch loads its lanes' metrics when its slots are filled ([`MetricsLanes::new`]) and
 //! stores each lane's back before its slots change ([`MetricsLanes::store`]). Counts are kept
@@ -10,7 +11,7 @@ use mmauv_core::batch::{F, LANES, M, Simd, lanes, mask};
 
 use super::{Effort, ErrorStats, Metrics};
 
-/// What [`Metrics::record`] takes from a sample, for four lanes.
+/// What `Metrics::record` ([`crate::sim::Recorder::record`]) takes from a sample, for four lanes.
 #[derive(Clone, Copy, Debug)]
 pub struct SampleLanes<S: Simd> {
     /// Time stamps, s.
@@ -199,7 +200,7 @@ impl<S: Simd> MetricsLanes<S> {
         };
     }
 
-    /// [`Metrics::record`] of every lane's sample `x`.
+    /// `Metrics::record` ([`crate::sim::Recorder::record`]) of every lane's sample `x`.
     #[inline(always)]
     pub fn record(&mut self, x: &SampleLanes<S>) {
         let every = self.every;
