@@ -707,6 +707,24 @@ impl Tally {
     }
 }
 
+/// Runs the test function `$f::<S>(simd)` in every instruction set [`Isa`] offers on this CPU.
+#[cfg(test)]
+macro_rules! on_every_isa {
+    ($f:ident) => {{
+        struct Op;
+        impl mmauv_core::batch::OnLanes for Op {
+            type Output = ();
+            fn run<S: mmauv_core::batch::Simd>(self, simd: S) {
+                $f(simd)
+            }
+        }
+        mmauv_core::batch::Isa::Best.run(Op);
+        mmauv_core::batch::Isa::Baseline.run(Op);
+    }};
+}
+#[cfg(test)]
+pub(crate) use on_every_isa;
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -715,15 +733,7 @@ mod tests {
     /// at the limits, just beyond them, and for NaN and infinities in each state.
     #[test]
     fn the_lanes_admit_exactly_the_states_limits_admit() {
-        struct Op;
-        impl OnLanes for Op {
-            type Output = ();
-            fn run<S: Simd>(self, simd: S) {
-                check(simd);
-            }
-        }
-        Isa::Best.run(Op);
-        Isa::Baseline.run(Op);
+        on_every_isa!(check);
     }
 
     fn check<S: Simd>(simd: S) {

@@ -733,24 +733,11 @@ mod tests {
     /// times, halves of the scale, signed zeros, NaN, infinities and times past the limit.
     #[test]
     fn stamps_in_lanes_are_the_scalar_stamps() {
-        use mmauv_core::batch::{Isa, LANES, OnLanes, lanes};
-        struct Op(Vec<f64>);
-        impl OnLanes for Op {
-            type Output = ();
-            fn run<S: Simd>(self, simd: S) {
-                for h in [0.1, 0.05, 1.0 / 3.0, 0.025] {
-                    let stamps = TimeStamps::new(h);
-                    for chunk in self.0.chunks(LANES) {
-                        let t: [f64; LANES] = std::array::from_fn(|j| chunk[j % chunk.len()]);
-                        let got = <[f64; LANES]>::from(stamps.stamp_lanes(lanes(simd, t)));
-                        for j in 0..LANES {
-                            let want = stamps.stamp(t[j]);
-                            assert_eq!(got[j].to_bits(), want.to_bits(), "h {h}, t {:e}", t[j]);
-                        }
-                    }
-                }
-            }
-        }
+        crate::batch::on_every_isa!(check_stamps);
+    }
+
+    fn check_stamps<S: Simd>(simd: S) {
+        use mmauv_core::batch::{LANES, lanes};
         let mut ts = vec![
             0.0,
             -0.0,
@@ -768,7 +755,16 @@ mod tests {
         for t in [9.0e15_f64, 9.0e14, 9.0e13, 9.0e12, 4.5e12 + 0.5] {
             ts.extend([t, t.next_up(), t.next_down(), -t]);
         }
-        Isa::Best.run(Op(ts.clone()));
-        Isa::Baseline.run(Op(ts));
+        for h in [0.1, 0.05, 1.0 / 3.0, 0.025] {
+            let stamps = TimeStamps::new(h);
+            for chunk in ts.chunks(LANES) {
+                let t: [f64; LANES] = std::array::from_fn(|j| chunk[j % chunk.len()]);
+                let got = <[f64; LANES]>::from(stamps.stamp_lanes(lanes(simd, t)));
+                for j in 0..LANES {
+                    let want = stamps.stamp(t[j]);
+                    assert_eq!(got[j].to_bits(), want.to_bits(), "h {h}, t {:e}", t[j]);
+                }
+            }
+        }
     }
 }

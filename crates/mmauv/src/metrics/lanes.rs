@@ -237,7 +237,6 @@ impl<S: Simd> MetricsLanes<S> {
 
 #[cfg(test)]
 mod tests {
-    use mmauv_core::batch::{Isa, OnLanes};
     use mmauv_core::{Command, Offset, PlantInput, RefSample, SlotContact, State};
 
     use super::*;
@@ -256,15 +255,7 @@ mod tests {
     /// batch does when its slots change).
     #[test]
     fn metrics_in_lanes_are_the_scalar_metrics() {
-        struct Op;
-        impl OnLanes for Op {
-            type Output = ();
-            fn run<S: Simd>(self, simd: S) {
-                check(simd);
-            }
-        }
-        Isa::Best.run(Op);
-        Isa::Baseline.run(Op);
+        crate::batch::on_every_isa!(check);
     }
 
     fn check<S: Simd>(simd: S) {
