@@ -80,9 +80,15 @@ def check_runs(nl, exe, tmp):
         ts = read_csv(os.path.join(out, "timeseries.csv"), ("t",) + COMPARED)
         with open(os.path.join(out, "summary.json")) as fh:
             summ = json.load(fh)
-        metrics, rec = nl.run(show(exe, preset), record=True, end_stops=stops)
+        scenario = show(exe, preset)
+        metrics, rec = nl.run(scenario, record=True, end_stops=stops)
         n = len(ts["t"])
-        assert rec.shape[0] == n and np.array_equal(rec[:, 0], ts["t"]), "sample times differ"
+        # mmauv writes each time stamped to the decimals of the step (`0.3`, where `3 * 0.1` is
+        # `0.30000000000000004`); the numba loop keeps `index * h`, as both compute with.
+        step = repr(float(scenario["simulation"]["step"]))
+        scale = 10.0 ** (len(step.split(".")[1]) if "." in step and "e" not in step else 0)
+        stamped = np.round(rec[:, 0] * scale) / scale if scale > 1 else rec[:, 0]
+        assert rec.shape[0] == n and np.array_equal(stamped, ts["t"]), "sample times differ"
         diffs = [float(np.max(np.abs(rec[:, nl.RECORD.index(c)] - ts[c]))) for c in COMPARED]
         worst = max(worst, diffs[0], diffs[1], diffs[3])
         rel = 0.0
@@ -115,7 +121,12 @@ def check_campaign(nl, exe, tmp):
         journal = sorted((json.loads(line) for line in fh if line.strip()), key=lambda r: r["i"])
     values = np.array([r["values"] for r in journal], dtype=np.float64)
     nan = float("nan")
-    metrics = np.array([[nan if x is None else x for x in r["metrics"]] for r in journal])
+    # The journal keeps the controller's counters apart from its metrics; runs.csv has them
+    # among the metric columns.
+    counters = list(journal[0]["counters"])
+    metric_keys = [k for k in metric_keys if k not in counters] + counters
+    metrics = np.array([[nan if x is None else x for x in r["metrics"]]
+                        + [float(r["counters"][c]) for c in counters] for r in journal])
     col = {k: i for i, k in enumerate(value_keys)}
     errors = values[:, [col["controller.model_error.%s" % k] for k in nl.PARAM_KEYS]]
     phases = values[:, [col["disturbance.%s[0].phase" % c] for c in ("surge", "heave", "pitch")]]
