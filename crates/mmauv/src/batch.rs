@@ -382,11 +382,13 @@ impl<'t, S: Simd> Batch<'t, S> {
         {
             return Err(Box::new(lane));
         }
-        let Some(free) = self.slots.iter_mut().find(|s| s.is_none()) else {
+        let Some(free) = self.slots.iter().position(Option::is_none) else {
             return Err(Box::new(lane));
         };
-        *free = Some(lane);
+        // The lanes' metrics go back to their runs before the slot is filled (the vectors'
+        // lane of an empty slot holds a copy of another run's).
         self.release();
+        self.slots[free] = Some(lane);
         Ok(())
     }
 
@@ -728,6 +730,49 @@ pub(crate) use on_every_isa;
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A run put into a batch whose other runs are under way (its vectors built, with a copy
+    /// of a run in the empty slot) records its own metrics: the same as the same run's from
+    /// the start of the batch.
+    #[test]
+    fn a_run_put_into_a_running_batch_has_its_own_record() {
+        on_every_isa!(check_insert);
+    }
+
+    fn check_insert<S: Simd>(simd: S) {
+        let set = ["simulation.duration=12".parse().unwrap()];
+        let s = crate::scenario::load("paper-robustness", &set)
+            .unwrap()
+            .scenario;
+        let times = crate::campaign::stats::envelope_times(s.simulation.duration);
+        let lane = |i| {
+            Lane::new(i, Vec::new(), &s, Timing::of(&s), &times)
+                .ok()
+                .expect("in lanes")
+        };
+        let mut batch = Batch::new(simd);
+        let mut records = Vec::new();
+        assert!(batch.insert(lane(0)).is_ok());
+        for _ in 0..30 {
+            batch.tick(&mut |r| records.push(r));
+        }
+        assert!(batch.insert(lane(1)).is_ok());
+        while !batch.is_empty() {
+            batch.tick(&mut |r| records.push(r));
+        }
+        let [first, second] = &records[..] else {
+            panic!("{} records", records.len());
+        };
+        assert_eq!((first.i, second.i), (0, 1));
+        let bits = |r: &RunRecord| {
+            r.metrics
+                .iter()
+                .map(|m| m.map(f64::to_bits))
+                .collect::<Vec<_>>()
+        };
+        assert_eq!(bits(second), bits(first));
+        assert_eq!(second.metric("samples"), Some(121.0));
+    }
 
     /// The lanes' divergence check is `Limits::admits`, lane by lane, in every instruction set:
     /// at the limits, just beyond them, and for NaN and infinities in each state.
