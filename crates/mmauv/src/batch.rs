@@ -747,8 +747,7 @@ mod tests {
         let times = crate::campaign::stats::envelope_times(s.simulation.duration);
         let lane = |i| {
             Lane::new(i, Vec::new(), &s, Timing::of(&s), &times)
-                .ok()
-                .expect("in lanes")
+                .unwrap_or_else(|_| panic!("run {i} not in lanes"))
         };
         let mut batch = Batch::new(simd);
         let mut records = Vec::new();
