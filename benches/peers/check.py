@@ -13,6 +13,7 @@ math.sin/math.cos. Exit code 1 if the msun variant differs by more than 1e-9 m i
 
 import argparse
 import csv
+import decimal
 import json
 import os
 import subprocess
@@ -85,9 +86,10 @@ def check_runs(nl, exe, tmp):
         n = len(ts["t"])
         # mmauv writes each time stamped to the decimals of the step (`0.3`, where `3 * 0.1` is
         # `0.30000000000000004`); the numba loop keeps `index * h`, as both compute with.
-        step = repr(float(scenario["simulation"]["step"]))
-        scale = 10.0 ** (len(step.split(".")[1]) if "." in step and "e" not in step else 0)
-        stamped = np.round(rec[:, 0] * scale) / scale if scale > 1 else rec[:, 0]
+        decimals = -decimal.Decimal(repr(float(scenario["simulation"]["step"]))).normalize() \
+            .as_tuple().exponent
+        scale = 10.0 ** max(decimals, 0)
+        stamped = np.round(rec[:, 0] * scale) / scale if decimals <= 15 else rec[:, 0]
         assert rec.shape[0] == n and np.array_equal(stamped, ts["t"]), "sample times differ"
         diffs = [float(np.max(np.abs(rec[:, nl.RECORD.index(c)] - ts[c]))) for c in COMPARED]
         worst = max(worst, diffs[0], diffs[1], diffs[3])

@@ -240,6 +240,7 @@ mod tests {
     use mmauv_core::{Command, Offset, PlantInput, RefSample, SlotContact, State};
 
     use super::*;
+    use crate::metrics::Summary;
     use crate::sim::{Recorder, Sample};
 
     /// A value's bits, any NaN as one: Rust fixes no NaN's sign or payload (LLVM may swap the
@@ -288,6 +289,13 @@ mod tests {
         let mut scalar: [Metrics; LANES] = std::array::from_fn(|_| Metrics::new(&scenario));
         let mut stored = scalar.clone();
         let mut in_lanes = MetricsLanes::new(simd, stored.each_ref());
+        let outcome = crate::sim::Outcome {
+            divergence: None,
+            t_end: 0.0,
+            samples: 0,
+            stops: Default::default(),
+            counters: Vec::new(),
+        };
         for k in 0..4000 {
             let samples: [Sample; LANES] = std::array::from_fn(|j| {
                 let v = || {
@@ -364,22 +372,19 @@ mod tests {
                 }
                 in_lanes = MetricsLanes::new(simd, stored.each_ref());
                 for j in 0..LANES {
-                    let outcome = crate::sim::Outcome {
-                        divergence: None,
-                        t_end: 0.0,
-                        samples: 0,
-                        stops: Default::default(),
-                        counters: Vec::new(),
-                    };
-                    let (a, b) = (scalar[j].summary(&outcome), stored[j].summary(&outcome));
-                    let bits = |s: &crate::metrics::Summary| {
-                        crate::metrics::Summary::METRICS
+                    let bits = |m: &Metrics| {
+                        let s = m.summary(&outcome);
+                        Summary::METRICS
                             .iter()
-                            .chain(&crate::metrics::Summary::TAIL)
+                            .chain(&Summary::TAIL)
                             .map(|n| s.metric(n).map(bits_or_nan))
                             .collect::<Vec<_>>()
                     };
-                    assert_eq!(bits(&b), bits(&a), "lane {j} after sample {k}");
+                    assert_eq!(
+                        bits(&stored[j]),
+                        bits(&scalar[j]),
+                        "lane {j} after sample {k}"
+                    );
                     assert_eq!(
                         format!("{:?}", stored[j]),
                         format!("{:?}", scalar[j]),
