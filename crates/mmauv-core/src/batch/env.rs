@@ -38,7 +38,9 @@ impl<S: Simd> TermLanes<S> {
 /// One disturbance channel of four runs.
 #[derive(Clone, Copy, Debug)]
 struct ChannelLanes<S: Simd> {
-    terms: [Option<TermLanes<S>>; MAX_TERMS],
+    /// The first `len` are the channel's terms.
+    terms: [TermLanes<S>; MAX_TERMS],
+    len: usize,
     /// What a sum of no terms is (`Iterator::sum` of `f64` starts from it).
     empty: F<S>,
 }
@@ -49,7 +51,7 @@ impl<S: Simd> ChannelLanes<S> {
     #[inline(always)]
     fn at(&self, t: F<S>) -> F<S> {
         let mut sum = self.empty;
-        for term in self.terms.iter().flatten() {
+        for term in &self.terms[..self.len] {
             sum += term.value(t);
         }
         sum + self.empty
@@ -70,7 +72,8 @@ impl<S: Simd> EnvLanes<S> {
     pub fn new(simd: S, runs: &[[&[DisturbanceTerm]; 3]; LANES]) -> Option<Self> {
         let empty: f64 = core::iter::empty::<f64>().sum();
         let mut tau = [ChannelLanes {
-            terms: [None; MAX_TERMS],
+            terms: [TermLanes::Constant(F::splat(simd, 0.0)); MAX_TERMS],
+            len: 0,
             empty: F::splat(simd, empty),
         }; 3];
         for (c, channel) in tau.iter_mut().enumerate() {
@@ -78,6 +81,7 @@ impl<S: Simd> EnvLanes<S> {
             if n > MAX_TERMS || runs.iter().any(|r| r[c].len() != n) {
                 return None;
             }
+            channel.len = n;
             for k in 0..n {
                 let lane = |f: &dyn Fn(&DisturbanceTerm) -> Option<f64>| -> Option<F<S>> {
                     let mut v = [0.0; LANES];
@@ -86,7 +90,7 @@ impl<S: Simd> EnvLanes<S> {
                     }
                     Some(lanes(simd, v))
                 };
-                channel.terms[k] = Some(match runs[0][c][k] {
+                channel.terms[k] = match runs[0][c][k] {
                     DisturbanceTerm::Constant { .. } => TermLanes::Constant(lane(&|t| match t {
                         DisturbanceTerm::Constant { value } => Some(*value),
                         _ => None,
@@ -108,7 +112,7 @@ impl<S: Simd> EnvLanes<S> {
                             phase: sine(|_, _, p| p)?,
                         }
                     }
-                });
+                };
             }
         }
         Some(EnvLanes { tau })
