@@ -18,20 +18,22 @@
 //! vectors inlined into it). The same binary runs anywhere and uses AVX2 where it can; the
 //! results are the same in both.
 //!
-//! At every control sample of the batch:
-//! 1. the four controllers, in lanes ([`BacksteppingLanes::command`]);
+//! The runs' states, current reference samples and [`Metrics`] live in the vectors while the
+//! slots stay the same: each run's are loaded when the slots are filled and stored back before
+//! they change (a run finishes, or one is put in). At every control sample of the batch:
+//! 1. the four controllers, in lanes ([`BacksteppingLanes::command`]), and the actuators'
+//!    saturations ([`Plant::apply`]);
 //! 2. the sample is recorded as [`crate::sim::Simulation::record`] does: its time stamp and
-//!    [`Metrics`] in lanes ([`crate::sim::TimeStamps::stamp_lanes`], [`MetricsLanes`]: each
-//!    lane's metrics are loaded into the vectors when the slots are filled and stored back
-//!    before they change), the envelope ([`EnvelopeRecorder`]) lane by lane; a run at its last
-//!    sample is finished;
+//!    [`Metrics`] in lanes ([`crate::sim::TimeStamps::stamp_lanes`], [`MetricsLanes`]), the
+//!    envelope ([`EnvelopeRecorder`]) lane by lane; a run at its last sample is finished;
 //! 3. each RK4 step of the control period in lanes ([`PaperLanes::rk4`], each lane in its own
-//!    slot mode); then, lane by lane, the rest of [`mmauv_core::Plant::step`] given that first
-//!    RK4 step ([`mmauv_core::Plant::step_from`], the scalar code: the impact located when the
-//!    step would carry the mass past an end of its slot, a mass resting at an end held or
-//!    released), and the state checked for divergence ([`Limits::admits`]: in lanes on the
-//!    RK4 step's end state, which is the lane's state unless the step met an end of the slot,
-//!    where the scalar check runs);
+//!    slot mode), and the divergence check on its end state ([`Limits::admits`]). A lane whose
+//!    step meets no end of the slot, free or without end stops, and stays within the limits
+//!    ends at that state, in lanes. The others (2.7% of the steps of `paper-robustness-mc`) take
+//!    the rest of [`mmauv_core::Plant::step`] lane by lane, given that first RK4 step
+//!    ([`mmauv_core::Plant::step_from`], the scalar code: the impact located when the step
+//!    would carry the mass past an end of its slot, a mass resting at an end held or
+//!    released), and the scalar check and the divergence's record;
 //! 4. the next sample's reference: in lanes when every lane's is the paper's
 //!    ([`PaperDiveLanes`]), else lane by lane (any trajectory kind).
 //!
@@ -45,12 +47,13 @@ use std::sync::Mutex;
 use mmauv_core::batch::prelude::*;
 use mmauv_core::batch::{
     BacksteppingLanes, CommandLanes, EnvCache, EnvLanes, F, InputLanes, Isa, LANES, M, MAX_TERMS,
-    OnLanes, PaperDiveLanes, PaperLanes, RefLanes, Simd, StateLanes, is_set, lanes, mask, splat,
+    OnLanes, PaperDiveLanes, PaperLanes, RefLanes, Simd, StateLanes, is_set, lanes, mask, saturate,
+    splat,
 };
 use mmauv_core::reference::PaperDive;
 use mmauv_core::{
-    Backstepping, Command, DisturbanceTerm, Model, Offset, PaperModel, Plant, PlantInput,
-    RefSample, Reference, SlotContact, State,
+    Backstepping, DisturbanceTerm, Dynamics, Model, PaperModel, Plant, PlantInput, RefSample,
+    Reference, SlotContact, State,
 };
 
 use crate::campaign::RunRecord;
@@ -59,7 +62,7 @@ use crate::environment::ScenarioEnvironment;
 use crate::metrics::{Metrics, MetricsLanes, SampleLanes};
 use crate::plants;
 use crate::scenario::{Scenario, Term};
-use crate::sim::{Divergence, Limits, Outcome, StopStats, TimeStamps, step_time};
+use crate::sim::{Divergence, Limits, Outcome, StopStats, TimeStamps, step_index, step_time};
 
 /// The RK4 step and the RK4 steps per control period every lane of a batch shares (a run with
 /// others goes to the scalar path).
@@ -275,25 +278,98 @@ fn same_shape(a: &[Vec<DisturbanceTerm>; 3], b: &[Vec<DisturbanceTerm>; 3]) -> b
 }
 
 /// The vectors of the runs in the slots (a copy of a live lane in an empty slot).
+///
+/// While they live, the lanes' states, current reference samples and metrics are the runs'
+/// own: each run's are loaded into them when the slots are filled and stored back before the
+/// slots change ([`Vectors::store`]).
 struct Vectors<S: Simd> {
     plant: PaperLanes<S>,
     controller: BacksteppingLanes<S>,
     env: EnvLanes<S>,
     limits: LimitLanes<S>,
-    /// The lanes' metrics, stored back into each lane's before the slots change.
+    actuators: ActuatorLanes<S>,
+    slot: SlotLanes<S>,
     metrics: MetricsLanes<S>,
-    /// The lanes' reference, when every lane's is the paper's (else sampled lane by lane).
+    /// The lanes' trajectory, when every lane's is the paper's (else sampled lane by lane).
     reference: Option<PaperDiveLanes<S>>,
+    state: StateLanes<S>,
+    /// The reference samples of the current control sample.
+    current: RefLanes<S>,
+    /// Each lane's step index `k * substeps + sub`, as [`step_index`] gives it.
+    steps: F<S>,
 }
 
 impl<S: Simd> Vectors<S> {
-    /// Each run's metrics from the lanes back into its own.
-    fn store_metrics(&self, slots: &mut [Option<Lane<'_>>; LANES]) {
+    /// Each run's metrics, state and reference sample from the lanes back into its own.
+    fn store(&self, slots: &mut [Option<Lane<'_>>; LANES]) {
+        let (states, current) = (self.state.to_states(), self.current.to_samples());
         for (j, slot) in slots.iter_mut().enumerate() {
             if let Some(lane) = slot {
                 self.metrics.store(j, &mut lane.recorders.0);
+                lane.state = states[j];
+                lane.current = current[j];
             }
         }
+    }
+}
+
+/// [`Plant::apply`] of four lanes: each lane's thruster and servo limits.
+#[derive(Clone, Copy, Debug)]
+struct ActuatorLanes<S: Simd> {
+    f_min: F<S>,
+    f_max: F<S>,
+    w1_min: F<S>,
+    w1_max: F<S>,
+}
+
+impl<S: Simd> ActuatorLanes<S> {
+    fn new(simd: S, plants: [&Plant<PaperModel>; LANES]) -> Self {
+        let f = |g: fn(&Plant<PaperModel>) -> f64| lanes(simd, plants.map(g));
+        ActuatorLanes {
+            f_min: f(|p| p.thruster.f_min),
+            f_max: f(|p| p.thruster.f_max),
+            // As `Plant::apply` bounds `w1c`.
+            w1_min: f(|p| -p.w1_max),
+            w1_max: f(|p| p.w1_max),
+        }
+    }
+
+    /// The input every lane's actuators apply for its command: the same saturations.
+    #[inline(always)]
+    fn apply(&self, cmd: &CommandLanes<S>) -> InputLanes<S> {
+        InputLanes {
+            thrust: saturate(cmd.thrust, self.f_min, self.f_max),
+            w1c: saturate(cmd.w1c, self.w1_min, self.w1_max),
+        }
+    }
+}
+
+/// The ends of four lanes' slots, for the steps that meet none.
+#[derive(Clone, Copy, Debug)]
+struct SlotLanes<S: Simd> {
+    /// The lanes whose plant has end stops.
+    stops: M<S>,
+    /// `l/2` and `-l/2`.
+    upper: F<S>,
+    lower: F<S>,
+}
+
+impl<S: Simd> SlotLanes<S> {
+    fn new(simd: S, plants: [&Plant<PaperModel>; LANES]) -> Self {
+        let half = plants.map(|p| p.dynamics.half_slot());
+        SlotLanes {
+            stops: mask(simd, plants.map(|p| p.end_stops.is_some())),
+            upper: lanes(simd, half),
+            lower: lanes(simd, half.map(|h| -h)),
+        }
+    }
+
+    /// The lanes whose step ends at `next` itself in [`Plant::step_from`]: without end stops,
+    /// or free (`resting` clear) and not carried past an end (its `crossing` is `None`).
+    #[inline(always)]
+    fn unhindered(&self, next: &StateLanes<S>, resting: M<S>) -> M<S> {
+        let crossing = next.s.simd_gt(self.upper) | next.s.simd_lt(self.lower);
+        !self.stops | !(resting | crossing)
     }
 }
 
@@ -385,17 +461,17 @@ impl<'t, S: Simd> Batch<'t, S> {
         let Some(free) = self.slots.iter().position(Option::is_none) else {
             return Err(Box::new(lane));
         };
-        // The lanes' metrics go back to their runs before the slot is filled (the vectors'
+        // The lanes' records go back to their runs before the slot is filled (the vectors'
         // lane of an empty slot holds a copy of another run's).
         self.release();
         self.slots[free] = Some(lane);
         Ok(())
     }
 
-    /// Drops the vectors, the lanes' metrics stored back first.
+    /// Drops the vectors, what the runs keep in them stored back first.
     fn release(&mut self) {
         if let Some(vectors) = self.vectors.take() {
-            vectors.store_metrics(&mut self.slots);
+            vectors.store(&mut self.slots);
         }
     }
 
@@ -407,18 +483,24 @@ impl<'t, S: Simd> Batch<'t, S> {
             let lanes = self.live_lanes();
             let terms: [[&[DisturbanceTerm]; 3]; LANES] =
                 lanes.map(|l| [&l.terms[0][..], &l.terms[1][..], &l.terms[2][..]]);
+            let plants = lanes.map(|l| &l.plant);
             let vectors = Vectors {
                 plant: PaperLanes::new(simd, &lanes.map(|l| l.model)),
                 controller: BacksteppingLanes::new(simd, &lanes.map(|l| l.controller))
                     .expect("every lane's controller runs in lanes"),
                 env: EnvLanes::new(simd, &terms).expect("lanes of the same shape"),
                 limits: LimitLanes::new(simd, lanes.map(|l| (l.limits, l.slot_length))),
+                actuators: ActuatorLanes::new(simd, plants),
+                slot: SlotLanes::new(simd, plants),
                 metrics: MetricsLanes::new(simd, lanes.map(|l| &l.recorders.0)),
                 reference: lanes
                     .iter()
                     .map(|l| l.dive)
                     .collect::<Option<Vec<_>>>()
                     .map(|d| PaperDiveLanes::new(simd, &std::array::from_fn(|j| d[j]))),
+                state: StateLanes::from_states(simd, lanes.map(|l| &l.state)),
+                current: RefLanes::from_samples(simd, lanes.map(|l| &l.current)),
+                steps: F::simd_from(simd, lanes.map(|l| step_index(l.k * l.substeps))),
             };
             self.vectors = Some(Box::new(vectors));
         }
@@ -451,35 +533,27 @@ impl<'t, S: Simd> Batch<'t, S> {
             controller,
             env,
             limits,
+            actuators,
+            slot,
             metrics,
             reference,
+            state,
+            current,
+            steps,
         } = vectors;
         self.changed = false;
         let live = self.slots.iter().flatten().next().expect("a live lane");
-        let (substeps, h, stamps) = (live.substeps, live.h, live.stamps);
-        let stamps = stamps.stamp_lanes(lanes(simd, self.live_lanes().map(Lane::time)));
-        let mut st = StateLanes::from_states(simd, self.states());
-        let refs = RefLanes::from_samples(simd, self.references());
-        let cmd = controller.command(&st, &refs);
-        let commands = commands(&cmd);
-        let mut applied = [PlantInput::default(); LANES];
-        for (j, slot) in self.slots.iter_mut().enumerate() {
-            if let Some(lane) = slot {
-                lane.guarded += u64::from(is_set(cmd.guarded, j));
-                applied[j] = lane.plant.apply(&commands[j]);
-            }
-        }
-        let input = InputLanes {
-            thrust: lanes(simd, applied.map(|i| i.thrust)),
-            w1c: lanes(simd, applied.map(|i| i.w1c)),
-        };
-        let error = [st.x - refs.q[0], st.y - refs.q[1]];
+        let (substeps, h, stamps) = (live.substeps, splat(simd, live.h), live.stamps);
+        let stamps = stamps.stamp_lanes(*steps * h);
+        let cmd = controller.command(state, current);
+        let input = actuators.apply(&cmd);
+        let error = [state.x - current.q[0], state.y - current.q[1]];
         metrics.record(&SampleLanes {
             t: stamps,
             error,
             e_q: cmd.e_q,
-            s: st.s,
-            w1: st.w1,
+            s: state.s,
+            w1: state.w1,
             thrust: cmd.thrust,
             applied_thrust: input.thrust,
             w1c: cmd.w1c,
@@ -489,28 +563,24 @@ impl<'t, S: Simd> Batch<'t, S> {
         });
         let stamps = <[f64; LANES]>::from(stamps);
         let error = error.map(<[f64; LANES]>::from);
-        let mut inputs = [PlantInput::default(); LANES];
+        let guarded = cmd.guarded.to_bitmask();
         for (j, slot) in self.slots.iter_mut().enumerate() {
             let Some(lane) = slot else { continue };
+            lane.guarded += (guarded >> j) & 1;
             lane.record(stamps[j], || [error[0][j], error[1][j]]);
             if lane.k >= lane.periods {
                 metrics.store(j, &mut lane.recorders.0);
                 done(slot.take().expect("a lane").finish());
                 self.changed = true;
-                continue;
             }
-            inputs[j] = applied[j];
         }
         if self.is_empty() {
             return;
         }
         let mut period = [StopStats::default(); LANES];
-        let mut running: [bool; LANES] = std::array::from_fn(|j| self.slots[j].is_some());
+        // The lanes whose run goes on (not ended, not diverged).
+        let mut running = self.occupied();
         for sub in 0..substeps {
-            // The first step starts from the states the controller saw (and their trig).
-            if sub > 0 {
-                st = StateLanes::from_states(simd, self.states());
-            }
             let contact = |c: SlotContact| {
                 mask(
                     simd,
@@ -518,44 +588,44 @@ impl<'t, S: Simd> Batch<'t, S> {
                 )
             };
             let (upper, lower) = (contact(SlotContact::Upper), contact(SlotContact::Lower));
-            let steps: [usize; LANES] = std::array::from_fn(|j| {
-                self.slots[j].as_ref().map_or(0, |l| l.k * l.substeps + sub)
-            });
-            let t = lanes(simd, steps.map(|s| step_time(s, h)));
+            // The first step starts from the states the controller saw (and their trig).
             let trig = (sub == 0).then_some(cmd.trig);
             let next = plant.rk4(
-                &st,
+                state,
                 trig,
                 &input,
                 env,
                 &mut self.last,
                 upper,
                 lower,
-                t,
-                splat(simd, h),
+                *steps * h,
+                h,
             );
             let admitted = limits.admits(&next);
-            let next = next.to_states();
-            for (j, slot) in self.slots.iter_mut().enumerate() {
-                let Some(lane) = slot else { continue };
-                if running[j]
-                    && !lane.after_step(
-                        next[j],
-                        is_set(admitted, j),
-                        &inputs[j],
-                        steps[j],
-                        &mut period[j],
-                    )
-                {
-                    running[j] = false;
-                }
+            // Most steps meet no end of the slot and stay within the limits: they end at
+            // `next`, in lanes. The others take the rest of `Plant::step` lane by lane.
+            let ends_at_next = admitted & slot.unhindered(&next, upper | lower);
+            let by_lane = running & !ends_at_next.to_bitmask();
+            let before = *state;
+            *state = StateLanes::select(ends_at_next, &next, state);
+            if by_lane != 0 {
+                self.step_by_lane(
+                    by_lane,
+                    (&before, &next, admitted),
+                    &input,
+                    sub,
+                    &mut period,
+                    &mut running,
+                    state,
+                );
             }
+            *steps += 1.0;
         }
         for (j, slot) in self.slots.iter_mut().enumerate() {
             let Some(lane) = slot else { continue };
             lane.stops.contacts += period[j].contacts;
             lane.stops.time_at_stop += period[j].time_at_stop;
-            if !running[j] {
+            if running & (1 << j) == 0 {
                 metrics.store(j, &mut lane.recorders.0);
                 done(slot.take().expect("a lane").finish());
                 self.changed = true;
@@ -566,17 +636,58 @@ impl<'t, S: Simd> Batch<'t, S> {
                 lane.current = lane.reference.sample(lane.time());
             }
         }
-        if let Some(reference) = reference
-            && !self.is_empty()
-        {
-            let t = lanes(simd, self.live_lanes().map(Lane::time));
-            let samples = reference.sample(t).to_samples();
-            for (slot, sample) in self.slots.iter_mut().zip(samples) {
-                if let Some(lane) = slot {
-                    lane.current = sample;
-                }
-            }
+        if !self.is_empty() {
+            *current = match reference {
+                Some(reference) => reference.sample(*steps * h),
+                None => RefLanes::from_samples(simd, self.references()),
+            };
         }
+    }
+
+    /// The rest of [`Plant::step`] for the runs in `by_lane` (a bit per lane) after the RK4
+    /// step from `before` to `next` (`admitted`: [`Limits::admits`] of `next`), in each lane's
+    /// scalar code ([`Lane::after_step`]); their states put back into `state`, and the lanes
+    /// that diverged cleared from `running`.
+    #[inline(never)]
+    #[allow(clippy::too_many_arguments)] // the step's context, lanes and lane by lane
+    fn step_by_lane(
+        &mut self,
+        by_lane: u64,
+        (before, next, admitted): (&StateLanes<S>, &StateLanes<S>, M<S>),
+        input: &InputLanes<S>,
+        sub: usize,
+        period: &mut [StopStats; LANES],
+        running: &mut u64,
+        state: &mut StateLanes<S>,
+    ) {
+        let (before, next) = (before.to_states(), next.to_states());
+        let [thrust, w1c] = [input.thrust, input.w1c].map(<[f64; LANES]>::from);
+        let mut states = state.to_states();
+        for (j, slot) in self.slots.iter_mut().enumerate() {
+            let Some(lane) = slot.as_mut().filter(|_| by_lane & (1 << j) != 0) else {
+                continue;
+            };
+            lane.state = before[j];
+            let input = PlantInput {
+                thrust: thrust[j],
+                w1c: w1c[j],
+            };
+            let step = lane.k * lane.substeps + sub;
+            if !lane.after_step(next[j], is_set(admitted, j), &input, step, &mut period[j]) {
+                *running &= !(1 << j);
+            }
+            states[j] = lane.state;
+        }
+        *state = StateLanes::from_states(self.simd, states.each_ref());
+    }
+
+    /// A bit per slot that holds a run.
+    #[inline(always)]
+    fn occupied(&self) -> u64 {
+        (0..LANES)
+            .filter(|&j| self.slots[j].is_some())
+            .map(|j| 1 << j)
+            .sum()
     }
 
     /// The lanes in the slots (a live one in an empty slot); at least one slot holds a run.
@@ -586,32 +697,11 @@ impl<'t, S: Simd> Batch<'t, S> {
         std::array::from_fn(|j| self.slots[j].as_ref().unwrap_or(live))
     }
 
-    /// The states in the slots (a live lane's in an empty one).
-    #[inline(always)]
-    fn states(&self) -> [&State; LANES] {
-        self.live_lanes().map(|l| &l.state)
-    }
-
     /// The references in the slots (a live lane's in an empty one).
     #[inline(always)]
     fn references(&self) -> [&RefSample; LANES] {
         self.live_lanes().map(|l| &l.current)
     }
-}
-
-/// Each lane's [`Command`], as [`Backstepping::compute`] returns it.
-#[inline(always)]
-fn commands<S: Simd>(cmd: &CommandLanes<S>) -> [Command; LANES] {
-    let [thrust, w1c, s_raw, s_c] =
-        [cmd.thrust, cmd.w1c, cmd.s_raw, cmd.s_c].map(<[f64; LANES]>::from);
-    std::array::from_fn(|j| Command {
-        thrust: thrust[j],
-        w1c: w1c[j],
-        offset: Some(Offset {
-            demand: s_raw[j],
-            s_c: s_c[j],
-        }),
-    })
 }
 
 /// What one worker did.

@@ -233,12 +233,19 @@ impl TimeStamps {
 /// computes its times (not by summing steps, so that they do not drift).
 #[inline(always)]
 pub fn step_time(index: usize, h: f64) -> f64 {
+    step_index(index) * h
+}
+
+/// Step `index` as the `f64` that [`step_time`] multiplies by the step: exact for any index
+/// of a run (below 2^53).
+#[inline(always)]
+pub fn step_index(index: usize) -> f64 {
     // `usize as f64` is a sequence of instructions on x86-64 (it has no unsigned conversion
     // before AVX-512); `i64 as f64` is one, and the same value for any index below 2^63.
     debug_assert!(i64::try_from(index).is_ok());
     #[allow(clippy::cast_possible_wrap)] // an index of a run's steps is far below 2^63
     let i = index as i64;
-    i as f64 * h
+    i as f64
 }
 
 /// `x.round()` (half away from zero) for `|x| < 9e15`, without the library call that

@@ -227,6 +227,22 @@ impl<S: Simd> StateLanes<S> {
         })
     }
 
+    /// Per lane: `a`'s state where `mask` is set, `b`'s elsewhere.
+    #[inline(always)]
+    pub fn select(mask: M<S>, a: &Self, b: &Self) -> Self {
+        StateLanes {
+            x: mask.select(a.x, b.x),
+            y: mask.select(a.y, b.y),
+            theta: mask.select(a.theta, b.theta),
+            u: mask.select(a.u, b.u),
+            v: mask.select(a.v, b.v),
+            r: mask.select(a.r, b.r),
+            s: mask.select(a.s, b.s),
+            s_dot: mask.select(a.s_dot, b.s_dot),
+            w1: mask.select(a.w1, b.w1),
+        }
+    }
+
     /// `self + a k`, state by state (the RK4 stages' `x + a k`).
     #[inline(always)]
     fn axpy(&self, a: F<S>, k: &StateLanes<S>) -> StateLanes<S> {
