@@ -24,6 +24,10 @@
 //! back into their lane. Every operation is the scalar one, in the same order, without fused
 //! multiply-adds, so each lane's result is the scalar function's bit for bit (the tests compare
 //! millions of arguments, and every class of them).
+//!
+//! The usual cases are inlined where the functions are called, the rest out of line: for
+//! [`sin_cos`] every lane in case 2, or in cases 2 and 3 with `k = +-1` (a pitch angle up to
+//! about `3 pi/4`); for [`sin`] every lane in case 4 without a second round.
 
 // The constants are msun's, digit for digit as `libm` writes them (more digits than an f64
 // holds, and values near PI and FRAC_PI_2 that are not them), so that the two can be compared
@@ -199,8 +203,33 @@ fn patch<S: Simd>(out: F<S>, x: F<S>, slow: M<S>, f: fn(f64) -> f64) -> F<S> {
 pub fn sin_cos<S: Simd>(x: F<S>) -> (F<S>, F<S>) {
     // The usual case of a pitch angle: every lane in case 2, the kernels on x itself.
     let ax = x.abs();
-    if (ax.simd_lt(high(0x3fe9_21fb + 1)) & ax.simd_ge(high(0x3e46_a09e))).all_true() {
+    let small = ax.simd_lt(high(0x3fe9_21fb + 1));
+    let not_tiny = ax.simd_ge(high(0x3e46_a09e));
+    if (small & not_tiny).all_true() {
         return (k_sin0(x), k_cos(x, F::splat(x.simd, 0.0)));
+    }
+    // A pitch angle beyond pi/4: every lane in case 2 or in case 3 with k = +-1 (|x| ~<= 3pi/4,
+    // not near pi/2), the reduction, kernels and quadrants of `sin_cos_slow` for those lanes.
+    let upto_3pio4 = ax.simd_lt(high(0x4002_d97c + 1)) & !in_word(ax, 0x3ff9_21fb);
+    if (upto_3pio4 & not_tiny).all_true() {
+        let one = F::splat(x.simd, 1.0);
+        let negative = x.simd_lt(0.0);
+        let k = negative.select(-one, one);
+        let f_n = small.select(F::splat(x.simd, 0.0), k);
+        let r = x - f_n * PIO2_1;
+        let w = f_n * PIO2_1T;
+        let y0 = r - w;
+        let y1 = (r - y0) - w;
+        let s = if small.all_false() {
+            k_sin1(y0, y1)
+        } else {
+            small.select(k_sin0(x), k_sin1(y0, y1))
+        };
+        let c = k_cos(y0, y1);
+        // Quadrants 0 (s, c), 1 (c, -s) for x > 0, 3 (-c, s) for x < 0.
+        let sn = small.select(s, negative.select(-c, c));
+        let cs = small.select(c, negative.select(s, -s));
+        return (sn, cs);
     }
     sin_cos_any(x)
 }
@@ -476,8 +505,10 @@ mod tests {
             let mut xs = [0.0; 4];
             for x in &mut xs {
                 // Pitch angles, disturbance phases up to thousands of rad, and any magnitude.
-                *x = match i % 4 {
+                *x = match i % 5 {
                     0 => (rng.uniform() - 0.5) * 2.0,
+                    // Pitch angles on both sides of 3 pi/4.
+                    4 => (rng.uniform() - 0.5) * 4.8,
                     1 => (rng.uniform() - 0.5) * 20.0,
                     2 => rng.uniform() * 3000.0,
                     _ => {
