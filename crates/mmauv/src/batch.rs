@@ -606,12 +606,12 @@ impl<'t, S: Simd> Batch<'t, S> {
             // `next`, in lanes. The others take the rest of `Plant::step` lane by lane.
             let ends_at_next = admitted & slot.unhindered(&next, upper | lower);
             let by_lane = running & !ends_at_next.to_bitmask();
-            let before = *state;
-            *state = StateLanes::select(ends_at_next, &next, state);
-            if by_lane != 0 {
+            if by_lane == 0 {
+                *state = StateLanes::select(ends_at_next, &next, state);
+            } else {
                 self.step_by_lane(
-                    by_lane,
-                    (&before, &next, admitted),
+                    (by_lane, ends_at_next),
+                    (&next, admitted),
                     &input,
                     sub,
                     &mut period,
@@ -644,25 +644,26 @@ impl<'t, S: Simd> Batch<'t, S> {
         }
     }
 
-    /// The rest of [`Plant::step`] for the runs in `by_lane` (a bit per lane) after the RK4
-    /// step from `before` to `next` (`admitted`: [`Limits::admits`] of `next`), in each lane's
-    /// scalar code ([`Lane::after_step`]); their states put back into `state`, and the lanes
-    /// that diverged cleared from `running`.
+    /// The RK4 step from `state` to `next` (`admitted`: [`Limits::admits`] of `next`) taken in
+    /// the lanes of `ends_at_next`, and the rest of [`Plant::step`] for the runs in `by_lane`
+    /// (a bit per lane) in each lane's scalar code ([`Lane::after_step`]), their states put
+    /// back into `state`; the lanes that diverged cleared from `running`.
     #[inline(never)]
     #[allow(clippy::too_many_arguments)] // the step's context, lanes and lane by lane
     fn step_by_lane(
         &mut self,
-        by_lane: u64,
-        (before, next, admitted): (&StateLanes<S>, &StateLanes<S>, M<S>),
+        (by_lane, ends_at_next): (u64, M<S>),
+        (next, admitted): (&StateLanes<S>, M<S>),
         input: &InputLanes<S>,
         sub: usize,
         period: &mut [StopStats; LANES],
         running: &mut u64,
         state: &mut StateLanes<S>,
     ) {
-        let (before, next) = (before.to_states(), next.to_states());
+        let before = state.to_states();
+        let mut states = StateLanes::select(ends_at_next, next, state).to_states();
+        let next = next.to_states();
         let [thrust, w1c] = [input.thrust, input.w1c].map(<[f64; LANES]>::from);
-        let mut states = state.to_states();
         for (j, slot) in self.slots.iter_mut().enumerate() {
             let Some(lane) = slot.as_mut().filter(|_| by_lane & (1 << j) != 0) else {
                 continue;
