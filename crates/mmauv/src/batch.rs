@@ -297,6 +297,8 @@ struct Vectors<S: Simd> {
     current: RefLanes<S>,
     /// Each lane's step index `k * substeps + sub`, as [`step_index`] gives it.
     steps: F<S>,
+    /// The lanes whose mass rests at the upper and at the lower end (a bit per lane).
+    resting: [u64; 2],
 }
 
 impl<S: Simd> Vectors<S> {
@@ -311,6 +313,16 @@ impl<S: Simd> Vectors<S> {
             }
         }
     }
+}
+
+/// The slots whose mass rests at the upper and at the lower end of the slot, a bit per slot.
+fn resting_bits(slots: &[Option<Lane<'_>>; LANES]) -> [u64; 2] {
+    [SlotContact::Upper, SlotContact::Lower].map(|c| {
+        (0..LANES)
+            .filter(|&j| slots[j].as_ref().is_some_and(|l| l.contact == c))
+            .map(|j| 1 << j)
+            .sum()
+    })
 }
 
 /// [`Plant::apply`] of four lanes: each lane's thruster and servo limits.
@@ -501,6 +513,7 @@ impl<'t, S: Simd> Batch<'t, S> {
                 state: StateLanes::from_states(simd, lanes.map(|l| &l.state)),
                 current: RefLanes::from_samples(simd, lanes.map(|l| &l.current)),
                 steps: F::simd_from(simd, lanes.map(|l| step_index(l.k * l.substeps))),
+                resting: resting_bits(&self.slots),
             };
             self.vectors = Some(Box::new(vectors));
         }
@@ -540,6 +553,7 @@ impl<'t, S: Simd> Batch<'t, S> {
             state,
             current,
             steps,
+            resting,
         } = vectors;
         self.changed = false;
         let live = self.slots.iter().flatten().next().expect("a live lane");
@@ -581,13 +595,7 @@ impl<'t, S: Simd> Batch<'t, S> {
         // The lanes whose run goes on (not ended, not diverged).
         let mut running = self.occupied();
         for sub in 0..substeps {
-            let contact = |c: SlotContact| {
-                mask(
-                    simd,
-                    std::array::from_fn(|j| self.slots[j].as_ref().is_some_and(|l| l.contact == c)),
-                )
-            };
-            let (upper, lower) = (contact(SlotContact::Upper), contact(SlotContact::Lower));
+            let [upper, lower] = resting.map(|bits| M::from_bitmask(simd, bits));
             // The first step starts from the states the controller saw (and their trig).
             let trig = (sub == 0).then_some(cmd.trig);
             let next = plant.rk4(
@@ -618,6 +626,7 @@ impl<'t, S: Simd> Batch<'t, S> {
                     &mut running,
                     state,
                 );
+                *resting = resting_bits(&self.slots);
             }
             *steps += 1.0;
         }
