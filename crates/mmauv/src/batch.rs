@@ -873,6 +873,157 @@ mod tests {
         assert_eq!(second.metric("samples"), Some(121.0));
     }
 
+    /// The lanes' actuators apply what each lane's plant applies (`Plant::apply`), bit for bit,
+    /// for commands at, beyond and between the limits, signed zeros, infinities and NaN.
+    #[test]
+    fn the_lanes_apply_what_each_plant_applies() {
+        on_every_isa!(check_apply);
+    }
+
+    fn check_apply<S: Simd>(simd: S) {
+        let plant = |f_min, f_max, w1_max| Plant {
+            dynamics: PaperModel::new(Model::new(mmauv_core::ModelParams::default())),
+            thruster: mmauv_core::ThrusterLimits { f_min, f_max },
+            w1_max,
+            end_stops: None,
+        };
+        let plants = [
+            plant(0.0, 500.0, f64::INFINITY),
+            plant(-10.0, 10.0, 3.0),
+            plant(5.0, 5.0, 0.0),
+            plant(0.0, 250.0, 1e-3),
+        ];
+        let actuators = ActuatorLanes::new(simd, plants.each_ref());
+        let mut values = vec![f64::NAN, f64::INFINITY, f64::NEG_INFINITY, 0.0, -0.0, 1e300];
+        for v in [500.0_f64, 10.0, 3.0, 5.0, 1e-3, 250.0] {
+            values.extend([v, -v, v.next_up(), v.next_down(), -v.next_up(), 0.5 * v]);
+        }
+        let zero = splat(simd, 0.0);
+        for (i, &thrust) in values.iter().enumerate() {
+            // Each lane's commands differ: the values shifted by lane.
+            let pick = |j: usize| values[(i + 3 * j) % values.len()];
+            let cmd = CommandLanes {
+                thrust: lanes(
+                    simd,
+                    std::array::from_fn(|j| if j == 0 { thrust } else { pick(j) }),
+                ),
+                w1c: lanes(simd, std::array::from_fn(|j| pick(j + 1))),
+                s_raw: zero,
+                s_c: zero,
+                e_q: [zero; 2],
+                guarded: mask(simd, [false; LANES]),
+                trig: (zero, zero),
+            };
+            let got = actuators.apply(&cmd);
+            let [thrust, w1c] = [cmd.thrust, cmd.w1c].map(<[f64; LANES]>::from);
+            let [got_thrust, got_w1c] = [got.thrust, got.w1c].map(<[f64; LANES]>::from);
+            for (j, p) in plants.iter().enumerate() {
+                let want = p.apply(&mmauv_core::Command {
+                    thrust: thrust[j],
+                    w1c: w1c[j],
+                    offset: None,
+                });
+                assert_eq!(
+                    [got_thrust[j], got_w1c[j]].map(f64::to_bits),
+                    [want.thrust, want.w1c].map(f64::to_bits),
+                    "lane {j}: thrust {:e}, w1c {:e}",
+                    thrust[j],
+                    w1c[j]
+                );
+            }
+        }
+    }
+
+    /// A step the lanes take as it is (`SlotLanes::unhindered`) is one that `Plant::step_from`
+    /// leaves as it is: the same state, contact and no report. And every step of a plant without
+    /// end stops, or of a free mass that reaches no end of the slot, is one.
+    #[test]
+    fn the_steps_the_lanes_keep_are_those_step_from_keeps() {
+        on_every_isa!(check_unhindered);
+    }
+
+    fn check_unhindered<S: Simd>(simd: S) {
+        let s = crate::scenario::load("paper-robustness", &[])
+            .unwrap()
+            .scenario;
+        let times = crate::campaign::stats::envelope_times(s.simulation.duration);
+        let Ok(lane) = Lane::new(0, Vec::new(), &s, Timing::of(&s), &times) else {
+            panic!("paper-robustness not in lanes");
+        };
+        let with = |end_stops| Plant {
+            end_stops,
+            ..lane.plant
+        };
+        let stops = |restitution| Some(mmauv_core::EndStops { restitution });
+        let plants = [
+            with(stops(0.5)),
+            with(None),
+            with(stops(0.0)),
+            with(stops(1.0)),
+        ];
+        let slot = SlotLanes::new(simd, plants.each_ref());
+        let half = lane.plant.dynamics.half_slot();
+        let values = [
+            0.0,
+            -0.0,
+            0.3 * half,
+            half,
+            -half,
+            half.next_down(),
+            half.next_up(),
+            (-half).next_down(),
+            2.0 * half,
+            -5.0 * half,
+            f64::NAN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+        ];
+        let start = State {
+            s: 0.5 * half,
+            s_dot: 0.01,
+            ..State::default()
+        };
+        let input = PlantInput {
+            thrust: 100.0,
+            w1c: 0.5,
+        };
+        let mut kept = 0;
+        for contact in [SlotContact::Free, SlotContact::Upper, SlotContact::Lower] {
+            for i in 0..values.len() {
+                let next: [State; LANES] = std::array::from_fn(|j| State {
+                    s: values[(i + j) % values.len()],
+                    s_dot: 0.02,
+                    ..start
+                });
+                let resting = mask(simd, [contact != SlotContact::Free; LANES]);
+                let got = slot.unhindered(&StateLanes::from_states(simd, next.each_ref()), resting);
+                for (j, p) in plants.iter().enumerate() {
+                    let reaches_no_end = !(next[j].s > half || next[j].s < -half);
+                    let expected =
+                        p.end_stops.is_none() || (contact == SlotContact::Free && reaches_no_end);
+                    assert_eq!(
+                        is_set(got, j),
+                        expected,
+                        "lane {j}, {contact:?}, s = {:e}",
+                        next[j].s
+                    );
+                    if expected {
+                        kept += 1;
+                        let (mut st, mut c) = (start, contact);
+                        let report =
+                            p.step_from(&mut st, &mut c, &input, &lane.env, 0.0, 0.1, next[j]);
+                        assert_eq!(
+                            st.to_array().map(f64::to_bits),
+                            next[j].to_array().map(f64::to_bits)
+                        );
+                        assert_eq!((c, report), (contact, mmauv_core::StepReport::default()));
+                    }
+                }
+            }
+        }
+        assert!(kept > 40, "{kept} steps kept");
+    }
+
     /// The lanes' divergence check is `Limits::admits`, lane by lane, in every instruction set:
     /// at the limits, just beyond them, and for NaN and infinities in each state.
     #[test]
