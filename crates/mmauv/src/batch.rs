@@ -104,6 +104,8 @@ pub struct Lane<'t> {
     substeps: usize,
     periods: usize,
     k: usize,
+    /// The current reference sample and the state: while the batch's vectors live, theirs are
+    /// the run's, and these are stored back before the slots change.
     current: RefSample,
     state: State,
     contact: SlotContact,
