@@ -218,11 +218,14 @@ pub fn run_to_dir_with(
     let _ = buffer;
     let mut summary = metrics.summary(&outcome);
     summary.scenario_sha256 = Some(scenario.sha256());
-    let report = track.map(|track| report::Run::new(scenario, &summary, track.finish()));
-    if let Some(run) = &report {
+    let mut report = track.map(|track| report::Run::new(scenario, &summary, track.finish()));
+    if let Some(run) = report.take() {
         let report_path = out.claim("report.html")?;
-        report::Page::run(run.clone()).write(&report_path)?;
+        let mut page = report::Page::run(run);
+        page.write(&report_path)?;
         files.push(report_path);
+        // The run, with its track's JSON written (a campaign's page shows it again).
+        report = page.runs.pop();
     }
     let json = serde_json::to_string_pretty(&summary)
         .map_err(|e| at(&dir.join("summary.json"))(e.into()))?;

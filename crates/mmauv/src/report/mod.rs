@@ -225,7 +225,7 @@ impl Run {
             None => "null".into(),
         };
         field(o, "decimated", &decimated);
-        field(o, "columns", &t.columns_json());
+        field(o, "columns", t.columns_json());
         o.pop();
         o.push('}');
     }

@@ -10,6 +10,8 @@
 //! stands for, so that a contact between kept rows stays visible; `contacts` is cumulative and
 //! stays exact.
 
+use std::sync::OnceLock;
+
 use crate::sim::{Recorder, RunInfo, Sample};
 
 /// The most rows a run keeps (a 1000 s run at the usual 0.1 s control period keeps every row).
@@ -46,11 +48,21 @@ fn row(s: &Sample) -> Row {
 }
 
 /// A run's kept rows, in time order, each with its sample index.
-#[derive(Clone, Debug, Default, PartialEq)]
+#[derive(Clone, Debug, Default)]
 pub struct Track {
     rows: Vec<(usize, Row)>,
     stride: usize,
     samples: usize,
+    /// [`Track::columns_json`], written once: a campaign's page shows its kept runs' tracks as
+    /// their own pages do.
+    json: OnceLock<String>,
+}
+
+impl PartialEq for Track {
+    /// The same rows, whether or not their JSON was written yet.
+    fn eq(&self, other: &Self) -> bool {
+        (&self.rows, self.stride, self.samples) == (&other.rows, other.stride, other.samples)
+    }
 }
 
 impl Track {
@@ -88,6 +100,7 @@ impl Track {
             let (mut carry, stride) = (0.0, 2 * self.stride());
             compact(&mut self.rows, stride, last, &mut carry);
             self.stride = stride;
+            self.json.take();
         }
     }
 
@@ -102,7 +115,11 @@ impl Track {
     /// The columns as the JSON object of `FORMAT.md`: `{"t":[...],"x":[...],...}`, numbers
     /// rounded as it says (`t` to 1e-6 s, counts as integers, the others to 6 significant
     /// digits at the column's largest magnitude), non-finite values `null`.
-    pub fn columns_json(&self) -> String {
+    pub fn columns_json(&self) -> &str {
+        self.json.get_or_init(|| self.write_columns_json())
+    }
+
+    fn write_columns_json(&self) -> String {
         let mut out = String::with_capacity(self.rows.len() * COLUMNS.len() * 9 + 200);
         out.push('{');
         let mut buf = String::with_capacity(32);
@@ -315,6 +332,7 @@ impl TrackRecorder {
             rows: self.rows,
             stride: self.stride,
             samples: self.seen,
+            json: OnceLock::new(),
         };
         track.decimate_to(self.capacity);
         track
@@ -454,6 +472,10 @@ mod tests {
     fn decimating_a_finished_track_is_decimating_it_as_it_goes() {
         let stop = |i: usize| (i % 13 == 4) as i8 - (i % 29 == 1) as i8;
         let mut big = record(5000, 5000, stop);
+        // Its JSON written before it is decimated (and kept when there is nothing to drop).
+        let full = big.columns_json().to_string();
+        big.decimate_to(5000);
+        assert_eq!(big.columns_json(), full);
         big.decimate_to(700);
         let small = record(5000, 700, stop);
         // (s_c is NaN here, so the rows are compared as written.)
