@@ -317,14 +317,17 @@ impl<S: Simd> Vectors<S> {
     }
 }
 
+/// A bit per slot that holds a run for which `f` is true.
+fn slot_bits(slots: &[Option<Lane<'_>>; LANES], f: impl Fn(&Lane<'_>) -> bool) -> u64 {
+    (0..LANES)
+        .filter(|&j| slots[j].as_ref().is_some_and(&f))
+        .map(|j| 1 << j)
+        .sum()
+}
+
 /// The slots whose mass rests at the upper and at the lower end of the slot, a bit per slot.
 fn resting_bits(slots: &[Option<Lane<'_>>; LANES]) -> [u64; 2] {
-    [SlotContact::Upper, SlotContact::Lower].map(|c| {
-        (0..LANES)
-            .filter(|&j| slots[j].as_ref().is_some_and(|l| l.contact == c))
-            .map(|j| 1 << j)
-            .sum()
-    })
+    [SlotContact::Upper, SlotContact::Lower].map(|c| slot_bits(slots, |l| l.contact == c))
 }
 
 /// [`Plant::apply`] of four lanes: each lane's thruster and servo limits.
@@ -595,7 +598,7 @@ impl<'t, S: Simd> Batch<'t, S> {
         }
         let mut period = [StopStats::default(); LANES];
         // The lanes whose run goes on (not ended, not diverged).
-        let mut running = self.occupied();
+        let mut running = slot_bits(&self.slots, |_| true);
         for sub in 0..substeps {
             let [upper, lower] = resting.map(|bits| M::from_bitmask(simd, bits));
             // The first step starts from the states the controller saw (and their trig).
@@ -691,15 +694,6 @@ impl<'t, S: Simd> Batch<'t, S> {
             states[j] = lane.state;
         }
         *state = StateLanes::from_states(self.simd, states.each_ref());
-    }
-
-    /// A bit per slot that holds a run.
-    #[inline(always)]
-    fn occupied(&self) -> u64 {
-        (0..LANES)
-            .filter(|&j| self.slots[j].is_some())
-            .map(|j| 1 << j)
-            .sum()
     }
 
     /// The lanes in the slots (a live one in an empty slot); at least one slot holds a run.

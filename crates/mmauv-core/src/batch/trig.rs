@@ -102,6 +102,16 @@ fn k_cos<S: Simd>(x: F<S>, y: F<S>) -> F<S> {
     w + (((1.0 - w) - hz) + (z * r - x * y))
 }
 
+/// `x - f_n pi/2` as `y0 + y1`, in one round (`PIO2_1` and its tail `PIO2_1T`), as msun's
+/// cases 3 and 4 compute it; for `f_n = 0` it is `x` and `0` exactly.
+#[inline(always)]
+fn one_round<S: Simd>(x: F<S>, f_n: F<S>) -> (F<S>, F<S>) {
+    let r = x - f_n * PIO2_1;
+    let w = f_n * PIO2_1T;
+    let y0 = r - w;
+    (y0, (r - y0) - w)
+}
+
 /// Where each lane's argument falls, and its reduction.
 struct Reduced<S: Simd> {
     /// `|x| <= pi/4` (cases 1 and 2).
@@ -149,11 +159,8 @@ fn reduce<S: Simd>(x: F<S>, tiny: u32) -> Reduced<S> {
     let f_n_medium = (x * INV_PIO2 + TO_INT) - TO_INT;
     let k_signed = x.simd_lt(0.0).select(-k, k);
     let f_n = small.select(F::splat(x.simd, 0.0), by_range.select(k_signed, f_n_medium));
-    // One round, as both cases 3 and 4 do it (for f_n = 0: y0 = x, y1 = 0 exactly).
-    let r = x - f_n * PIO2_1;
-    let w = f_n * PIO2_1T;
-    let y0 = r - w;
-    let y1 = (r - y0) - w;
+    // One round, as both cases 3 and 4 do it.
+    let (y0, y1) = one_round(x, f_n);
     // The medium path's second round is needed when y0's exponent is more than 16 below x's:
     // |y0| < 2^(e_x - 16), with 2^e_x the power of two of x's exponent.
     let pow2_x = exponent_of(x);
@@ -215,11 +222,7 @@ pub fn sin_cos<S: Simd>(x: F<S>) -> (F<S>, F<S>) {
         let one = F::splat(x.simd, 1.0);
         let negative = x.simd_lt(0.0);
         let k = negative.select(-one, one);
-        let f_n = small.select(F::splat(x.simd, 0.0), k);
-        let r = x - f_n * PIO2_1;
-        let w = f_n * PIO2_1T;
-        let y0 = r - w;
-        let y1 = (r - y0) - w;
+        let (y0, y1) = one_round(x, small.select(F::splat(x.simd, 0.0), k));
         let s = if small.all_false() {
             k_sin1(y0, y1)
         } else {
@@ -277,12 +280,9 @@ pub fn sin<S: Simd>(x: F<S>) -> F<S> {
     let ax = x.abs();
     if (ax.simd_ge(high(0x401c_463b + 1)) & ax.simd_lt(high(0x4139_21fb))).all_true() {
         let f_n = (x * INV_PIO2 + TO_INT) - TO_INT;
-        let r = x - f_n * PIO2_1;
-        let w = f_n * PIO2_1T;
-        let y0 = r - w;
+        let (y0, y1) = one_round(x, f_n);
         let pow2_x = exponent_of(x);
         if (y0.abs().simd_ge(pow2_x * (1.0 / 65536.0))).all_true() {
-            let y1 = (r - y0) - w;
             let q = f_n - 4.0 * ((f_n * 0.25 + TO_INT) - TO_INT);
             let q = q.simd_lt(0.0).select(q + 4.0, q);
             let odd = q.simd_eq(1.0) | q.simd_eq(3.0);
