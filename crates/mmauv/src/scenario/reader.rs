@@ -169,6 +169,12 @@ fn as_number(v: &Value) -> Option<f64> {
     }
 }
 
+/// The number `v` when it is one, finite and within `rule` (what [`check_number`] accepts),
+/// without a word about it otherwise.
+fn valid_number(v: &Value, rule: Rule) -> Option<f64> {
+    as_number(v).filter(|x| x.is_finite() && rule.check(*x).is_ok())
+}
+
 /// Checks a number against [`Rule`], recording an error at `path`. Returns it when valid.
 pub fn check_number(
     d: &mut Diagnostics,
@@ -238,6 +244,14 @@ impl<'a> Section<'a> {
         }
     }
 
+    /// Records, when `d` records meanings, what `key` is. (A key's path is made only for that
+    /// or for a problem: reading a valid file makes none, and a campaign reads one per run.)
+    fn describe(&self, d: &mut Diagnostics, key: &str, what: &str) {
+        if d.meanings.is_some() {
+            d.describe(&self.key_path(key), what);
+        }
+    }
+
     /// This section's own path.
     pub fn path(&self) -> &str {
         &self.path
@@ -269,12 +283,14 @@ impl<'a> Section<'a> {
         rule: Rule,
         what: &str,
     ) -> f64 {
-        let path = self.key_path(key);
-        d.describe(&path, what);
+        self.describe(d, key, what);
         match self.get(key) {
-            Some(v) => check_number(d, &path, v, rule, what).unwrap_or(f64::NAN),
+            Some(v) => valid_number(v, rule).unwrap_or_else(|| {
+                check_number(d, &self.key_path(key), v, rule, what);
+                f64::NAN
+            }),
             None => default.unwrap_or_else(|| {
-                d.error(path, format!("missing; expected {what}"));
+                d.error(self.key_path(key), format!("missing; expected {what}"));
                 f64::NAN
             }),
         }
@@ -290,8 +306,7 @@ impl<'a> Section<'a> {
         max: u64,
         what: &str,
     ) -> u64 {
-        let path = self.key_path(key);
-        d.describe(&path, what);
+        self.describe(d, key, what);
         let Some(v) = self.get(key) else {
             return default;
         };
@@ -304,7 +319,7 @@ impl<'a> Section<'a> {
             Some(n) if n <= max => n,
             _ => {
                 d.error(
-                    path,
+                    self.key_path(key),
                     format!(
                         "= {}: expected {what}, a whole number in [0, {max}]",
                         show(v)
@@ -317,13 +332,12 @@ impl<'a> Section<'a> {
 
     /// A boolean with a default.
     pub fn boolean(&mut self, d: &mut Diagnostics, key: &'static str, default: bool) -> bool {
-        let path = self.key_path(key);
         match self.get(key) {
             None => default,
             Some(Value::Boolean(b)) => *b,
             Some(v) => {
                 d.error(
-                    path,
+                    self.key_path(key),
                     format!("expected true or false, found {} {}", type_name(v), show(v)),
                 );
                 default
@@ -338,18 +352,17 @@ impl<'a> Section<'a> {
         key: &'static str,
         default: Option<&str>,
     ) -> Option<String> {
-        let path = self.key_path(key);
         match self.get(key) {
             None => {
                 if default.is_none() {
-                    d.error(path, "missing; expected a string");
+                    d.error(self.key_path(key), "missing; expected a string");
                 }
                 default.map(str::to_string)
             }
             Some(Value::String(s)) => Some(s.clone()),
             Some(v) => {
                 d.error(
-                    path,
+                    self.key_path(key),
                     format!("expected a string, found {} {}", type_name(v), show(v)),
                 );
                 None
@@ -392,7 +405,6 @@ impl<'a> Section<'a> {
         default: Option<&'static str>,
         choices: &[&'static str],
     ) -> Option<&'static str> {
-        let path = self.key_path(key);
         let given = self.string(d, key, default)?;
         match choices.iter().find(|c| **c == given) {
             Some(c) => Some(c),
@@ -405,7 +417,10 @@ impl<'a> Section<'a> {
                 let hint = suggestion(&given, choices)
                     .map(|s| format!("; did you mean `{s}`?"))
                     .unwrap_or_default();
-                d.error(path, format!("= {given:?}: expected one of {list}{hint}"));
+                d.error(
+                    self.key_path(key),
+                    format!("= {given:?}: expected one of {list}{hint}"),
+                );
                 None
             }
         }
