@@ -1,27 +1,48 @@
 //! What a run leaves on disk: `timeseries.csv`, `summary.json`, `scenario.toml` and the plots,
 //! each written atomically (to a temporary name in the same folder, then renamed into place).
 //!
-//! `timeseries.csv` is streamed row by row as the run goes ([`CsvWriter`]), so memory does not
-//! grow with the run's length. `summary.json` is removed first and written last, so its presence
-//! means the files beside it are complete and belong to the same run.
+//! `timeseries.csv` is streamed as the run goes ([`CsvWriter`]), a block of rows at a time, so
+//! memory does not grow with the run's length. `summary.json` is removed first and written last,
+//! so its presence means the files beside it are complete and belong to the same run.
 
 use std::fs;
 use std::io::{self, BufWriter, Write};
 use std::path::{Path, PathBuf};
 
+use rayon::prelude::*;
+
 use crate::columns::{Column, Source, columns};
 use crate::sim::{Recorder, RunInfo, Sample};
+
+/// Rows a [`CsvWriter`] keeps before it writes them.
+const BLOCK_ROWS: usize = 2048;
+/// Rows one task formats: a block is formatted by several, in parallel (rayon's pool).
+const TASK_ROWS: usize = 256;
 
 /// Streams a run's samples as CSV: a header of the [`columns`] names, then one row per sample,
 /// shortest round-trip decimal floats, empty fields where a column does not apply.
 ///
+/// The rows' values are kept for a block of [`BLOCK_ROWS`] rows, then formatted in parallel
+/// (formatting the numbers is most of what a run with its CSV costs) and written in order.
 /// A write error stops the writing; [`CsvWriter::finish`] reports it.
 #[derive(Debug)]
 pub struct CsvWriter<W: Write> {
     out: BufWriter<W>,
     columns: Vec<Column>,
-    line: Vec<u8>,
+    /// The fields of the rows not written yet, row after row.
+    fields: Vec<Field>,
     error: Option<io::Error>,
+}
+
+/// One field of a row.
+#[derive(Clone, Copy, Debug)]
+enum Field {
+    /// A column that does not apply: nothing between the commas.
+    Empty,
+    /// A number: its shortest round-trip decimal, `NaN`, `inf` or `-inf`.
+    Number(f64),
+    /// A count, as a whole number.
+    Count(u64),
 }
 
 impl<W: Write> CsvWriter<W> {
@@ -30,13 +51,14 @@ impl<W: Write> CsvWriter<W> {
         CsvWriter {
             out: BufWriter::with_capacity(1 << 16, out),
             columns: Vec::new(),
-            line: Vec::with_capacity(512),
+            fields: Vec::new(),
             error: None,
         }
     }
 
-    /// Flushes and returns the destination, or the first write error.
+    /// Writes the rows kept, flushes and returns the destination, or the first write error.
     pub fn finish(mut self) -> io::Result<W> {
+        self.write_rows();
         if let Some(e) = self.error.take() {
             return Err(e);
         }
@@ -45,44 +67,69 @@ impl<W: Write> CsvWriter<W> {
             .map_err(io::IntoInnerError::into_error)
     }
 
-    fn write_line(&mut self) {
+    fn write(&mut self, bytes: &[u8]) {
         if self.error.is_none()
-            && let Err(e) = self.out.write_all(&self.line)
+            && let Err(e) = self.out.write_all(bytes)
         {
             self.error = Some(e);
         }
     }
-}
 
-/// Appends a CSV field: the shortest decimal that reads back as `v`, `NaN`, `inf`, `-inf`, or
-/// nothing for `None`.
-fn put(line: &mut Vec<u8>, buf: &mut ryu::Buffer, v: Option<f64>) {
-    if !line.is_empty() {
-        line.push(b',');
-    }
-    if let Some(v) = v {
-        if v.is_finite() {
-            line.extend_from_slice(buf.format_finite(v).as_bytes());
-        } else {
-            line.extend_from_slice(if v.is_nan() {
-                b"NaN"
-            } else if v > 0.0 {
-                b"inf"
-            } else {
-                b"-inf"
-            });
+    /// Formats the rows kept, [`TASK_ROWS`] to a task, and writes them in order.
+    fn write_rows(&mut self) {
+        let n = self.columns.len();
+        if self.fields.is_empty() || n == 0 {
+            return;
+        }
+        let text: Vec<Vec<u8>> = self
+            .fields
+            .par_chunks(TASK_ROWS * n)
+            .map(|rows| format_rows(rows, n))
+            .collect();
+        self.fields.clear();
+        for t in &text {
+            self.write(t);
         }
     }
+}
+
+/// The CSV text of `fields`, rows of `n` fields.
+fn format_rows(fields: &[Field], n: usize) -> Vec<u8> {
+    let mut text = Vec::with_capacity(fields.len() * 20);
+    let mut number = ryu::Buffer::new();
+    let mut count = itoa::Buffer::new();
+    for row in fields.chunks_exact(n) {
+        for (k, field) in row.iter().enumerate() {
+            if k > 0 {
+                text.push(b',');
+            }
+            match *field {
+                Field::Empty => {}
+                Field::Count(c) => text.extend_from_slice(count.format(c).as_bytes()),
+                Field::Number(v) if v.is_finite() => {
+                    text.extend_from_slice(number.format_finite(v).as_bytes());
+                }
+                Field::Number(v) => text.extend_from_slice(if v.is_nan() {
+                    b"NaN"
+                } else if v > 0.0 {
+                    b"inf"
+                } else {
+                    b"-inf"
+                }),
+            }
+        }
+        text.push(b'\n');
+    }
+    text
 }
 
 impl<W: Write> Recorder for CsvWriter<W> {
     fn start(&mut self, run: &RunInfo) {
         self.columns = columns(run.signals);
-        self.line.clear();
+        self.fields = Vec::with_capacity(BLOCK_ROWS.min(run.samples) * self.columns.len());
         let names: Vec<&str> = self.columns.iter().map(|c| c.name).collect();
-        self.line.extend_from_slice(names.join(",").as_bytes());
-        self.line.push(b'\n');
-        self.write_line();
+        let header = names.join(",") + "\n";
+        self.write(header.as_bytes());
     }
 
     fn wants_signals(&self) -> bool {
@@ -90,29 +137,20 @@ impl<W: Write> Recorder for CsvWriter<W> {
     }
 
     fn record(&mut self, sample: &Sample) {
-        let mut buf = ryu::Buffer::new();
-        self.line.clear();
         // What several columns read, once per row.
         let state = sample.state.to_array();
         let inertial = sample.inertial_error();
         for c in &self.columns {
-            let value = match c.source {
-                Source::State(i) => Some(state[i]),
-                Source::Inertial(i) => Some(inertial[i]),
-                // A count: written as a whole number.
-                Source::Contacts => {
-                    self.line.push(b',');
-                    let mut digits = itoa::Buffer::new();
-                    self.line
-                        .extend_from_slice(digits.format(sample.contacts).as_bytes());
-                    continue;
-                }
-                _ => c.value(sample),
-            };
-            put(&mut self.line, &mut buf, value);
+            self.fields.push(match c.source {
+                Source::State(i) => Field::Number(state[i]),
+                Source::Inertial(i) => Field::Number(inertial[i]),
+                Source::Contacts => Field::Count(sample.contacts),
+                _ => c.value(sample).map_or(Field::Empty, Field::Number),
+            });
         }
-        self.line.push(b'\n');
-        self.write_line();
+        if self.fields.len() >= BLOCK_ROWS * self.columns.len() {
+            self.write_rows();
+        }
     }
 }
 

@@ -15,6 +15,45 @@ fn the_same_scenario_gives_bit_identical_output() {
 }
 
 #[test]
+fn timeseries_csv_holds_every_sample_of_the_run_in_order() {
+    // 10,001 rows: the writer formats them a block at a time, in parallel; every row must come
+    // out once, in order, each field the shortest decimal of the value it records.
+    let s = scenario("paper-robustness", &[]);
+    let mut rec = (
+        mmauv::columns::TimeSeries::default(),
+        mmauv::output::CsvWriter::new(Vec::new()),
+    );
+    sim::simulate(&s, &mut rec).unwrap();
+    let (series, writer) = rec;
+    let text = writer.finish().unwrap();
+    let mut reader = ::csv::Reader::from_reader(text.as_slice());
+    assert_eq!(
+        reader.headers().unwrap().iter().collect::<Vec<_>>(),
+        series.names()
+    );
+    let mut rows = 0;
+    for (i, row) in reader.records().enumerate() {
+        let row = row.unwrap();
+        for (k, field) in row.iter().enumerate() {
+            let expected = series.data()[k][i];
+            let read = if field.is_empty() {
+                f64::NAN
+            } else {
+                field.parse::<f64>().unwrap()
+            };
+            assert!(
+                read.to_bits() == expected.to_bits() || (read.is_nan() && expected.is_nan()),
+                "row {i}, {}: {field} against {expected}",
+                series.names()[k]
+            );
+        }
+        rows += 1;
+    }
+    assert_eq!(rows, series.len());
+    assert!(rows > 10_000);
+}
+
+#[test]
 fn recording_does_not_change_the_run() {
     let s = scenario("paper-robustness", &[]);
     let with = run(&s).2;
