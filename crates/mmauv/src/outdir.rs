@@ -377,8 +377,18 @@ impl OutputDir {
 
     /// Removes `name` if mmauv wrote it (a file or a folder); does nothing for anything else.
     pub fn remove(&mut self, name: &str) -> Result<(), DirError> {
+        if self.remove_unsaved(name)? {
+            self.save_manifest()?;
+        }
+        Ok(())
+    }
+
+    /// [`OutputDir::remove`] without saving the manifest: true when `name` was mmauv's and is
+    /// gone. (An entry left in the manifest for a file that is gone is forgotten when the
+    /// folder is next opened.)
+    fn remove_unsaved(&mut self, name: &str) -> Result<bool, DirError> {
         if !self.own.contains(name) {
-            return Ok(());
+            return Ok(false);
         }
         let path = self.path.join(name);
         let gone = match fs::symlink_metadata(&path) {
@@ -389,10 +399,10 @@ impl OutputDir {
         };
         gone.map_err(at(&path))?;
         self.own.remove(name);
-        self.save_manifest()
+        Ok(true)
     }
 
-    /// Removes every file and folder mmauv wrote here except `keep`.
+    /// Removes every file and folder mmauv wrote here except `keep`, saving the manifest once.
     pub fn remove_all_but(&mut self, keep: &[&str]) -> Result<(), DirError> {
         let names: Vec<String> = self
             .own
@@ -400,8 +410,19 @@ impl OutputDir {
             .filter(|n| !keep.contains(&n.as_str()))
             .cloned()
             .collect();
+        let mut removed = false;
         for name in names {
-            self.remove(&name)?;
+            match self.remove_unsaved(&name) {
+                Ok(gone) => removed |= gone,
+                Err(e) => {
+                    // What is gone so far leaves the manifest all the same.
+                    let _ = self.save_manifest();
+                    return Err(e);
+                }
+            }
+        }
+        if removed {
+            self.save_manifest()?;
         }
         Ok(())
     }
