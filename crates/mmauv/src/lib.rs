@@ -64,7 +64,7 @@ pub use mmauv_core as core;
 use buffer::PlotBuffer;
 use metrics::{Metrics, Summary};
 use outdir::{DirError, Holds, OutputDir};
-use output::{AtomicFile, CsvWriter, OutputError, at};
+use output::{CsvWriter, OutputError, at};
 use report::TrackRecorder;
 use scenario::Scenario;
 use sim::{Outcome, SetupError, Simulation};
@@ -200,45 +200,52 @@ pub fn run_to_dir_with(
     let outcome = drive(simulation, &mut recorder);
     let (csv, metrics, (buffer, track)) = recorder;
     let csv_path = dir.join("timeseries.csv");
-    csv.finish()
-        .and_then(AtomicFile::commit)
-        .map_err(at(&csv_path))?;
-    let mut files = vec![csv_path];
-    files.push(out.write("scenario.toml", |f| {
-        f.write_all(scenario.to_toml().as_bytes())
-    })?);
-    #[cfg(feature = "plots")]
-    if let Some(buffer) = &buffer {
-        for name in plot::RUN_PLOT_FILES {
-            out.claim(name)?;
+    let csv = csv.finish().map_err(at(&csv_path))?;
+    std::thread::scope(|scope| {
+        // The CSV (several MB for a 1000 s run) reaches the disk while the rest is written, and
+        // before summary.json; an early return waits for it all the same (the scope joins).
+        let csv_committed = scope.spawn(|| csv.commit());
+        let mut files = vec![csv_path.clone()];
+        files.push(out.write("scenario.toml", |f| {
+            f.write_all(scenario.to_toml().as_bytes())
+        })?);
+        #[cfg(feature = "plots")]
+        if let Some(buffer) = &buffer {
+            for name in plot::RUN_PLOT_FILES {
+                out.claim(name)?;
+            }
+            files.extend(plot::run_plots(dir, scenario, buffer)?);
         }
-        files.extend(plot::run_plots(dir, scenario, buffer)?);
-    }
-    #[cfg(not(feature = "plots"))]
-    let _ = buffer;
-    let mut summary = metrics.summary(&outcome);
-    summary.scenario_sha256 = Some(scenario.sha256());
-    let mut report = track.map(|track| report::Run::new(scenario, &summary, track.finish()));
-    if let Some(run) = report.take() {
-        let report_path = out.claim("report.html")?;
-        let mut page = report::Page::run(run);
-        page.write(&report_path)?;
-        files.push(report_path);
-        // The run, with its track's JSON written (a campaign's page shows it again).
-        report = page.runs.pop();
-    }
-    let json = serde_json::to_string_pretty(&summary)
-        .map_err(|e| at(&dir.join("summary.json"))(e.into()))?;
-    files.push(out.write("summary.json", |f| {
-        f.write_all(json.as_bytes())?;
-        f.write_all(b"\n")
-    })?);
-    Ok(RunResult {
-        outcome,
-        summary,
-        files,
-        replaced,
-        leftovers,
-        report,
+        #[cfg(not(feature = "plots"))]
+        let _ = buffer;
+        let mut summary = metrics.summary(&outcome);
+        summary.scenario_sha256 = Some(scenario.sha256());
+        let mut report = track.map(|track| report::Run::new(scenario, &summary, track.finish()));
+        if let Some(run) = report.take() {
+            let report_path = out.claim("report.html")?;
+            let mut page = report::Page::run(run);
+            page.write(&report_path)?;
+            files.push(report_path);
+            // The run, with its track's JSON written (a campaign's page shows it again).
+            report = page.runs.pop();
+        }
+        csv_committed
+            .join()
+            .unwrap_or_else(|_| Err(std::io::Error::other("the thread committing it panicked")))
+            .map_err(at(&csv_path))?;
+        let json = serde_json::to_string_pretty(&summary)
+            .map_err(|e| at(&dir.join("summary.json"))(e.into()))?;
+        files.push(out.write("summary.json", |f| {
+            f.write_all(json.as_bytes())?;
+            f.write_all(b"\n")
+        })?);
+        Ok(RunResult {
+            outcome,
+            summary,
+            files,
+            replaced,
+            leftovers,
+            report,
+        })
     })
 }
