@@ -216,9 +216,13 @@ struct CampaignArgs {
     #[arg(long)]
     scalar: bool,
     /// Compute the SIMD lanes in the target's baseline instruction set (SSE2 on x86-64) even
-    /// where the CPU has AVX2 (the results are the same, bit for bit).
+    /// where the CPU has AVX2 or AVX-512 (the results are the same, bit for bit).
     #[arg(long, conflicts_with = "scalar")]
     baseline_simd: bool,
+    /// Compute the SIMD lanes in AVX2 even where the CPU has AVX-512 (the results are the same,
+    /// bit for bit).
+    #[arg(long, conflicts_with_all = ["scalar", "baseline_simd"])]
+    avx2: bool,
     /// Run only shard I of N (I from 0): the runs with index % N == I. `env/N` takes I from
     /// SLURM_ARRAY_TASK_ID or JOB_COMPLETION_INDEX.
     #[arg(long, value_name = "I/N")]
@@ -583,6 +587,8 @@ fn run_campaign(args: CampaignArgs) -> Result<u8, Failure> {
             campaign::Engine::Scalar
         } else if args.baseline_simd {
             campaign::Engine::Lanes(campaign::Isa::Baseline)
+        } else if args.avx2 {
+            campaign::Engine::Lanes(campaign::Isa::Avx2)
         } else {
             campaign::Engine::Lanes(campaign::Isa::Best)
         },

@@ -12,11 +12,11 @@
 //! of different lengths, or that diverge early, never hold the others back; slots left empty
 //! at the end of the queue compute a copy of a live lane and their results are dropped.
 //!
-//! The worker runs in the instruction set its [`Isa`] picks ([`work`]): AVX2 where the CPU has
-//! it, one register per vector, or the target's baseline (SSE2 on x86-64). [`Batch`] is generic
-//! over it, and each [`Batch::tick`] is compiled for it (`Simd::vectorize`, everything on
-//! vectors inlined into it). The same binary runs anywhere and uses AVX2 where it can; the
-//! results are the same in both.
+//! The worker runs in the instruction set its [`Isa`] picks ([`work`]): AVX-512 or AVX2 where
+//! the CPU has it, one 256-bit register per vector, or the target's baseline (SSE2 on x86-64).
+//! [`Batch`] is generic over it, and each [`Batch::tick`] is compiled for it
+//! (`Simd::vectorize`, everything on vectors inlined into it). The same binary runs anywhere
+//! and uses the best it can; the results are the same in all of them.
 //!
 //! The runs' states, current reference samples and [`Metrics`] live in the vectors while the
 //! slots stay the same: each run's are loaded when the slots are filled and stored back before
@@ -817,6 +817,7 @@ macro_rules! on_every_isa {
             }
         }
         mmauv_core::batch::Isa::Best.run(Op);
+        mmauv_core::batch::Isa::Avx2.run(Op);
         mmauv_core::batch::Isa::Baseline.run(Op);
     }};
 }

@@ -5,10 +5,10 @@
 //! arrays: [`StateLanes`] holds each of the nine states as one vector.
 //!
 //! Everything here is generic over the instruction set `S` ([`Simd`]): the `mmauv` crate's
-//! engine picks it when it starts (AVX2 where the CPU has it, one register per vector; the
-//! target's baseline otherwise, SSE2 on x86-64, two registers per vector) and runs each tick
-//! in that instruction set's context ([`Simd::vectorize`]). The code is the same for both, and
-//! so are the results: IEEE 754 operations lane by lane, never fused. The scalar code stays the
+//! engine picks it when it starts ([`Isa`]: AVX-512 or AVX2 where the CPU has it, one 256-bit
+//! register per vector; the target's baseline otherwise, SSE2 on x86-64, two registers per
+//! vector) and runs each tick in that instruction set's context ([`Simd::vectorize`]). The code
+//! is the same for all, and so are the results: IEEE 754 operations lane by lane, never fused. The scalar code stays the
 //! reference; this module is the same arithmetic written for lanes:
 //!
 //! - [`trig`]: `sin` and `sin_cos` following `libm`'s algorithm lane by lane;
@@ -47,6 +47,7 @@ macro_rules! on_every_isa {
             }
         }
         $crate::batch::Isa::Best.run(Op);
+        $crate::batch::Isa::Avx2.run(Op);
         $crate::batch::Isa::Baseline.run(Op);
     }};
 }
@@ -91,23 +92,38 @@ pub trait OnLanes {
 /// The instruction set the lanes run in.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum Isa {
-    /// AVX2 (x86-64-v3) where the CPU has it (detected at run time, with the `std` feature),
-    /// the baseline otherwise.
+    /// The best the CPU has (detected at run time, with the `std` feature): AVX-512 (the Ice
+    /// Lake set; the four lanes stay in 256-bit registers, of which it has 32, with mask
+    /// registers and constants broadcast within an instruction), else AVX2 (x86-64-v3), else
+    /// the baseline.
     #[default]
     Best,
+    /// AVX2 where the CPU has it, even one with AVX-512; the baseline otherwise.
+    Avx2,
     /// The target's baseline: SSE2 on x86-64, Neon on aarch64, scalar code where there is no
     /// SIMD.
     Baseline,
 }
 
+/// The instruction sets [`Isa::run`] can pick on x86-64.
+#[cfg(all(feature = "std", target_arch = "x86_64"))]
+enum X86 {
+    Avx512(fearless_simd::x86::Avx512),
+    Avx2(fearless_simd::x86::Avx2),
+}
+
 impl Isa {
-    /// Runs `op` in this instruction set. Only these two are compiled, not every level
+    /// Runs `op` in this instruction set. Only these three are compiled, not every level
     /// `fearless_simd` knows, to keep the build and the binary small. The hot code establishes
-    /// the instruction set's context itself ([`Simd::vectorize`]).
+    /// the instruction set's context itself ([`Simd::vectorize`]). Each lane's results are the
+    /// same in all of them, bit for bit: the same operations in the same order, and no fused
+    /// multiply-add (Rust does not contract `a * b + c`).
     pub fn run<O: OnLanes>(self, op: O) -> O::Output {
         #[cfg(all(feature = "std", target_arch = "x86_64"))]
-        if let Some(avx2) = self.avx2() {
-            return op.run(avx2);
+        match self.x86() {
+            Some(X86::Avx512(avx512)) => return op.run(avx512),
+            Some(X86::Avx2(avx2)) => return op.run(avx2),
+            None => {}
         }
         Self::baseline(op)
     }
@@ -115,8 +131,10 @@ impl Isa {
     /// The instruction set [`Isa::run`] picks on this CPU, by name.
     pub fn name(self) -> &'static str {
         #[cfg(all(feature = "std", target_arch = "x86_64"))]
-        if self.avx2().is_some() {
-            return "AVX2";
+        match self.x86() {
+            Some(X86::Avx512(_)) => return "AVX-512",
+            Some(X86::Avx2(_)) => return "AVX2",
+            None => {}
         }
         if cfg!(target_arch = "x86_64") {
             "SSE2"
@@ -127,12 +145,18 @@ impl Isa {
         }
     }
 
-    /// AVX2, when this is [`Isa::Best`] and the CPU has it.
+    /// What this picks beyond the baseline on this CPU.
     #[cfg(all(feature = "std", target_arch = "x86_64"))]
-    fn avx2(self) -> Option<fearless_simd::x86::Avx2> {
-        (self == Isa::Best)
-            .then(|| fearless_simd::Level::new().as_avx2())
-            .flatten()
+    fn x86(self) -> Option<X86> {
+        let level = fearless_simd::Level::new();
+        match self {
+            Isa::Best => level
+                .as_avx512()
+                .map(X86::Avx512)
+                .or_else(|| level.as_avx2().map(X86::Avx2)),
+            Isa::Avx2 => level.as_avx2().map(X86::Avx2),
+            Isa::Baseline => None,
+        }
     }
 
     fn baseline<O: OnLanes>(op: O) -> O::Output {

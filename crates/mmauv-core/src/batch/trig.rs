@@ -385,11 +385,12 @@ mod tests {
                 check_in(simd, self.0)
             }
         }
-        super::super::Isa::Best.run(Op(xs));
-        super::super::Isa::Baseline.run(Op(xs));
+        for isa in [Isa::Best, Isa::Avx2, Isa::Baseline] {
+            isa.run(Op(xs));
+        }
         // The same arguments as sine terms `omega t + phase`, with t = 1 and t = 3.
         let phase: [f64; 4] = core::array::from_fn(|j| 0.5 * xs[j]);
-        for isa in [Isa::Best, Isa::Baseline] {
+        for isa in [Isa::Best, Isa::Avx2, Isa::Baseline] {
             for t in [1.0, 3.0] {
                 let mut out = [0.0; 4];
                 sine_terms(isa, &xs, &phase, t, &mut out);

@@ -104,8 +104,14 @@ fn every_run_in_lanes_has_exactly_the_scalar_paths_record() {
     let tmp = tempfile::tempdir().unwrap();
     let (scalar, none) = run(&c, &tmp.path().join("scalar"), 1, Engine::Scalar);
     assert_eq!(none, 0);
-    // Both instruction sets of the lanes (the same where the CPU has no AVX2).
-    for (threads, isa) in [(1, Isa::Best), (2, Isa::Best), (2, Isa::Baseline)] {
+    // Every instruction set of the lanes (AVX-512, AVX2 and SSE2 on a CPU with all three; fewer
+    // different ones elsewhere).
+    for (threads, isa) in [
+        (1, Isa::Best),
+        (2, Isa::Best),
+        (2, Isa::Avx2),
+        (2, Isa::Baseline),
+    ] {
         let dir = tmp.path().join(format!("lanes{threads}-{isa:?}"));
         let (lanes, in_lanes) = run(&c, &dir, threads, Engine::Lanes(isa));
         assert_eq!(lanes.len(), 40);
