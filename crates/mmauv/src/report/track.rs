@@ -12,6 +12,8 @@
 
 use std::sync::OnceLock;
 
+use rayon::prelude::*;
+
 use crate::sim::{Recorder, RunInfo, Sample};
 
 /// The most rows a run keeps (a 1000 s run at the usual 0.1 s control period keeps every row).
@@ -119,28 +121,30 @@ impl Track {
         self.json.get_or_init(|| self.write_columns_json())
     }
 
+    /// Each column on its own rayon task (a run's 10,001 rows are several MB of JSON), joined
+    /// in order.
     fn write_columns_json(&self) -> String {
-        let mut out = String::with_capacity(self.rows.len() * COLUMNS.len() * 9 + 200);
-        out.push('{');
-        let mut buf = String::with_capacity(32);
-        for (k, name) in COLUMNS.iter().enumerate() {
-            if k > 0 {
-                out.push(',');
-            }
-            out.push('"');
-            out.push_str(name);
-            out.push_str("\":[");
-            let d = decimals(name, self.rows.iter().map(|(_, r)| r[k]));
-            for (j, (_, r)) in self.rows.iter().enumerate() {
-                if j > 0 {
-                    out.push(',');
+        let columns: Vec<String> = COLUMNS
+            .par_iter()
+            .enumerate()
+            .map(|(k, name)| {
+                let mut out = String::with_capacity(self.rows.len() * 9 + 16);
+                let mut buf = String::with_capacity(32);
+                out.push('"');
+                out.push_str(name);
+                out.push_str("\":[");
+                let d = decimals(name, self.rows.iter().map(|(_, r)| r[k]));
+                for (j, (_, r)) in self.rows.iter().enumerate() {
+                    if j > 0 {
+                        out.push(',');
+                    }
+                    push_number(&mut out, &mut buf, r[k], d);
                 }
-                push_number(&mut out, &mut buf, r[k], d);
-            }
-            out.push(']');
-        }
-        out.push('}');
-        out
+                out.push(']');
+                out
+            })
+            .collect();
+        format!("{{{}}}", columns.join(","))
     }
 }
 
