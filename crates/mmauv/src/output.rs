@@ -22,7 +22,7 @@ const TASK_ROWS: usize = 256;
 /// Streams a run's samples as CSV: a header of the [`columns`] names, then one row per sample,
 /// shortest round-trip decimal floats, empty fields where a column does not apply.
 ///
-/// The rows' values are kept for a block of [`BLOCK_ROWS`] rows, then formatted in parallel
+/// The rows' values are kept for a block of 2048 rows (`BLOCK_ROWS`), then formatted in parallel
 /// (formatting the numbers is most of what a run with its CSV costs) and written in order.
 /// A write error stops the writing; [`CsvWriter::finish`] reports it.
 #[derive(Debug)]
