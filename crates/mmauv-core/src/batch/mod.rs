@@ -8,8 +8,8 @@
 //! engine picks it when it starts ([`Isa`]: AVX-512 or AVX2 where the CPU has it, one 256-bit
 //! register per vector; the target's baseline otherwise, SSE2 on x86-64, two registers per
 //! vector) and runs each tick in that instruction set's context ([`Simd::vectorize`]). The code
-//! is the same for all, and so are the results: IEEE 754 operations lane by lane, never fused. The scalar code stays the
-//! reference; this module is the same arithmetic written for lanes:
+//! is the same for all, and so are the results: IEEE 754 operations lane by lane, never fused.
+//! The scalar code stays the reference; this module is the same arithmetic written for lanes:
 //!
 //! - [`trig`]: `sin` and `sin_cos` following `libm`'s algorithm lane by lane;
 //! - [`PaperLanes`]: the paper's model ([`crate::PaperModel`]) for four parameter sets, each lane
