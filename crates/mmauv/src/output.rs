@@ -106,16 +106,8 @@ fn format_rows(fields: &[Field], n: usize) -> Vec<u8> {
             match *field {
                 Field::Empty => {}
                 Field::Count(c) => text.extend_from_slice(count.format(c).as_bytes()),
-                Field::Number(v) if v.is_finite() => {
-                    text.extend_from_slice(number.format_finite(v).as_bytes());
-                }
-                Field::Number(v) => text.extend_from_slice(if v.is_nan() {
-                    b"NaN"
-                } else if v > 0.0 {
-                    b"inf"
-                } else {
-                    b"-inf"
-                }),
+                // (`ryu` writes the non-finite ones as `NaN`, `inf` and `-inf`.)
+                Field::Number(v) => text.extend_from_slice(number.format(v).as_bytes()),
             }
         }
         text.push(b'\n');
