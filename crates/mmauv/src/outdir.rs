@@ -154,7 +154,10 @@ pub fn is_leftover(name: &str) -> bool {
 pub struct OutputDir {
     path: PathBuf,
     holds: Holds,
-    /// Held for the lifetime of the value: dropping it releases the lock.
+    /// mmauv's files being removed on a thread of their own ([`OutputDir::remove_meanwhile`]).
+    removing: Option<Removing>,
+    /// Held for the lifetime of the value: dropping it releases the lock (after the thread
+    /// removing files has ended).
     _lock: File,
     /// What mmauv wrote here (file and folder names relative to the folder).
     own: BTreeSet<String>,
@@ -162,6 +165,24 @@ pub struct OutputDir {
     foreign: BTreeSet<String>,
     /// Leftover temporary files removed on opening.
     removed: Vec<String>,
+}
+
+/// The thread of [`OutputDir::remove_meanwhile`] and what it removes.
+#[derive(Debug)]
+struct Removing {
+    names: BTreeSet<String>,
+    thread: std::thread::JoinHandle<Result<(), DirError>>,
+}
+
+impl Drop for OutputDir {
+    /// Waits for the files being removed, so that nothing is removed once the folder is
+    /// released (an error then leaves their names in the manifest; the next opening forgets
+    /// those that are gone).
+    fn drop(&mut self) {
+        if let Some(r) = self.removing.take() {
+            let _ = r.thread.join();
+        }
+    }
 }
 
 impl OutputDir {
@@ -284,6 +305,7 @@ impl OutputDir {
         let mut dir = OutputDir {
             path: path.to_path_buf(),
             holds,
+            removing: None,
             _lock: lock,
             own,
             foreign,
@@ -346,6 +368,7 @@ impl OutputDir {
     /// folder never holds a file of mmauv's the manifest does not list. Fails on a foreign file
     /// of that name.
     pub fn claim(&mut self, name: &str) -> Result<PathBuf, DirError> {
+        self.wait_for(name)?;
         if self.foreign.contains(name) {
             return Err(DirError::Collision {
                 path: self.path.clone(),
@@ -377,6 +400,7 @@ impl OutputDir {
 
     /// Removes `name` if mmauv wrote it (a file or a folder); does nothing for anything else.
     pub fn remove(&mut self, name: &str) -> Result<(), DirError> {
+        self.wait_for(name)?;
         if self.remove_unsaved(name)? {
             self.save_manifest()?;
         }
@@ -391,19 +415,14 @@ impl OutputDir {
             return Ok(false);
         }
         let path = self.path.join(name);
-        let gone = match fs::symlink_metadata(&path) {
-            Ok(m) if m.is_dir() => remove_mmauv_tree(&path),
-            Ok(_) => fs::remove_file(&path),
-            Err(e) if e.kind() == io::ErrorKind::NotFound => Ok(()),
-            Err(e) => Err(e),
-        };
-        gone.map_err(at(&path))?;
+        remove_own(&path)?;
         self.own.remove(name);
         Ok(true)
     }
 
     /// Removes every file and folder mmauv wrote here except `keep`, saving the manifest once.
     pub fn remove_all_but(&mut self, keep: &[&str]) -> Result<(), DirError> {
+        self.settle()?;
         let names: Vec<String> = self
             .own
             .iter()
@@ -426,6 +445,74 @@ impl OutputDir {
         }
         Ok(())
     }
+
+    /// [`OutputDir::remove_all_but`] on a thread of its own, while the caller goes on: for
+    /// files that are written again only later, if at all (a campaign's old outputs go while
+    /// its runs compute). The manifest lists them until [`OutputDir::settle`]. Claiming,
+    /// writing or removing one of them first waits for the thread, and so does dropping the
+    /// folder: nothing is removed once the folder is released.
+    pub fn remove_meanwhile(&mut self, keep: &[&str]) -> Result<(), DirError> {
+        self.settle()?;
+        let names: BTreeSet<String> = self
+            .own
+            .iter()
+            .filter(|n| !keep.contains(&n.as_str()))
+            .cloned()
+            .collect();
+        if names.is_empty() {
+            return Ok(());
+        }
+        let paths: Vec<PathBuf> = names.iter().map(|n| self.path.join(n)).collect();
+        let thread = std::thread::Builder::new()
+            .name("mmauv-remove".into())
+            .spawn(move || paths.iter().try_for_each(|p| remove_own(p)))
+            .map_err(at(&self.path))?;
+        self.removing = Some(Removing { names, thread });
+        Ok(())
+    }
+
+    /// Waits for [`OutputDir::remove_meanwhile`]'s files to be gone, and saves the manifest
+    /// without them (without those that are gone, after an error).
+    pub fn settle(&mut self) -> Result<(), DirError> {
+        let Some(r) = self.removing.take() else {
+            return Ok(());
+        };
+        let result = r.thread.join().unwrap_or_else(|_| {
+            Err(at(&self.path)(io::Error::other(
+                "the thread removing mmauv's files panicked",
+            )))
+        });
+        let path = &self.path;
+        self.own.retain(|n| {
+            !r.names.contains(n) || (result.is_err() && fs::symlink_metadata(path.join(n)).is_ok())
+        });
+        self.save_manifest()?;
+        result
+    }
+
+    /// Waits for [`OutputDir::remove_meanwhile`] when it is removing `name`.
+    fn wait_for(&mut self, name: &str) -> Result<(), DirError> {
+        if self
+            .removing
+            .as_ref()
+            .is_some_and(|r| r.names.contains(name))
+        {
+            self.settle()?;
+        }
+        Ok(())
+    }
+}
+
+/// Removes `path`, a file or folder mmauv wrote (of a folder, only what is mmauv's:
+/// [`mmauv_tree`]); nothing when it is gone already.
+fn remove_own(path: &Path) -> Result<(), DirError> {
+    let gone = match fs::symlink_metadata(path) {
+        Ok(m) if m.is_dir() => remove_mmauv_tree(path),
+        Ok(_) => fs::remove_file(path),
+        Err(e) if e.kind() == io::ErrorKind::NotFound => Ok(()),
+        Err(e) => Err(e),
+    };
+    gone.map_err(at(path))
 }
 
 /// Walks a folder mmauv wrote (a run's folder inside a campaign, a comparison's
@@ -597,6 +684,47 @@ mod tests {
         d.remove("pid").unwrap();
         assert!(!sub.exists());
         assert_eq!(holds(&again), Some(Holds::Comparison));
+    }
+
+    /// Files removed meanwhile are gone once settled and no longer listed; claiming one of
+    /// them waits for the removal (the new file is not removed); what is kept stays, a user's
+    /// file inside an own folder too; dropping the folder waits as well.
+    #[test]
+    fn files_removed_meanwhile_are_gone_before_their_names_are_written_again() {
+        let tmp = tempfile::tempdir().unwrap();
+        let mut d = OutputDir::open(tmp.path(), Holds::Campaign, false, &[]).unwrap();
+        for name in ["a.csv", "b.csv", "keep.toml"] {
+            d.write(name, |f| f.write_all(&vec![b'x'; 1 << 20]))
+                .unwrap();
+        }
+        let sub = d.claim("worst").unwrap();
+        let mut run = OutputDir::open(&sub.join("01-run1"), Holds::Run, false, &[]).unwrap();
+        run.write("summary.json", |f| f.write_all(b"{}")).unwrap();
+        drop(run);
+        std::fs::write(sub.join("01-run1/mine.txt"), "mine").unwrap();
+
+        d.remove_meanwhile(&["keep.toml"]).unwrap();
+        d.write("a.csv", |f| f.write_all(b"new")).unwrap();
+        d.settle().unwrap();
+        assert_eq!(std::fs::read(tmp.path().join("a.csv")).unwrap(), b"new");
+        assert!(!tmp.path().join("b.csv").exists());
+        assert!(tmp.path().join("keep.toml").exists());
+        assert_eq!(
+            std::fs::read_to_string(sub.join("01-run1/mine.txt")).unwrap(),
+            "mine"
+        );
+        assert!(!sub.join("01-run1/summary.json").exists());
+        let listed: Vec<&str> = d.own().collect();
+        assert_eq!(listed, ["a.csv", "keep.toml"]);
+        drop(d);
+        assert_eq!(read_manifest(tmp.path()).unwrap().1.len(), 2);
+
+        // Dropped while removing: the files are gone when the folder is released. (The user's
+        // file keeps `worst/` there, now a folder of the user's: `force` writes beside it.)
+        let mut d = OutputDir::open(tmp.path(), Holds::Campaign, true, &[]).unwrap();
+        d.remove_meanwhile(&[]).unwrap();
+        drop(d);
+        assert!(!tmp.path().join("a.csv").exists() && !tmp.path().join("keep.toml").exists());
     }
 
     #[test]

@@ -203,6 +203,56 @@ pub struct Worst {
     pub folder: String,
 }
 
+/// A campaign's records as its finish uses them: each run's record without its envelope bins,
+/// which are summed into the envelope as the records come. Built from the journal
+/// ([`Records::read`]), or by the process that ran the campaign as it writes the journal
+/// ([`Records::add`] of each line's record): the same either way.
+#[derive(Debug)]
+pub struct Records {
+    records: Vec<RunRecord>,
+    envelope: Envelope,
+    total: u64,
+}
+
+impl Records {
+    /// No records yet, for campaign `c`.
+    pub fn new(c: &Campaign) -> Self {
+        Records {
+            records: Vec::new(),
+            envelope: Envelope::new(stats::envelope_times(c.base.simulation.duration)),
+            total: c.total_runs(),
+        }
+    }
+
+    /// Adds run `r`'s record as its line of the journal holds it: a metric that is not finite
+    /// is missing there, as JSON has no NaN or infinity (and a NaN value of a varied key is
+    /// `null` already). Indices beyond the campaign's runs are left out.
+    pub fn add(&mut self, mut r: RunRecord) {
+        if r.i >= self.total {
+            return;
+        }
+        if r.status == RunStatus::Ok {
+            self.envelope.add(&r.env);
+        }
+        r.env = Vec::new();
+        for m in &mut r.metrics {
+            *m = m.filter(|x| x.is_finite());
+        }
+        self.records.push(r);
+    }
+
+    /// The records of the journal at `path`, read once.
+    pub fn read(c: &Campaign, path: &Path) -> Result<Self, CampaignFailure> {
+        let mut records = Records::new(c);
+        records.records.reserve(c.total_runs() as usize);
+        journal::scan(path, |r, _| {
+            records.add(r);
+            Ok(())
+        })?;
+        Ok(records)
+    }
+}
+
 /// Writes a complete campaign's outputs from its journal: `runs.csv` (sorted by index),
 /// `aggregate.json`, plots, the worst runs in full and `report.html`, as `outputs` asks (the
 /// worst runs get the same outputs). The journal stays as it is: in the order the runs
@@ -212,25 +262,27 @@ pub fn finish(
     out: &mut OutputDir,
     outputs: &Outputs,
 ) -> Result<Aggregate, CampaignFailure> {
+    let records = Records::read(&loaded.campaign, &out.path().join("runs.jsonl"))?;
+    finish_records(loaded, out, outputs, records)
+}
+
+/// [`finish()`] from the journal's `records`, known already.
+pub fn finish_records(
+    loaded: &Loaded,
+    out: &mut OutputDir,
+    outputs: &Outputs,
+    records: Records,
+) -> Result<Aggregate, CampaignFailure> {
     let Outputs { plots, report } = *outputs;
     let dir = out.path().to_path_buf();
     let dir = dir.as_path();
     let c = &loaded.campaign;
     let total = c.total_runs();
-    // One pass over the journal: the envelope is summed as records come, and each record keeps
-    // its metrics but not its envelope bins.
-    let mut envelope = Envelope::new(stats::envelope_times(c.base.simulation.duration));
-    let mut records: Vec<RunRecord> = Vec::with_capacity(total as usize);
-    journal::scan(&dir.join("runs.jsonl"), |mut r, _| {
-        if r.i < total {
-            if r.status == RunStatus::Ok {
-                envelope.add(&r.env);
-            }
-            r.env = Vec::new();
-            records.push(r);
-        }
-        Ok(())
-    })?;
+    let Records {
+        mut records,
+        envelope,
+        ..
+    } = records;
     if (records.len() as u64) < total {
         return Err(CampaignFailure::Input(format!(
             "{}: {} of {total} runs done",

@@ -202,13 +202,16 @@ pub(super) fn prepare(
             dir.display()
         )));
     }
+    // First aggregate.json, whose presence says the outputs are complete, and the journal when
+    // the campaign starts again: no run of the earlier campaign is mixed with the new ones.
+    // The identity files are replaced where they are. The other outputs of an earlier finish
+    // are written again only at the end: they go meanwhile, on a thread of their own, while
+    // the runs compute (unlinking a large file waits on the disk).
+    out.remove("aggregate.json")?;
     if force {
-        out.remove_all_but(&[])?;
-    } else {
-        // Resuming (or starting in a folder of this campaign's identity only): the results of an
-        // earlier finish are written again at the end.
-        out.remove_all_but(&["campaign.toml", "base.toml", "state.json", "runs.jsonl"])?;
+        out.remove("runs.jsonl")?;
     }
+    out.remove_meanwhile(&["campaign.toml", "base.toml", "state.json", "runs.jsonl"])?;
     write_identity(loaded, state, &mut out)?;
     Ok(out)
 }

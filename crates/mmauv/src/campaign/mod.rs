@@ -40,7 +40,7 @@ use std::io;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
 
-pub use finish::{Aggregate, SuccessStats, Worst, finish, merge};
+pub use finish::{Aggregate, Records, SuccessStats, Worst, finish, finish_records, merge};
 pub use folder::{Loaded, PRESETS, State, load, load_dir};
 pub use journal::{RunRecord, RunStatus};
 pub use spec::{Campaign, CampaignError, Dist, Vary};
@@ -230,8 +230,14 @@ pub fn run(
     // on a fresh line.
     let journal_path = out.claim("runs.jsonl")?;
     let mut done = HashSet::new();
+    // A whole campaign keeps its records for the finish as they are read and written, instead
+    // of reading the journal back.
+    let mut records = (shards == 1).then(|| Records::new(c));
     let skipped = journal::scan(&journal_path, |r, _| {
         done.insert(r.i);
+        if let Some(records) = &mut records {
+            records.add(r);
+        }
         Ok(())
     })?;
     if skipped > 0 {
@@ -255,7 +261,16 @@ pub fn run(
     let mut writer = io::BufWriter::new(file);
     progress.start(todo.len() as u64);
     let threads = threads.map(|n| n.min(todo.len().max(1)));
-    let ran = runner::run_all(c, &todo, threads, opts.engine, &mut writer, stop, progress);
+    let ran = runner::run_all(
+        c,
+        &todo,
+        threads,
+        opts.engine,
+        &mut writer,
+        records.as_mut(),
+        stop,
+        progress,
+    );
     progress.finish();
     let (ran, counts) = match ran {
         Ok(ran) => ran,
@@ -267,6 +282,7 @@ pub fn run(
         .map_err(|e| io_at(&journal_path)(e.into_error()))?;
     file.sync_all().map_err(io_at(&journal_path))?;
     drop(file);
+    out.settle()?;
     let done_now = (mine.len() - todo.len()) as u64 + ran;
     if done_now < mine.len() as u64 {
         return Ok(Ended::Interrupted {
@@ -274,23 +290,26 @@ pub fn run(
             total: mine.len() as u64,
         });
     }
-    if shards > 1 {
+    let Some(records) = records else {
         return Ok(Ended::Complete {
             ran,
             in_lanes: counts.lanes,
             aggregate: None,
         });
-    }
+    };
     let outputs = crate::Outputs {
         plots: opts.plots,
         report: opts.report,
     };
-    // The worst runs are run again in parallel, on as many threads as the runs were.
+    // The worst runs are run again in parallel, on one thread more than the runs had: each
+    // waits on the disk for a good part of its time (a file's fsync before its rename), and
+    // the extra thread computes meanwhile.
+    let cores = || std::thread::available_parallelism().map_or(1, usize::from);
     let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(opts.threads.unwrap_or(0))
+        .num_threads(opts.threads.unwrap_or_else(cores) + 1)
         .build()
         .map_err(CampaignFailure::Threads)?;
-    let aggregate = pool.install(|| finish(loaded, &mut out, &outputs))?;
+    let aggregate = pool.install(|| finish_records(loaded, &mut out, &outputs, records))?;
     Ok(Ended::Complete {
         ran,
         in_lanes: counts.lanes,

@@ -8,6 +8,7 @@ use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
 use rayon::prelude::*;
 use toml::Value;
 
+use super::finish::Records;
 use super::journal::{RunRecord, RunStatus};
 use super::spec::Campaign;
 use super::stats::{self, EnvelopeRecorder};
@@ -113,14 +114,17 @@ pub enum RunAllError {
 }
 
 /// Runs `todo` on `threads` workers (`None`: one per core) with `engine`, appending each record
-/// to `journal` as it finishes. Workers stop taking runs once `stop` is set (by the caller, or
-/// here by a write error). Returns how many runs were done, and how many of them in SIMD lanes.
+/// to `journal` as it finishes, and to `records` (when given) once its line is written.
+/// Workers stop taking runs once `stop` is set (by the caller, or here by a write error).
+/// Returns how many runs were done, and how many of them in SIMD lanes.
+#[allow(clippy::too_many_arguments)] // the runs, where they go, and how they are computed
 pub fn run_all<W: Write + Send>(
     c: &Campaign,
     todo: &[u64],
     threads: Option<usize>,
     engine: Engine,
     journal: &mut W,
+    records: Option<&mut Records>,
     stop: &AtomicBool,
     progress: &dyn Progress,
 ) -> Result<(u64, batch::Counts), RunAllError> {
@@ -129,13 +133,18 @@ pub fn run_all<W: Write + Send>(
         .build()
         .map_err(RunAllError::Threads)?;
     let times = stats::envelope_times(c.base.simulation.duration);
-    let journal = Mutex::new(journal);
+    let sink = Mutex::new((journal, records));
     let failure: Mutex<Option<io::Error>> = Mutex::new(None);
     let ran = AtomicU64::new(0);
     let emit = |record: RunRecord| {
         let written = record.to_line().map_err(io::Error::other).and_then(|line| {
-            let mut j = journal.lock().unwrap_or_else(|e| e.into_inner());
-            j.write_all(&line).and_then(|_| j.flush())
+            let mut sink = sink.lock().unwrap_or_else(|e| e.into_inner());
+            let (journal, records) = &mut *sink;
+            journal.write_all(&line).and_then(|_| journal.flush())?;
+            if let Some(records) = records {
+                records.add(record);
+            }
+            Ok(())
         });
         match written {
             Ok(()) => {

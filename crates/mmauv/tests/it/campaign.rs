@@ -257,6 +257,17 @@ runs = 4
             RunStatus::Invalid => assert!(r.reason.as_ref().unwrap().contains("moving_mass.mass")),
         }
     }
+    // The finish of the process that ran them (records kept as they were written) and a
+    // finish from the journal (resuming the complete campaign) write the same files.
+    let written = OUTPUTS.map(|f| read(tmp.path(), f));
+    let resume = Options {
+        resume: true,
+        ..opts(2, [0, 1])
+    };
+    campaign::run(&c, tmp.path(), &resume, &AtomicBool::new(false), &()).unwrap();
+    for (f, bytes) in OUTPUTS.iter().zip(&written) {
+        assert!(read(tmp.path(), f) == *bytes, "{f} differs when read back");
+    }
     let csv = String::from_utf8(read(tmp.path(), "runs.csv")).unwrap();
     assert_eq!(csv.lines().count(), 9);
     assert!(
