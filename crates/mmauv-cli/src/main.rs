@@ -548,10 +548,9 @@ fn stop_flag() -> &'static AtomicBool {
 /// Which path computed a campaign's runs: "1000 in SIMD lanes", "12 in SIMD lanes, 3 scalar",
 /// "scalar".
 fn engine_note(ran: u64, in_lanes: u64, engine: campaign::Engine) -> String {
-    let lanes = mmauv::core::batch::LANES;
-    let isa = match engine {
-        campaign::Engine::Lanes(isa) => isa.name(),
-        campaign::Engine::Scalar => "",
+    let (lanes, isa) = match engine {
+        campaign::Engine::Lanes(isa) => (isa.lanes(), isa.name()),
+        campaign::Engine::Scalar => (0, ""),
     };
     match (in_lanes, ran - in_lanes.min(ran)) {
         (0, _) => "scalar".into(),

@@ -3,13 +3,14 @@
 //! stage: deterministic terms from `mmauv-core`, drawn Gauss-Markov paths from [`crate::noise`].
 //!
 //! The sine terms of all channels are taken together, four at a time in SIMD lanes
-//! ([`mmauv_core::batch::trig::sine_terms`], `libm::sin` bit for bit): the paper's disturbance, a sine
+//! ([`mmauv_core::batch::x4::trig::sine_terms`], `libm::sin` bit for bit): the paper's disturbance, a sine
 //! per channel, costs one vector sine per sample instead of three scalar ones.
 
 use std::cell::{Cell, RefCell};
 
-use mmauv_core::batch::trig::sine_terms;
-use mmauv_core::batch::{Isa, LANES};
+use mmauv_core::batch::Isa;
+use mmauv_core::batch::x4::LANES;
+use mmauv_core::batch::x4::trig::sine_terms;
 use mmauv_core::{DisturbanceTerm, EnvSample, Environment};
 
 use crate::noise::{self, Path};

@@ -16,9 +16,6 @@ use mmauv_core::{
     Command, Controller, PitchTrig, PlantInput, RefSample, Reference, Signal, SlotContact, State,
 };
 
-use mmauv_core::batch::prelude::*;
-use mmauv_core::batch::{F, Simd};
-
 use crate::environment::ScenarioEnvironment;
 use crate::plants::Stepper;
 use crate::scenario::Scenario;
@@ -207,25 +204,10 @@ impl TimeStamps {
         }
     }
 
-    /// [`TimeStamps::stamp`] of every lane, bit for bit: `round` as the scalar stamp computes it
-    /// (`trunc` for its integer part, which differs from `as i64 as f64` only in the sign of a
-    /// zero, and the result takes `n`'s sign), and the same division.
-    #[inline(always)]
-    pub fn stamp_lanes<S: Simd>(&self, t: F<S>) -> F<S> {
-        match self.scale {
-            Some(scale) => {
-                let n = t * scale;
-                let whole = n.trunc();
-                let frac = n - whole;
-                let rounded = frac
-                    .simd_ge(0.5)
-                    .select(whole + 1.0, frac.simd_le(-0.5).select(whole - 1.0, whole));
-                n.abs()
-                    .simd_lt(9.0e15)
-                    .select(rounded.copysign(n) / scale, t)
-            }
-            None => t,
-        }
+    /// The scale of the stamps (`10^d` for a step of `d` decimals), if any; for the stamps
+    /// computed in lanes ([`crate::batch`]).
+    pub(crate) fn scale(&self) -> Option<f64> {
+        self.scale
     }
 }
 
@@ -734,44 +716,5 @@ mod tests {
         // A step with too many decimals keeps the computed times.
         let odd = TimeStamps::new(1.0 / 3.0);
         assert_eq!(odd.stamp(7.0 * (1.0 / 3.0)), 7.0 * (1.0 / 3.0));
-    }
-
-    /// The stamps of four lanes are `stamp`'s, bit for bit, in every instruction set: sample
-    /// times, halves of the scale, signed zeros, NaN, infinities and times past the limit.
-    #[test]
-    fn stamps_in_lanes_are_the_scalar_stamps() {
-        crate::batch::on_every_isa!(check_stamps);
-    }
-
-    fn check_stamps<S: Simd>(simd: S) {
-        use mmauv_core::batch::{LANES, lanes};
-        let mut ts = vec![
-            0.0,
-            -0.0,
-            f64::NAN,
-            f64::INFINITY,
-            f64::NEG_INFINITY,
-            9.0e14,
-            1e300,
-        ];
-        for k in -3000..30_000_i32 {
-            ts.push(step_time(k.unsigned_abs() as usize, 0.1) * f64::from(k.signum()));
-            let half = (f64::from(k) + 0.5) / 40.0;
-            ts.extend([half, half.next_up(), half.next_down(), -half]);
-        }
-        for t in [9.0e15_f64, 9.0e14, 9.0e13, 9.0e12, 4.5e12 + 0.5] {
-            ts.extend([t, t.next_up(), t.next_down(), -t]);
-        }
-        for h in [0.1, 0.05, 1.0 / 3.0, 0.025] {
-            let stamps = TimeStamps::new(h);
-            for chunk in ts.chunks(LANES) {
-                let t: [f64; LANES] = std::array::from_fn(|j| chunk[j % chunk.len()]);
-                let got = <[f64; LANES]>::from(stamps.stamp_lanes(lanes(simd, t)));
-                for j in 0..LANES {
-                    let want = stamps.stamp(t[j]);
-                    assert_eq!(got[j].to_bits(), want.to_bits(), "h {h}, t {:e}", t[j]);
-                }
-            }
-        }
     }
 }

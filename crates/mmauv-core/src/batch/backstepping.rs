@@ -1,4 +1,4 @@
-//! [`Backstepping::compute`] for four lanes: the analytic `alpha_dot` on the paper's point-mass
+//! [`Backstepping::compute`] for the lanes: the analytic `alpha_dot` on the paper's point-mass
 //! law (Sections 2 and 3), the guard on `A` and the slot's saturation per lane.
 
 use super::trig::sin_cos;
@@ -6,9 +6,8 @@ use fearless_simd::prelude::*;
 
 use super::{F, LANES, M, ModelLanes, RefLanes, Simd, StateLanes, lanes, pick, saturate};
 use crate::Backstepping;
-use crate::control::{AlphaDotMode, ServoLaw};
 
-/// What four controllers command at a sample, with what the metrics read.
+/// What the lanes' controllers command at a sample, with what the metrics read.
 #[derive(Clone, Copy, Debug)]
 pub struct CommandLanes<S: Simd> {
     /// Thrust demand `F` of eq. (11), before saturation, N.
@@ -44,14 +43,6 @@ pub struct BacksteppingLanes<S: Simd> {
     k_w: F<S>,
     b_inv_22: F<S>,
     m11_m22: F<S>,
-}
-
-impl Backstepping {
-    /// True when [`BacksteppingLanes`] computes what this controller does: the analytic
-    /// `alpha_dot` on the paper's point-mass law.
-    pub fn runs_in_lanes(&self) -> bool {
-        self.mode == AlphaDotMode::Analytic && self.servo.law == ServoLaw::Paper
-    }
 }
 
 impl<S: Simd> BacksteppingLanes<S> {
@@ -180,7 +171,7 @@ impl<S: Simd> BacksteppingLanes<S> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::control::{BacksteppingGains, Controller, ServoGains};
+    use crate::control::{AlphaDotMode, BacksteppingGains, Controller, ServoGains};
     use crate::reference::{PaperDive, Reference};
     use crate::{Model, ModelError, ModelParams, State};
 
@@ -188,11 +179,11 @@ mod tests {
     /// whose guard on `A` acts and lanes whose offset demand saturates.
     #[test]
     fn lanes_command_as_the_scalar_controllers_do() {
-        super::super::on_every_isa!(check);
+        crate::batch::on_every_isa!(check);
     }
 
     fn check<S: Simd>(simd: S) {
-        let controllers: [Backstepping; 4] = core::array::from_fn(|i| {
+        let controllers: [Backstepping; LANES] = core::array::from_fn(|i| {
             let f = i as f64;
             let error = ModelError {
                 m11: 0.05 - 0.02 * f,
@@ -220,9 +211,9 @@ mod tests {
         let lanes = BacksteppingLanes::new(simd, &controllers).unwrap();
         let reference = PaperDive::default();
         for step in 0..50 {
-            let times: [f64; 4] = core::array::from_fn(|j| 7.3 * (step * 4 + j) as f64);
-            let states: [State; 4] = core::array::from_fn(|j| {
-                let f = (step * 4 + j) as f64;
+            let times: [f64; LANES] = core::array::from_fn(|j| 7.3 * (step * LANES + j) as f64);
+            let states: [State; LANES] = core::array::from_fn(|j| {
+                let f = (step * LANES + j) as f64;
                 State {
                     x: 0.01 * times[j] + 0.3 * libm::sin(f),
                     y: -0.2 - libm::cos(0.7 * f),
@@ -240,7 +231,7 @@ mod tests {
                 &StateLanes::from_states(simd, states.each_ref()),
                 &RefLanes::from_samples(simd, refs.each_ref()),
             );
-            for j in 0..4 {
+            for j in 0..LANES {
                 let mut c = controllers[j];
                 let cmd = c.command(times[j], &states[j], &refs[j]);
                 let o = cmd.offset.unwrap();

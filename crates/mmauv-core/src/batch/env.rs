@@ -1,4 +1,4 @@
-//! A disturbance of constant and sine terms ([`DisturbanceTerm`]) in four lanes, in still water.
+//! A disturbance of constant and sine terms ([`DisturbanceTerm`]) in the lanes, in still water.
 
 use super::trig;
 use fearless_simd::prelude::*;
@@ -6,8 +6,7 @@ use fearless_simd::prelude::*;
 use super::{F, LANES, Simd, lanes};
 use crate::DisturbanceTerm;
 
-/// Most terms per channel the lanes take; a run with more stays on the scalar path.
-pub const MAX_TERMS: usize = 4;
+pub use crate::batch::MAX_TERMS;
 
 /// One term of a channel in every lane: all lanes have the same kind of term there.
 #[derive(Clone, Copy, Debug)]
@@ -35,7 +34,7 @@ impl<S: Simd> TermLanes<S> {
     }
 }
 
-/// One disturbance channel of four runs.
+/// One disturbance channel of the runs of a batch.
 #[derive(Clone, Copy, Debug)]
 struct ChannelLanes<S: Simd> {
     /// The first `len` are the channel's terms.
@@ -58,7 +57,7 @@ impl<S: Simd> ChannelLanes<S> {
     }
 }
 
-/// The disturbance `tau_d` of four runs, each lane with its own terms (of the same kinds in the
+/// The disturbance `tau_d` of the runs of a batch, each lane with its own terms (of the same kinds in the
 /// same places), and no water current.
 #[derive(Clone, Copy, Debug)]
 pub struct EnvLanes<S: Simd> {
@@ -66,7 +65,7 @@ pub struct EnvLanes<S: Simd> {
 }
 
 impl<S: Simd> EnvLanes<S> {
-    /// The disturbance of four runs, from each run's `[surge, heave, pitch]` terms; `None` when
+    /// The disturbance of the runs of a batch, from each run's `[surge, heave, pitch]` terms; `None` when
     /// the runs' terms are not of the same kinds in the same places, or a channel has more than
     /// [`MAX_TERMS`].
     pub fn new(simd: S, runs: &[[&[DisturbanceTerm]; 3]; LANES]) -> Option<Self> {

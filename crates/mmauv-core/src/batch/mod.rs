@@ -1,32 +1,38 @@
-//! Four closed loops at once, in SIMD lanes: the math of the batched campaign engine.
+//! Several closed loops at once, in SIMD lanes: the math of the batched campaign engine.
 //!
-//! A campaign runs the same closed loop many times with different values. Here four runs
-//! advance together, one per lane of an [`F`] (`fearless_simd`'s `f64x4`), in structure of
-//! arrays: [`StateLanes`] holds each of the nine states as one vector.
+//! A campaign runs the same closed loop many times with different values. Here several runs
+//! advance together, one per lane of a vector, in structure of arrays: a `StateLanes` holds
+//! each of the nine states as one vector. The code is written once and compiled for two
+//! widths, each module with its own `LANES` and vector types `F` (`f64`), `M` (masks):
+//! - [`x4`]: four runs, `fearless_simd`'s `f64x4`;
+//! - [`x8`]: eight runs, `f64x8`.
 //!
 //! Everything here is generic over the instruction set `S` ([`Simd`]): the `mmauv` crate's
-//! engine picks it when it starts ([`Isa`]: AVX-512 or AVX2 where the CPU has it, one 256-bit
-//! register per vector; the target's baseline otherwise, SSE2 on x86-64, two registers per
-//! vector) and runs each tick in that instruction set's context ([`Simd::vectorize`]). The code
-//! is the same for all, and so are the results: IEEE 754 operations lane by lane, never fused.
-//! The scalar code stays the reference; this module is the same arithmetic written for lanes:
+//! engine picks it when it starts ([`Isa`]) and runs each tick in that instruction set's
+//! context ([`Simd::vectorize`]). [`Isa::run_wide`] pairs each instruction set with the width
+//! that fits its registers: eight lanes in one 512-bit register per vector on AVX-512, four in
+//! one 256-bit register on AVX2, four in two 128-bit registers on the target's baseline (SSE2
+//! on x86-64). The code is the same for all, and so are the results: IEEE 754 operations lane
+//! by lane, never fused. The scalar code stays the reference; each width's module is the same
+//! arithmetic written for lanes ([`x4`]'s items are linked here; [`x8`] has the same):
 //!
-//! - [`trig`]: `sin` and `sin_cos` following `libm`'s algorithm lane by lane;
-//! - [`PaperLanes`]: the paper's model ([`crate::PaperModel`]) for four parameter sets, each lane
-//!   in its own slot mode, and its RK4 step ([`PaperLanes::rk4`], [`crate::rk4`]'s stages);
-//! - [`EnvLanes`]: a disturbance made of constant and sine terms ([`crate::DisturbanceTerm`]), in
-//!   still water, each lane with its own values;
-//! - [`BacksteppingLanes`]: [`crate::Backstepping`] with the analytic `alpha_dot` on the paper's
-//!   point-mass law ([`crate::ServoLaw::Paper`]), for four controllers;
-//! - [`PaperDiveLanes`]: the paper's desired trajectory ([`crate::reference::PaperDive`]) for
-//!   four runs, each at its own time.
+//! - [`x4::trig`]: `sin` and `sin_cos` following `libm`'s algorithm lane by lane;
+//! - [`x4::PaperLanes`]: the paper's model ([`crate::PaperModel`]) for a parameter set per
+//!   lane, each lane in its own slot mode, and its RK4 step ([`x4::PaperLanes::rk4`],
+//!   [`crate::rk4`]'s stages);
+//! - [`x4::EnvLanes`]: a disturbance made of constant and sine terms
+//!   ([`crate::DisturbanceTerm`]), in still water, each lane with its own values;
+//! - [`x4::BacksteppingLanes`]: [`crate::Backstepping`] with the analytic `alpha_dot` on the
+//!   paper's point-mass law ([`crate::ServoLaw::Paper`]), a controller per lane;
+//! - [`x4::PaperDiveLanes`]: the paper's desired trajectory ([`crate::reference::PaperDive`])
+//!   for each lane's run, each at its own time.
 //!
 //! # Bit-identical lanes
 //! Every lane computes exactly what the scalar code computes for its run: the same operations
 //! in the same order (Rust never contracts `a * b + c` into a fused multiply-add, and neither
 //! path calls `mul_add`), branches turned into per-lane selections of values both computed the
 //! scalar way (`saturate`, the guard on `A`, the slot modes), and `sin`/`cos` by the same
-//! algorithm ([`trig`]). The tests of this module and of the `mmauv` crate compare lanes with
+//! algorithm ([`x4::trig`]). The tests of this module and of the `mmauv` crate compare lanes with
 //! the scalar code bit for bit, and whole campaigns with the scalar path byte for byte.
 //!
 //! What needs the scalar code stays there: the caller (the `mmauv` crate's campaign engine)
@@ -54,32 +60,59 @@ macro_rules! on_every_isa {
 #[cfg(test)]
 pub(crate) use on_every_isa;
 
-mod backstepping;
-mod env;
-mod paper;
-mod reference;
-pub mod trig;
-
-pub use backstepping::{BacksteppingLanes, CommandLanes};
-pub use env::{EnvLanes, MAX_TERMS};
-pub use paper::{EnvCache, InputLanes, PaperLanes};
-pub use reference::PaperDiveLanes;
+/// Most disturbance terms per channel the lanes take; a run with more stays on the scalar path.
+pub const MAX_TERMS: usize = 4;
 
 pub use fearless_simd::Simd;
 /// The traits of `fearless_simd`'s vectors (their methods), for code on lanes elsewhere.
 pub use fearless_simd::prelude;
-use fearless_simd::prelude::*;
 
-use crate::{Model, RefSample, State};
+/// The lane code for one number of lanes: the same files ([`lanes`](x4), `trig`, `paper`,
+/// `env`, `backstepping`, `reference`) compiled once per width, each with its own
+/// [`LANES`](x4::LANES) and vector types.
+macro_rules! width {
+    ($(#[$doc:meta])* $name:ident, $n:literal, $f:ident, $m:ident, $u:ident) => {
+        $(#[$doc])*
+        #[path = "."]
+        // The same files in each width's module, on purpose.
+        #[allow(clippy::duplicate_mod)]
+        pub mod $name {
+            /// Runs per batch: the lanes of [`F`].
+            pub const LANES: usize = $n;
+            /// One value of each of the [`LANES`] runs, in instruction set `S`.
+            pub type F<S> = fearless_simd::$f<S>;
+            /// One condition per lane (a comparison's result).
+            pub type M<S> = fearless_simd::$m<S>;
+            /// The bits of each lane.
+            type U<S> = fearless_simd::$u<S>;
 
-/// Runs per batch: the lanes of [`F`].
-pub const LANES: usize = 4;
+            mod backstepping;
+            mod env;
+            mod lanes;
+            mod paper;
+            mod reference;
+            pub mod trig;
 
-/// One value of each of the [`LANES`] runs, in instruction set `S`.
-pub type F<S> = fearless_simd::f64x4<S>;
+            pub use super::{Isa, OnLanes, Simd, prelude};
+            pub use backstepping::{BacksteppingLanes, CommandLanes};
+            pub use env::{EnvLanes, MAX_TERMS};
+            pub use lanes::*;
+            pub use paper::{EnvCache, InputLanes, PaperLanes};
+            pub use reference::PaperDiveLanes;
+        }
+    };
+}
 
-/// One condition per lane (a comparison's result).
-pub type M<S> = fearless_simd::mask64x4<S>;
+width!(
+    /// Four runs at once: a vector is one 256-bit register on AVX2 and AVX-512, two 128-bit
+    /// ones on SSE2 and Neon. The engine's width on every instruction set but AVX-512.
+    x4, 4, f64x4, mask64x4, u64x4
+);
+width!(
+    /// Eight runs at once: a vector is one 512-bit register on AVX-512 (the engine's width
+    /// there, [`Isa::lanes`]), two or four narrower ones elsewhere (where the tests run it).
+    x8, 8, f64x8, mask64x8, u64x8
+);
 
 /// An operation on lanes of any instruction set, for [`Isa::run`] (a closure cannot be generic).
 pub trait OnLanes {
@@ -89,13 +122,34 @@ pub trait OnLanes {
     fn run<S: Simd>(self, simd: S) -> Self::Output;
 }
 
+/// An operation on lanes of the width the engine takes in each instruction set, for
+/// [`Isa::run_wide`]: [`x8`] on AVX-512, [`x4`] elsewhere.
+pub trait OnWidths {
+    /// What the operation returns.
+    type Output;
+    /// The operation on four lanes ([`x4`]) in instruction set `S`.
+    fn x4<S: Simd>(self, simd: S) -> Self::Output;
+    /// The operation on eight lanes ([`x8`]) in instruction set `S`.
+    fn x8<S: Simd>(self, simd: S) -> Self::Output;
+}
+
+/// An [`OnWidths`] on four lanes, as an [`OnLanes`].
+struct Four<O>(O);
+
+impl<O: OnWidths> OnLanes for Four<O> {
+    type Output = O::Output;
+    fn run<S: Simd>(self, simd: S) -> O::Output {
+        self.0.x4(simd)
+    }
+}
+
 /// The instruction set the lanes run in.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum Isa {
     /// The best the CPU has (detected at run time, with the `std` feature): AVX-512 (the Ice
-    /// Lake set; the four lanes stay in 256-bit registers, of which it has 32, with mask
-    /// registers and constants broadcast within an instruction), else AVX2 (x86-64-v3), else
-    /// the baseline.
+    /// Lake set: 32 registers of 512 bits, which hold eight lanes each in [`Isa::run_wide`],
+    /// mask registers, and constants broadcast within an instruction), else AVX2 (x86-64-v3),
+    /// else the baseline.
     #[default]
     Best,
     /// AVX2 where the CPU has it, even one with AVX-512; the baseline otherwise.
@@ -126,6 +180,29 @@ impl Isa {
             None => {}
         }
         Self::baseline(op)
+    }
+
+    /// Runs `op` in this instruction set on the engine's lanes for it: eight lanes in one
+    /// 512-bit register per vector on AVX-512 ([`x8`]), four in one 256-bit register on AVX2
+    /// and two 128-bit ones on the baseline ([`x4`]; eight would not fit their 16 registers).
+    /// Only these three pairs are compiled.
+    pub fn run_wide<O: OnWidths>(self, op: O) -> O::Output {
+        #[cfg(all(feature = "std", target_arch = "x86_64"))]
+        match self.x86() {
+            Some(X86::Avx512(avx512)) => return op.x8(avx512),
+            Some(X86::Avx2(avx2)) => return op.x4(avx2),
+            None => {}
+        }
+        Self::baseline(Four(op))
+    }
+
+    /// The runs [`Isa::run_wide`] advances at once on this CPU.
+    pub fn lanes(self) -> usize {
+        #[cfg(all(feature = "std", target_arch = "x86_64"))]
+        if let Some(X86::Avx512(_)) = self.x86() {
+            return x8::LANES;
+        }
+        x4::LANES
     }
 
     /// The instruction set [`Isa::run`] picks on this CPU, by name.
@@ -174,221 +251,11 @@ impl Isa {
     }
 }
 
-/// The vector of `a`'s values, lane by lane.
-#[inline(always)]
-pub fn lanes<S: Simd>(simd: S, a: [f64; LANES]) -> F<S> {
-    F::simd_from(simd, a)
-}
-
-/// Every lane `x`.
-#[inline(always)]
-pub fn splat<S: Simd>(simd: S, x: f64) -> F<S> {
-    F::splat(simd, x)
-}
-
-/// The mask whose lane `j` is `on[j]`.
-#[inline(always)]
-pub fn mask<S: Simd>(simd: S, on: [bool; LANES]) -> M<S> {
-    M::from_bitmask(simd, (0..LANES).map(|j| u64::from(on[j]) << j).sum())
-}
-
-/// True when lane `j` of `m` is set.
-#[inline(always)]
-pub fn is_set<S: Simd>(m: M<S>, j: usize) -> bool {
-    m.to_bitmask() & (1 << j) != 0
-}
-
-/// The nine states of four runs, one vector each (structure of arrays).
-#[derive(Clone, Copy, Debug)]
-#[allow(missing_docs)] // the fields of `State`, one lane per run
-pub struct StateLanes<S: Simd> {
-    pub x: F<S>,
-    pub y: F<S>,
-    pub theta: F<S>,
-    pub u: F<S>,
-    pub v: F<S>,
-    pub r: F<S>,
-    pub s: F<S>,
-    pub s_dot: F<S>,
-    pub w1: F<S>,
-}
-
-impl<S: Simd> StateLanes<S> {
-    /// The states of four runs (read where they are: no copy of them is made).
-    #[inline(always)]
-    pub fn from_states(simd: S, states: [&State; LANES]) -> Self {
-        let field = |f: fn(&State) -> f64| lanes(simd, states.map(f));
-        StateLanes {
-            x: field(|s| s.x),
-            y: field(|s| s.y),
-            theta: field(|s| s.theta),
-            u: field(|s| s.u),
-            v: field(|s| s.v),
-            r: field(|s| s.r),
-            s: field(|s| s.s),
-            s_dot: field(|s| s.s_dot),
-            w1: field(|s| s.w1),
-        }
+impl crate::Backstepping {
+    /// True when [`x4::BacksteppingLanes`] (and `x8`'s) computes what this controller does: the analytic
+    /// `alpha_dot` on the paper's point-mass law.
+    pub fn runs_in_lanes(&self) -> bool {
+        self.mode == crate::control::AlphaDotMode::Analytic
+            && self.servo.law == crate::control::ServoLaw::Paper
     }
-
-    /// The state of each run.
-    #[inline(always)]
-    pub fn to_states(&self) -> [State; LANES] {
-        let [x, y, theta, u, v, r, s, s_dot, w1] = [
-            self.x, self.y, self.theta, self.u, self.v, self.r, self.s, self.s_dot, self.w1,
-        ]
-        .map(<[f64; LANES]>::from);
-        core::array::from_fn(|j| State {
-            x: x[j],
-            y: y[j],
-            theta: theta[j],
-            u: u[j],
-            v: v[j],
-            r: r[j],
-            s: s[j],
-            s_dot: s_dot[j],
-            w1: w1[j],
-        })
-    }
-
-    /// Per lane: `a`'s state where `mask` is set, `b`'s elsewhere.
-    #[inline(always)]
-    pub fn select(mask: M<S>, a: &Self, b: &Self) -> Self {
-        StateLanes {
-            x: mask.select(a.x, b.x),
-            y: mask.select(a.y, b.y),
-            theta: mask.select(a.theta, b.theta),
-            u: mask.select(a.u, b.u),
-            v: mask.select(a.v, b.v),
-            r: mask.select(a.r, b.r),
-            s: mask.select(a.s, b.s),
-            s_dot: mask.select(a.s_dot, b.s_dot),
-            w1: mask.select(a.w1, b.w1),
-        }
-    }
-
-    /// `self + a k`, state by state (the RK4 stages' `x + a k`).
-    #[inline(always)]
-    fn axpy(&self, a: F<S>, k: &StateLanes<S>) -> StateLanes<S> {
-        StateLanes {
-            x: self.x + a * k.x,
-            y: self.y + a * k.y,
-            theta: self.theta + a * k.theta,
-            u: self.u + a * k.u,
-            v: self.v + a * k.v,
-            r: self.r + a * k.r,
-            s: self.s + a * k.s,
-            s_dot: self.s_dot + a * k.s_dot,
-            w1: self.w1 + a * k.w1,
-        }
-    }
-}
-
-/// [`Model`] for four lanes: the parameters and constant inverses that the plant
-/// ([`PaperLanes`]) and the controllers ([`BacksteppingLanes`]) read, one parameter set per lane.
-#[derive(Clone, Copy, Debug)]
-#[allow(missing_docs)] // `Model`'s parameters and inverses, one lane per run
-pub struct ModelLanes<S: Simd> {
-    pub m11: F<S>,
-    pub m22: F<S>,
-    pub m33: F<S>,
-    pub x_u: F<S>,
-    pub x_uu: F<S>,
-    pub y_v: F<S>,
-    pub y_vv: F<S>,
-    pub n_r: F<S>,
-    pub n_rr: F<S>,
-    pub g: F<S>,
-    pub mass: F<S>,
-    pub inv_m11: F<S>,
-    pub inv_m22: F<S>,
-    pub inv_mass: F<S>,
-    pub inv_lag: F<S>,
-    pub munk: F<S>,
-    pub mg: F<S>,
-    pub restoring: F<S>,
-    pub half_slot: F<S>,
-}
-
-impl<S: Simd> ModelLanes<S> {
-    /// The models of four runs.
-    pub fn new(simd: S, models: &[&Model; LANES]) -> Self {
-        let f = |g: fn(&Model) -> f64| lanes(simd, core::array::from_fn(|j| g(models[j])));
-        ModelLanes {
-            m11: f(|m| m.vehicle().m11),
-            m22: f(|m| m.vehicle().m22),
-            m33: f(|m| m.vehicle().m33),
-            x_u: f(|m| m.vehicle().x_u),
-            x_uu: f(|m| m.vehicle().x_uu),
-            y_v: f(|m| m.vehicle().y_v),
-            y_vv: f(|m| m.vehicle().y_vv),
-            n_r: f(|m| m.vehicle().n_r),
-            n_rr: f(|m| m.vehicle().n_rr),
-            g: f(|m| m.vehicle().g),
-            mass: f(|m| m.mass()),
-            inv_m11: f(|m| m.inv_m11),
-            inv_m22: f(|m| m.inv_m22),
-            inv_mass: f(|m| m.inv_mass),
-            inv_lag: f(|m| m.inv_lag),
-            munk: f(|m| m.munk),
-            mg: f(|m| m.mg),
-            restoring: f(|m| m.restoring),
-            half_slot: f(|m| m.half_slot),
-        }
-    }
-}
-
-/// The references of four runs at their sample times.
-#[derive(Clone, Copy, Debug)]
-pub struct RefLanes<S: Simd> {
-    /// `q_d`.
-    pub q: [F<S>; 2],
-    /// `q_d_dot`.
-    pub q_dot: [F<S>; 2],
-    /// `q_d_ddot`.
-    pub q_ddot: [F<S>; 2],
-}
-
-impl<S: Simd> RefLanes<S> {
-    /// The references of four runs (read where they are).
-    #[inline(always)]
-    pub fn from_samples(simd: S, r: [&RefSample; LANES]) -> Self {
-        let f = |g: fn(&RefSample) -> f64| lanes(simd, r.map(g));
-        RefLanes {
-            q: [f(|r| r.q[0]), f(|r| r.q[1])],
-            q_dot: [f(|r| r.q_dot[0]), f(|r| r.q_dot[1])],
-            q_ddot: [f(|r| r.q_ddot[0]), f(|r| r.q_ddot[1])],
-        }
-    }
-
-    /// The reference of each run.
-    #[inline(always)]
-    pub fn to_samples(&self) -> [RefSample; LANES] {
-        let [q0, q1, d0, d1, dd0, dd1] = [
-            self.q[0],
-            self.q[1],
-            self.q_dot[0],
-            self.q_dot[1],
-            self.q_ddot[0],
-            self.q_ddot[1],
-        ]
-        .map(<[f64; LANES]>::from);
-        core::array::from_fn(|j| RefSample {
-            q: [q0[j], q1[j]],
-            q_dot: [d0[j], d1[j]],
-            q_ddot: [dd0[j], dd1[j]],
-        })
-    }
-}
-
-/// `sat(a)` of Remark 1 ([`crate::saturate`]) in every lane: a NaN stays NaN.
-#[inline(always)]
-pub fn saturate<S: Simd>(a: F<S>, lo: F<S>, hi: F<S>) -> F<S> {
-    a.simd_lt(lo).select(lo, a.simd_gt(hi).select(hi, a))
-}
-
-/// Per lane: `t` where `mask` is set, `f` elsewhere (a lane's `if`).
-#[inline(always)]
-fn pick<S: Simd>(mask: M<S>, t: F<S>, f: F<S>) -> F<S> {
-    mask.select(t, f)
 }

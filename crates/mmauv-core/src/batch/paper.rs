@@ -1,4 +1,4 @@
-//! The paper's model ([`crate::PaperModel`], eqs. (1), (2), (4), (19), (21)) for four lanes, and
+//! The paper's model ([`crate::PaperModel`], eqs. (1), (2), (4), (19), (21)) for the lanes, and
 //! its RK4 step.
 
 use super::trig::sin_cos;
@@ -40,7 +40,7 @@ pub struct PaperLanes<S: Simd> {
 }
 
 impl<S: Simd> PaperLanes<S> {
-    /// The models of four runs (the true parameters of each lane's plant).
+    /// The models of the runs of a batch (the true parameters of each lane's plant).
     pub fn new(simd: S, models: &[Model; LANES]) -> Self {
         PaperLanes {
             model: ModelLanes::new(simd, &models.each_ref()),
@@ -213,23 +213,25 @@ mod tests {
     /// mode and with a sine disturbance.
     #[test]
     fn lanes_step_as_the_scalar_plant_does() {
-        super::super::on_every_isa!(check);
+        crate::batch::on_every_isa!(check);
     }
 
     fn check<S: Simd>(simd: S) {
-        let models: [Model; 4] = core::array::from_fn(model);
-        let states: [State; 4] = core::array::from_fn(state);
-        let contacts = [
-            SlotContact::Free,
-            SlotContact::Lower,
-            SlotContact::Upper,
-            SlotContact::Free,
-        ];
-        let inputs: [PlantInput; 4] = core::array::from_fn(|i| PlantInput {
+        let models: [Model; LANES] = core::array::from_fn(model);
+        let states: [State; LANES] = core::array::from_fn(|i| state(i % 4));
+        let contacts: [SlotContact; LANES] = core::array::from_fn(|j| {
+            [
+                SlotContact::Free,
+                SlotContact::Lower,
+                SlotContact::Upper,
+                SlotContact::Free,
+            ][j % 4]
+        });
+        let inputs: [PlantInput; LANES] = core::array::from_fn(|i| PlantInput {
             thrust: 30.0 + i as f64,
             w1c: 1.0 - i as f64,
         });
-        let terms: [[DisturbanceTerm; 2]; 4] = core::array::from_fn(|i| {
+        let terms: [[DisturbanceTerm; 2]; LANES] = core::array::from_fn(|i| {
             [
                 DisturbanceTerm::Sine {
                     amplitude: 0.05,
@@ -241,7 +243,7 @@ mod tests {
                 },
             ]
         });
-        let dist: [crate::Disturbance; 4] = core::array::from_fn(|i| crate::Disturbance {
+        let dist: [crate::Disturbance; LANES] = core::array::from_fn(|i| crate::Disturbance {
             surge: &terms[i][..1],
             heave: &terms[i],
             pitch: &[],
@@ -258,7 +260,7 @@ mod tests {
             thrust: super::super::lanes(simd, inputs.map(|i| i.thrust)),
             w1c: super::super::lanes(simd, inputs.map(|i| i.w1c)),
         };
-        let t = super::super::lanes(simd, [0.0, 12.3, 400.1, 999.9]);
+        let t = super::super::lanes(simd, core::array::from_fn(|j| [0.0, 12.3, 400.1, 999.9][j % 4] + 50.0 * (j / 4) as f64));
         let h = F::splat(simd, 0.1);
         let tau = env.tau(t);
         let d = lanes
@@ -283,7 +285,7 @@ mod tests {
                 h,
             )
             .to_states();
-        for j in 0..4 {
+        for j in 0..LANES {
             let plant = crate::Plant {
                 dynamics: PaperModel::new(models[j]),
                 thruster: crate::ThrusterLimits {

@@ -1,4 +1,4 @@
-//! The paper's desired trajectory ([`PaperDive`]) sampled in four lanes, each lane with its own
+//! The paper's desired trajectory ([`PaperDive`]) sampled in the lanes, each lane with its own
 //! parameters and its own time.
 
 use fearless_simd::prelude::*;
@@ -6,7 +6,7 @@ use fearless_simd::prelude::*;
 use super::{F, LANES, M, RefLanes, Simd, lanes, trig};
 use crate::reference::PaperDive;
 
-/// [`PaperDive`] for four runs.
+/// [`PaperDive`] for the runs of a batch.
 #[derive(Clone, Copy, Debug)]
 pub struct PaperDiveLanes<S: Simd> {
     x0: F<S>,
@@ -20,7 +20,7 @@ pub struct PaperDiveLanes<S: Simd> {
 }
 
 impl<S: Simd> PaperDiveLanes<S> {
-    /// The trajectories of four runs.
+    /// The trajectories of the runs of a batch.
     pub fn new(simd: S, dives: &[PaperDive; LANES]) -> Self {
         let f = |g: fn(&PaperDive) -> f64| lanes(simd, dives.map(|d| g(&d)));
         PaperDiveLanes {
@@ -73,12 +73,12 @@ mod tests {
     /// dive, inside it, for NaN and infinite times, with lanes in different pieces at once.
     #[test]
     fn lanes_sample_as_the_scalar_reference_does() {
-        super::super::on_every_isa!(check);
+        crate::batch::on_every_isa!(check);
     }
 
     fn check<S: Simd>(simd: S) {
         let base = PaperDive::default();
-        let dives = [
+        let four = [
             base,
             PaperDive {
                 omega: 0.0105,
@@ -98,6 +98,7 @@ mod tests {
                 ..base
             },
         ];
+        let dives: [PaperDive; LANES] = core::array::from_fn(|j| four[j % 4]);
         let lanes_ref = PaperDiveLanes::new(simd, &dives);
         let end = 300.0 + 100.0 * core::f64::consts::PI;
         let mut times = vec![0.0, -0.0, f64::NAN, f64::INFINITY, f64::NEG_INFINITY, -5.0];
@@ -115,7 +116,7 @@ mod tests {
             }
         }
         times.extend((0..=10_000).map(|i| i as f64 * 0.1));
-        // Each lane at every time, and the four lanes at four different times.
+        // Each lane at every time, and the lanes at different times.
         let at = |k: usize, j: usize| times[(k + 997 * j) % times.len()];
         for (k, &time) in times.iter().enumerate() {
             for shift in [false, true] {

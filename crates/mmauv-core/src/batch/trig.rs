@@ -1,4 +1,4 @@
-//! `sin` and `sin_cos` of four lanes at once, bit-identical lane by lane to the scalar `libm`
+//! `sin` and `sin_cos` of the lanes at once, bit-identical lane by lane to the scalar `libm`
 //! functions the rest of the crate uses (`libm` 0.2.16: FreeBSD msun's `s_sin.c`, `s_sincos.c`,
 //! `e_rem_pio2.c`, `k_sin.c`, `k_cos.c`).
 //!
@@ -35,9 +35,9 @@
 #![allow(clippy::excessive_precision, clippy::approx_constant)]
 
 use fearless_simd::prelude::*;
-use fearless_simd::u64x4;
 
-use super::{F, Isa, LANES, M, OnLanes, Simd};
+
+use super::{F, Isa, LANES, M, OnLanes, Simd, U};
 
 const S1: f64 = -1.666_666_666_666_663_243_48e-1;
 const S2: f64 = 8.333_333_333_322_489_461_24e-3;
@@ -67,8 +67,8 @@ const fn high(h: u32) -> f64 {
 /// The power of two of each lane's exponent (`x` with its sign and mantissa bits cleared).
 #[inline(always)]
 fn exponent_of<S: Simd>(x: F<S>) -> F<S> {
-    let bits: u64x4<S> = x.bitcast();
-    (bits & u64x4::splat(x.simd, 0x7ff0_0000_0000_0000)).bitcast()
+    let bits: U<S> = x.bitcast();
+    (bits & U::splat(x.simd, 0x7ff0_0000_0000_0000)).bitcast()
 }
 
 /// `k_sin(x, 0, 0)`.
@@ -328,7 +328,7 @@ fn sin_slow<S: Simd>(x: F<S>) -> F<S> {
     }
 }
 
-/// `out[k] = libm::sin(omega[k] t + phase[k])` for every `k`, four at a time in the instruction
+/// `out[k] = libm::sin(omega[k] t + phase[k])` for every `k`, a vector at a time in the instruction
 /// set `isa` picks: for scalar code that takes several sine terms at one time (a disturbance's
 /// channels). Each value is the scalar `libm::sin(omega[k] * t + phase[k])`, bit for bit. The
 /// three slices have the same length, a multiple of [`LANES`].
@@ -377,8 +377,8 @@ mod tests {
     use super::*;
 
     /// Checks `xs` in every instruction set.
-    fn check(xs: [f64; 4]) {
-        struct Op([f64; 4]);
+    fn check(xs: [f64; LANES]) {
+        struct Op([f64; LANES]);
         impl super::super::OnLanes for Op {
             type Output = ();
             fn run<S: Simd>(self, simd: S) {
@@ -389,12 +389,12 @@ mod tests {
             isa.run(Op(xs));
         }
         // The same arguments as sine terms `omega t + phase`, with t = 1 and t = 3.
-        let phase: [f64; 4] = core::array::from_fn(|j| 0.5 * xs[j]);
+        let phase: [f64; LANES] = core::array::from_fn(|j| 0.5 * xs[j]);
         for isa in [Isa::Best, Isa::Avx2, Isa::Baseline] {
             for t in [1.0, 3.0] {
-                let mut out = [0.0; 4];
+                let mut out = [0.0; LANES];
                 sine_terms(isa, &xs, &phase, t, &mut out);
-                for j in 0..4 {
+                for j in 0..LANES {
                     let e = libm::sin(xs[j] * t + phase[j]);
                     assert_eq!(out[j].to_bits(), e.to_bits(), "sine_terms({:e})", xs[j]);
                 }
@@ -402,7 +402,7 @@ mod tests {
         }
     }
 
-    fn check_in<S: Simd>(simd: S, xs: [f64; 4]) {
+    fn check_in<S: Simd>(simd: S, xs: [f64; LANES]) {
         let v = F::simd_from(simd, xs);
         let (s, c) = sin_cos(v);
         let s1 = sin(v);
@@ -486,13 +486,13 @@ mod tests {
                 special.push(d * f64::from_bits(x.to_bits() + 1));
             }
         }
-        for chunk in special.chunks(4) {
-            let mut xs = [0.3; 4];
+        for chunk in special.chunks(LANES) {
+            let mut xs = [0.3; LANES];
             xs[..chunk.len()].copy_from_slice(chunk);
             check(xs);
             // Each special value beside ordinary ones, in every lane.
-            for j in 0..4 {
-                let mut ys = [0.7, -2.5, 40.0, 0.01];
+            for j in 0..LANES {
+                let mut ys: [f64; LANES] = core::array::from_fn(|k| [0.7, -2.5, 40.0, 0.01][k % 4]);
                 ys[j] = chunk[0];
                 check(ys);
             }
@@ -503,7 +503,7 @@ mod tests {
     fn random_arguments_of_every_magnitude_match_libm_bit_for_bit() {
         let mut rng = Rng(0x9e37_79b9_7f4a_7c15);
         for i in 0..250_000 {
-            let mut xs = [0.0; 4];
+            let mut xs = [0.0; LANES];
             for x in &mut xs {
                 // Pitch angles, disturbance phases up to thousands of rad, and any magnitude.
                 *x = match i % 5 {

@@ -1,4 +1,4 @@
-//! [`Metrics`] of the four runs of a batch ([`crate::batch`]), recorded in SIMD lanes: the same
+//! [`Metrics`] of the runs of a batch ([`crate::batch`]), recorded in SIMD lanes: the same
 //! operations as `Metrics::record` ([`crate::sim::Recorder::record`]), lane by lane, with its
 //! branches as selections.
 //!
@@ -6,12 +6,12 @@
 //! stores each lane's back before its slots change ([`MetricsLanes::store`]). Counts are kept
 //! as `f64`, exact up to 2^53 samples.
 
-use mmauv_core::batch::prelude::*;
-use mmauv_core::batch::{F, LANES, M, Simd, lanes, mask};
+use super::width::prelude::*;
+use super::width::{F, LANES, M, Simd, lanes, mask};
 
-use super::{Effort, ErrorStats, Metrics};
+use crate::metrics::{Effort, ErrorStats, Metrics};
 
-/// What `Metrics::record` ([`crate::sim::Recorder::record`]) takes from a sample, for four lanes.
+/// What `Metrics::record` ([`crate::sim::Recorder::record`]) takes from a sample, for the lanes.
 #[derive(Clone, Copy, Debug)]
 pub struct SampleLanes<S: Simd> {
     /// Time stamps, s.
@@ -56,7 +56,7 @@ fn add<S: Simd>(on: M<S>, sum: &mut F<S>, x: F<S>) {
     *sum = on.select(*sum + x, *sum);
 }
 
-/// [`ErrorStats`] of four lanes.
+/// [`ErrorStats`] of the lanes.
 #[derive(Clone, Copy, Debug)]
 struct StatsLanes<S: Simd> {
     n: F<S>,
@@ -110,7 +110,7 @@ impl<S: Simd> StatsLanes<S> {
     }
 }
 
-/// [`Metrics`] of four lanes.
+/// [`Metrics`] of the lanes.
 #[derive(Clone, Copy, Debug)]
 pub struct MetricsLanes<S: Simd> {
     /// Every lane (the condition of what `Metrics::record` does for every sample).
@@ -141,7 +141,7 @@ pub struct MetricsLanes<S: Simd> {
 }
 
 impl<S: Simd> MetricsLanes<S> {
-    /// The metrics of four runs, as they stand.
+    /// The metrics of the runs of a batch, as they stand.
     #[allow(clippy::cast_precision_loss)] // counts of samples, far below 2^53
     pub fn new(simd: S, of: [&Metrics; LANES]) -> Self {
         let f = |g: &dyn Fn(&Metrics) -> f64| lanes(simd, of.map(g));

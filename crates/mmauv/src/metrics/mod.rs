@@ -8,8 +8,25 @@ use serde::Serialize;
 use crate::scenario::Scenario;
 use crate::sim::{Outcome, Recorder, Sample};
 
-mod lanes;
-pub use lanes::{MetricsLanes, SampleLanes};
+/// [`Metrics`] recorded in lanes of each width of the batched engine
+/// ([`mmauv_core::batch::x4`], [`mmauv_core::batch::x8`]): `lanes.rs` compiled once per width.
+macro_rules! width {
+    ($name:ident) => {
+        #[doc = concat!("[`Metrics`] in the lanes of [`mmauv_core::batch::", stringify!($name), "`].")]
+        #[path = "."]
+        // The same files in each width's module, on purpose.
+        #[allow(clippy::duplicate_mod)]
+        pub mod $name {
+            use mmauv_core::batch::$name as width;
+
+            mod lanes;
+            pub use lanes::{MetricsLanes, SampleLanes};
+        }
+    };
+}
+
+width!(x4);
+width!(x8);
 
 /// Error statistics over a set of samples.
 #[derive(Clone, Copy, Debug, Default)]

@@ -1,282 +1,38 @@
-//! The batched campaign engine: a campaign's runs advanced four at a time in SIMD lanes
-//! ([`mmauv_core::batch`]), each run's results bit-identical to the same run done alone.
-//!
-//! # Design
-//! Each worker thread of a campaign owns a [`Batch`] of [`LANES`] slots and takes runs from a
-//! shared queue. A run whose scenario the lanes can compute ([`Lane::new`]: the paper's plant,
-//! the backstepping controller with the analytic `alpha_dot` on the paper's point-mass law,
-//! constant and sine disturbance terms, still water, the campaign's step and control period)
-//! takes a free slot; any other run is done at once on the scalar path
-//! ([`crate::sim::Simulation`]), by the same worker. A slot whose run ends (its duration
-//! reached, or diverged) is filled with the next run at the next control sample, so that runs
-//! of different lengths, or that diverge early, never hold the others back; slots left empty
-//! at the end of the queue compute a copy of a live lane and their results are dropped.
-//!
-//! The worker runs in the instruction set its [`Isa`] picks ([`work`]): AVX-512 or AVX2 where
-//! the CPU has it, one 256-bit register per vector, or the target's baseline (SSE2 on x86-64).
-//! [`Batch`] is generic over it, and each [`Batch::tick`] is compiled for it
-//! (`Simd::vectorize`, everything on vectors inlined into it). The same binary runs anywhere
-//! and uses the best it can; the results are the same in all of them.
-//!
-//! The runs' states, current reference samples and [`Metrics`] live in the vectors while the
-//! slots stay the same: each run's are loaded when the slots are filled and stored back before
-//! they change (a run finishes, or one is put in). At every control sample of the batch:
-//! 1. the four controllers, in lanes ([`BacksteppingLanes::command`]), and the actuators'
-//!    saturations ([`Plant::apply`]);
-//! 2. the sample is recorded as [`crate::sim::Simulation::record`] does: its time stamp and
-//!    [`Metrics`] in lanes ([`crate::sim::TimeStamps::stamp_lanes`], [`MetricsLanes`]), the
-//!    envelope ([`EnvelopeRecorder`]) lane by lane; a run at its last sample is finished;
-//! 3. each RK4 step of the control period in lanes ([`PaperLanes::rk4`], each lane in its own
-//!    slot mode), and the divergence check on its end state ([`Limits::admits`]). A lane whose
-//!    step meets no end of the slot, free or without end stops, and stays within the limits
-//!    ends at that state, in lanes. The others (2.7% of the steps of `paper-robustness-mc`) take
-//!    the rest of [`mmauv_core::Plant::step`] lane by lane, given that first RK4 step
-//!    ([`mmauv_core::Plant::step_from`], the scalar code: the impact located when the step
-//!    would carry the mass past an end of its slot, a mass resting at an end held or
-//!    released), and the scalar check and the divergence's record;
-//! 4. the next sample's reference: in lanes when every lane's is the paper's
-//!    ([`PaperDiveLanes`]), else lane by lane (any trajectory kind).
-//!
-//! Everything a lane computes is the scalar path's arithmetic in the scalar path's order (see
-//! [`mmauv_core::batch`]), and the bookkeeping around it (times as `index * h`, the end-stop
-//! statistics summed per period then per run, the divergence's time and message) is the scalar
-//! path's too; `tests/it/batch.rs` compares every record with the scalar path's.
+//! The batched engine on one width's lanes (`super::width`): a worker's [`Batch`] of
+//! [`LANES`] slots and its tick. Compiled once per width ([`crate::batch::x4`],
+//! [`crate::batch::x8`]); the design is in [`crate::batch`].
 
-use std::sync::Mutex;
-
-use mmauv_core::batch::prelude::*;
-use mmauv_core::batch::{
-    BacksteppingLanes, CommandLanes, EnvCache, EnvLanes, F, InputLanes, Isa, LANES, M, MAX_TERMS,
-    OnLanes, PaperDiveLanes, PaperLanes, RefLanes, Simd, StateLanes, is_set, lanes, mask, saturate,
-    splat,
+use super::width::prelude::*;
+use super::width::{
+    BacksteppingLanes, CommandLanes, EnvCache, EnvLanes, F, InputLanes, LANES, M, PaperDiveLanes,
+    PaperLanes, RefLanes, Simd, StateLanes, is_set, lanes, mask, saturate, splat,
 };
-use mmauv_core::reference::PaperDive;
-use mmauv_core::{
-    Backstepping, DisturbanceTerm, Dynamics, Model, PaperModel, Plant, PlantInput, RefSample,
-    Reference, SlotContact, State,
-};
+use super::{MetricsLanes, SampleLanes};
+use mmauv_core::{DisturbanceTerm, Dynamics, PaperModel, Plant, PlantInput, RefSample, SlotContact};
 
+use crate::batch::{Counts, Lane, Worker, same_shape};
 use crate::campaign::RunRecord;
-use crate::campaign::stats::EnvelopeRecorder;
-use crate::environment::ScenarioEnvironment;
-use crate::metrics::{Metrics, MetricsLanes, SampleLanes};
-use crate::plants;
-use crate::scenario::{Scenario, Term};
-use crate::sim::{Divergence, Limits, Outcome, StopStats, TimeStamps, step_index, step_time};
+use crate::sim::{Limits, StopStats, TimeStamps, step_index};
 
-/// The RK4 step and the RK4 steps per control period every lane of a batch shares (a run with
-/// others goes to the scalar path).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Timing {
-    /// RK4 step `h`, s.
-    pub step: f64,
-    /// RK4 steps per control period.
-    pub substeps: usize,
-}
-
-impl Timing {
-    /// The timing of `s`.
-    pub fn of(s: &Scenario) -> Self {
-        Timing {
-            step: s.simulation.step,
-            substeps: s.simulation.substeps(),
+/// [`TimeStamps::stamp`] of every lane, bit for bit: `round` as the scalar stamp computes it
+/// (`trunc` for its integer part, which differs from `as i64 as f64` only in the sign of a
+/// zero, and the result takes `n`'s sign), and the same division.
+#[inline(always)]
+fn stamp_lanes<S: Simd>(stamps: &TimeStamps, t: F<S>) -> F<S> {
+    match stamps.scale() {
+        Some(scale) => {
+            let n = t * scale;
+            let whole = n.trunc();
+            let frac = n - whole;
+            let rounded = frac
+                .simd_ge(0.5)
+                .select(whole + 1.0, frac.simd_le(-0.5).select(whole - 1.0, whole));
+            n.abs()
+                .simd_lt(9.0e15)
+                .select(rounded.copysign(n) / scale, t)
         }
+        None => t,
     }
-}
-
-/// One run in a slot of a batch: everything the scalar [`crate::sim::Simulation`] keeps, with
-/// the plant and environment kept for the steps the lanes hand back to the scalar code.
-pub struct Lane<'t> {
-    i: u64,
-    values: Vec<serde_json::Value>,
-    model: Model,
-    controller: Backstepping,
-    terms: [Vec<DisturbanceTerm>; 3],
-    plant: Plant<PaperModel>,
-    env: ScenarioEnvironment,
-    reference: Box<dyn Reference + Send>,
-    /// The reference, when the lanes can sample it.
-    dive: Option<PaperDive>,
-    recorders: (Metrics, EnvelopeRecorder<'t>),
-    limits: Limits,
-    slot_length: f64,
-    h: f64,
-    substeps: usize,
-    periods: usize,
-    k: usize,
-    /// The current reference sample and the state: while the batch's vectors live, theirs are
-    /// the run's, and these are stored back before the slots change.
-    current: RefSample,
-    state: State,
-    contact: SlotContact,
-    stops: StopStats,
-    samples: usize,
-    t_end: f64,
-    stamps: TimeStamps,
-    guarded: u64,
-    divergence: Option<Divergence>,
-}
-
-impl<'t> Lane<'t> {
-    /// Run `i` of scenario `s` in lanes of `timing`, or `None` when the lanes cannot compute it
-    /// (it then runs on the scalar path).
-    pub fn new(
-        i: u64,
-        values: Vec<serde_json::Value>,
-        s: &Scenario,
-        timing: Timing,
-        times: &'t [f64],
-    ) -> Result<Self, Vec<serde_json::Value>> {
-        let dynamics = s.plant.lanes_model(s);
-        let controller = s.controller.lanes_controller(s);
-        let terms = lane_terms(s);
-        let (Some(dynamics), Some(controller), Some(terms), true) =
-            (dynamics, controller, terms, Timing::of(s) == timing)
-        else {
-            return Err(values);
-        };
-        let reference = s.trajectory.build();
-        let current = reference.sample(0.0);
-        Ok(Lane {
-            i,
-            values,
-            model: dynamics.model,
-            controller,
-            terms,
-            plant: plants::plant(s, dynamics),
-            env: ScenarioEnvironment::new(s),
-            reference,
-            dive: s.trajectory.lanes_reference(),
-            recorders: (Metrics::new(s), EnvelopeRecorder::new(times)),
-            limits: Limits::default(),
-            slot_length: 2.0 * dynamics.model.half_slot(),
-            h: s.simulation.step,
-            substeps: s.simulation.substeps(),
-            periods: s.simulation.periods(),
-            k: 0,
-            current,
-            state: s.initial,
-            contact: SlotContact::Free,
-            stops: StopStats::default(),
-            samples: 0,
-            t_end: 0.0,
-            stamps: TimeStamps::new(s.simulation.step),
-            guarded: 0,
-            divergence: None,
-        })
-    }
-
-    /// `Simulation::time`: the current sample's time as computed, `index * h`.
-    #[inline]
-    fn time(&self) -> f64 {
-        step_time(self.k * self.substeps, self.h)
-    }
-
-    /// The rest of `Simulation::record` of the current sample, at time stamp `t` with errors
-    /// `x - x_d`, `y - y_d` of `error`, after its [`Metrics`] were recorded in lanes.
-    #[inline(always)]
-    fn record(&mut self, t: f64, error: impl Fn() -> [f64; 2]) {
-        self.recorders.1.record_error(t, error);
-        self.samples += 1;
-        self.t_end = t;
-    }
-
-    /// The rest of `Plant::step` after its first RK4 step `next` (from `self.state` in
-    /// `self.contact`, computed in lanes: `Plant::step_from`), and the divergence check after
-    /// the step: `false` when the run diverged. `next_admitted` is [`Limits::admits`] of
-    /// `next`, computed in lanes: the step's state when it met no end of the slot.
-    #[inline(always)]
-    fn after_step(
-        &mut self,
-        next: State,
-        next_admitted: bool,
-        input: &PlantInput,
-        step: usize,
-        period: &mut StopStats,
-    ) -> bool {
-        let t = step_time(step, self.h);
-        let report = self.plant.step_from(
-            &mut self.state,
-            &mut self.contact,
-            input,
-            &self.env,
-            t,
-            self.h,
-            next,
-        );
-        period.contacts += u64::from(report.contacts);
-        period.time_at_stop += report.time_at_stop;
-        // Without an impact, `step_from` ends at `next` itself.
-        let admitted = if report.contacts == 0 {
-            debug_assert_eq!(
-                self.state.to_array().map(f64::to_bits),
-                next.to_array().map(f64::to_bits)
-            );
-            next_admitted
-        } else {
-            self.limits.admits(&self.state, self.slot_length)
-        };
-        if admitted {
-            return true;
-        }
-        let reason = self
-            .limits
-            .violation(&self.state, self.slot_length)
-            .unwrap_or_default();
-        self.divergence = Some(Divergence {
-            t: self.stamps.stamp(step_time(step + 1, self.h)),
-            state: self.state,
-            reason,
-        });
-        false
-    }
-
-    /// The run's record, once it has ended.
-    fn finish(self) -> RunRecord {
-        let outcome = Outcome {
-            divergence: self.divergence,
-            t_end: self.t_end,
-            samples: self.samples,
-            stops: self.stops,
-            counters: Backstepping::COUNTERS
-                .iter()
-                .map(|c| c.name)
-                .zip([self.guarded])
-                .collect(),
-        };
-        let (metrics, envelope) = self.recorders;
-        RunRecord::of_run(self.i, self.values, &metrics, &outcome, envelope.bins)
-    }
-}
-
-/// The scenario's disturbance as the lanes take it: constant and sine terms only, at most
-/// [`MAX_TERMS`] per channel, and no current.
-fn lane_terms(s: &Scenario) -> Option<[Vec<DisturbanceTerm>; 3]> {
-    let (d, c) = (&s.disturbance, &s.current);
-    if !c.x.is_empty() || !c.y.is_empty() {
-        return None;
-    }
-    let fixed = |terms: &[Term]| -> Option<Vec<DisturbanceTerm>> {
-        (terms.len() <= MAX_TERMS).then_some(())?;
-        terms
-            .iter()
-            .map(|t| match t {
-                Term::Fixed(f) => Some(*f),
-                Term::GaussMarkov(_) => None,
-            })
-            .collect()
-    };
-    Some([fixed(&d.surge)?, fixed(&d.heave)?, fixed(&d.pitch)?])
-}
-
-/// True when the terms of two runs are of the same kinds in the same places.
-fn same_shape(a: &[Vec<DisturbanceTerm>; 3], b: &[Vec<DisturbanceTerm>; 3]) -> bool {
-    a.iter().zip(b).all(|(a, b)| {
-        a.len() == b.len()
-            && a.iter()
-                .zip(b)
-                .all(|(x, y)| std::mem::discriminant(x) == std::mem::discriminant(y))
-    })
 }
 
 /// The vectors of the runs in the slots (a copy of a live lane in an empty slot).
@@ -330,7 +86,7 @@ fn resting_bits(slots: &[Option<Lane<'_>>; LANES]) -> [u64; 2] {
     [SlotContact::Upper, SlotContact::Lower].map(|c| slot_bits(slots, |l| l.contact == c))
 }
 
-/// [`Plant::apply`] of four lanes: each lane's thruster and servo limits.
+/// [`Plant::apply`] of the lanes: each lane's thruster and servo limits.
 #[derive(Clone, Copy, Debug)]
 struct ActuatorLanes<S: Simd> {
     f_min: F<S>,
@@ -361,7 +117,7 @@ impl<S: Simd> ActuatorLanes<S> {
     }
 }
 
-/// The ends of four lanes' slots, for the steps that meet none.
+/// The ends of the lanes' slots, for the steps that meet none.
 #[derive(Clone, Copy, Debug)]
 struct SlotLanes<S: Simd> {
     /// The lanes whose plant has end stops.
@@ -390,7 +146,7 @@ impl<S: Simd> SlotLanes<S> {
     }
 }
 
-/// The [`Limits`] of four lanes, each with its slot's bound on `|s|`.
+/// The [`Limits`] of the lanes, each with its slot's bound on `|s|`.
 #[derive(Clone, Copy, Debug)]
 struct LimitLanes<S: Simd> {
     position: F<S>,
@@ -402,7 +158,7 @@ struct LimitLanes<S: Simd> {
 }
 
 impl<S: Simd> LimitLanes<S> {
-    /// The limits of four lanes, each with its slot length.
+    /// The limits of the lanes, each with its slot length.
     fn new(simd: S, of: [(Limits, f64); LANES]) -> Self {
         let f = |g: &dyn Fn(&Limits, f64) -> f64| lanes(simd, of.map(|(l, slot)| g(&l, slot)));
         LimitLanes {
@@ -563,7 +319,7 @@ impl<'t, S: Simd> Batch<'t, S> {
         self.changed = false;
         let live = self.slots.iter().flatten().next().expect("a live lane");
         let (substeps, h, stamps) = (live.substeps, splat(simd, live.h), live.stamps);
-        let stamps = stamps.stamp_lanes(*steps * h);
+        let stamps = stamp_lanes(&stamps, *steps * h);
         let cmd = controller.command(state, current);
         let input = actuators.apply(&cmd);
         let error = [state.x - current.q[0], state.y - current.q[1]];
@@ -710,123 +466,54 @@ impl<'t, S: Simd> Batch<'t, S> {
     }
 }
 
-/// What one worker did.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub struct Counts {
-    /// Runs done in SIMD lanes.
-    pub lanes: u64,
-    /// Runs done on the scalar path.
-    pub scalar: u64,
-}
-
-/// One worker's part of a campaign, for [`work`].
-pub struct Worker<'a> {
-    /// The step and period every lane shares.
-    pub timing: Timing,
-    /// The envelope's times.
-    pub times: &'a [f64],
-    /// The next run index (`None`: no more, or stop).
-    pub next: &'a mut dyn FnMut() -> Option<u64>,
-    /// Run `i`'s drawn values and scenario.
-    pub prepare: &'a dyn Fn(u64) -> (Vec<serde_json::Value>, Result<Scenario, String>),
-    /// Runs one on the scalar path.
-    pub scalar: &'a dyn Fn(u64, Vec<serde_json::Value>, Result<Scenario, String>) -> RunRecord,
-    /// Takes each finished record.
-    pub done: &'a mut dyn FnMut(RunRecord),
-}
-
-/// Runs the queue's runs in one worker, in SIMD lanes of instruction set `isa`, the runs the
-/// lanes cannot compute on the scalar path.
-pub fn work(isa: Isa, worker: Worker<'_>) -> Counts {
-    isa.run(worker)
-}
-
-impl OnLanes for Worker<'_> {
-    type Output = Counts;
-
-    fn run<S: Simd>(self, simd: S) -> Counts {
-        let Worker {
-            timing,
-            times,
-            next,
-            prepare,
-            scalar,
-            done,
-        } = self;
-        let mut counts = Counts::default();
-        let mut batch = Batch::new(simd);
-        let mut queue_open = true;
-        loop {
-            while queue_open && batch.has_room() {
-                let Some(i) = next() else {
-                    queue_open = false;
-                    break;
-                };
-                let (values, scenario) = prepare(i);
-                let lane = match &scenario {
-                    Ok(s) => Lane::new(i, values, s, timing, times),
-                    Err(_) => Err(values),
-                };
-                match lane.map(|lane| batch.insert(lane)) {
-                    Ok(Ok(())) => counts.lanes += 1,
-                    Ok(Err(lane)) => {
-                        counts.scalar += 1;
-                        done(scalar(i, lane.values, scenario));
-                    }
-                    Err(values) => {
-                        counts.scalar += 1;
-                        done(scalar(i, values, scenario));
-                    }
+/// [`crate::batch::work`] in instruction set `S`, on this width's lanes.
+pub fn work<S: Simd>(simd: S, worker: Worker<'_>) -> Counts {
+    let Worker {
+        timing,
+        times,
+        next,
+        prepare,
+        scalar,
+        done,
+    } = worker;
+    let mut counts = Counts::default();
+    let mut batch = Batch::new(simd);
+    let mut queue_open = true;
+    loop {
+        while queue_open && batch.has_room() {
+            let Some(i) = next() else {
+                queue_open = false;
+                break;
+            };
+            let (values, scenario) = prepare(i);
+            let lane = match &scenario {
+                Ok(s) => Lane::new(i, values, s, timing, times),
+                Err(_) => Err(values),
+            };
+            match lane.map(|lane| batch.insert(lane)) {
+                Ok(Ok(())) => counts.lanes += 1,
+                Ok(Err(lane)) => {
+                    counts.scalar += 1;
+                    done(scalar(i, lane.values, scenario));
+                }
+                Err(values) => {
+                    counts.scalar += 1;
+                    done(scalar(i, values, scenario));
                 }
             }
-            if batch.is_empty() {
-                return counts;
-            }
-            batch.tick(done);
         }
-    }
-}
-
-/// Counts summed over workers.
-#[derive(Debug, Default)]
-pub struct Tally(Mutex<Counts>);
-
-impl Tally {
-    /// Adds a worker's counts.
-    pub fn add(&self, c: Counts) {
-        let mut t = self.0.lock().unwrap_or_else(|e| e.into_inner());
-        t.lanes += c.lanes;
-        t.scalar += c.scalar;
-    }
-
-    /// The sum.
-    pub fn total(&self) -> Counts {
-        *self.0.lock().unwrap_or_else(|e| e.into_inner())
-    }
-}
-
-/// Runs the test function `$f::<S>(simd)` in every instruction set [`Isa`] offers on this CPU.
-#[cfg(test)]
-macro_rules! on_every_isa {
-    ($f:ident) => {{
-        struct Op;
-        impl mmauv_core::batch::OnLanes for Op {
-            type Output = ();
-            fn run<S: mmauv_core::batch::Simd>(self, simd: S) {
-                $f(simd)
-            }
+        if batch.is_empty() {
+            return counts;
         }
-        mmauv_core::batch::Isa::Best.run(Op);
-        mmauv_core::batch::Isa::Avx2.run(Op);
-        mmauv_core::batch::Isa::Baseline.run(Op);
-    }};
+        batch.tick(done);
+    }
 }
-#[cfg(test)]
-pub(crate) use on_every_isa;
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::batch::{Timing, on_every_isa};
+    use mmauv_core::State;
 
     /// A run put into a batch whose other runs are under way (its vectors built, with a copy
     /// of a run in the empty slot) records its own metrics: the same as the same run's from
@@ -879,17 +566,20 @@ mod tests {
 
     fn check_apply<S: Simd>(simd: S) {
         let plant = |f_min, f_max, w1_max| Plant {
-            dynamics: PaperModel::new(Model::new(mmauv_core::ModelParams::default())),
+            dynamics: PaperModel::new(mmauv_core::Model::new(mmauv_core::ModelParams::default())),
             thruster: mmauv_core::ThrusterLimits { f_min, f_max },
             w1_max,
             end_stops: None,
         };
-        let plants = [
-            plant(0.0, 500.0, f64::INFINITY),
-            plant(-10.0, 10.0, 3.0),
-            plant(5.0, 5.0, 0.0),
-            plant(0.0, 250.0, 1e-3),
-        ];
+        let plants: [_; LANES] = {
+            let four = [
+                plant(0.0, 500.0, f64::INFINITY),
+                plant(-10.0, 10.0, 3.0),
+                plant(5.0, 5.0, 0.0),
+                plant(0.0, 250.0, 1e-3),
+            ];
+            std::array::from_fn(|j| four[j % 4])
+        };
         let actuators = ActuatorLanes::new(simd, plants.each_ref());
         let mut values = vec![f64::NAN, f64::INFINITY, f64::NEG_INFINITY, 0.0, -0.0, 1e300];
         for v in [500.0_f64, 10.0, 3.0, 5.0, 1e-3, 250.0] {
@@ -952,12 +642,15 @@ mod tests {
             ..lane.plant
         };
         let stops = |restitution| Some(mmauv_core::EndStops { restitution });
-        let plants = [
-            with(stops(0.5)),
-            with(None),
-            with(stops(0.0)),
-            with(stops(1.0)),
-        ];
+        let plants: [_; LANES] = {
+            let four = [
+                with(stops(0.5)),
+                with(None),
+                with(stops(0.0)),
+                with(stops(1.0)),
+            ];
+            std::array::from_fn(|j| four[j % 4])
+        };
         let slot = SlotLanes::new(simd, plants.each_ref());
         let half = lane.plant.dynamics.half_slot();
         let values = [
@@ -1037,18 +730,21 @@ mod tests {
             slot_speed: 0.3,
             force: 4.0,
         };
-        let of = [
-            (Limits::default(), 0.2),
-            (tight, 0.2),
-            (tight, 0.3),
-            (
-                Limits {
-                    force: f64::INFINITY,
-                    ..tight
-                },
-                0.1,
-            ),
-        ];
+        let of: [_; LANES] = {
+            let four = [
+                (Limits::default(), 0.2),
+                (tight, 0.2),
+                (tight, 0.3),
+                (
+                    Limits {
+                        force: f64::INFINITY,
+                        ..tight
+                    },
+                    0.1,
+                ),
+            ];
+            std::array::from_fn(|j| four[j % 4])
+        };
         let limits = LimitLanes::new(simd, of);
         let base = State {
             x: 1.0,
@@ -1086,6 +782,44 @@ mod tests {
                     "{:?} in lane {j}",
                     four[j]
                 );
+            }
+        }
+    }
+
+    /// The stamps of the lanes are `stamp`'s, bit for bit, in every instruction set: sample
+    /// times, halves of the scale, signed zeros, NaN, infinities and times past the limit.
+    #[test]
+    fn stamps_in_lanes_are_the_scalar_stamps() {
+        crate::batch::on_every_isa!(check_stamps);
+    }
+
+    fn check_stamps<S: Simd>(simd: S) {
+        let mut ts = vec![
+            0.0,
+            -0.0,
+            f64::NAN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            9.0e14,
+            1e300,
+        ];
+        for k in -3000..30_000_i32 {
+            ts.push(crate::sim::step_time(k.unsigned_abs() as usize, 0.1) * f64::from(k.signum()));
+            let half = (f64::from(k) + 0.5) / 40.0;
+            ts.extend([half, half.next_up(), half.next_down(), -half]);
+        }
+        for t in [9.0e15_f64, 9.0e14, 9.0e13, 9.0e12, 4.5e12 + 0.5] {
+            ts.extend([t, t.next_up(), t.next_down(), -t]);
+        }
+        for h in [0.1, 0.05, 1.0 / 3.0, 0.025] {
+            let stamps = TimeStamps::new(h);
+            for chunk in ts.chunks(LANES) {
+                let t: [f64; LANES] = std::array::from_fn(|j| chunk[j % chunk.len()]);
+                let got = <[f64; LANES]>::from(stamp_lanes(&stamps, lanes(simd, t)));
+                for j in 0..LANES {
+                    let want = stamps.stamp(t[j]);
+                    assert_eq!(got[j].to_bits(), want.to_bits(), "h {h}, t {:e}", t[j]);
+                }
             }
         }
     }
