@@ -558,6 +558,71 @@ fn a_campaign_never_deletes_or_overwrites_files_it_did_not_write() {
     );
 }
 
+/// Every file under `dir` (relative path, contents), the lock file aside, in order.
+fn tree(dir: &Path) -> Vec<(String, Vec<u8>)> {
+    let mut files = Vec::new();
+    let mut todo = vec![dir.to_path_buf()];
+    while let Some(d) = todo.pop() {
+        for entry in std::fs::read_dir(&d).unwrap() {
+            let path = entry.unwrap().path();
+            if path.is_dir() {
+                todo.push(path);
+            } else if path.file_name().unwrap() != ".mmauv.lock" {
+                let name = path.strip_prefix(dir).unwrap().display().to_string();
+                files.push((name, std::fs::read(&path).unwrap()));
+            }
+        }
+    }
+    files.sort();
+    files
+}
+
+/// A campaign started with --force in the folder of another one (whose outputs are removed
+/// while the new runs compute) leaves exactly what it leaves in a new folder: nothing of the
+/// other campaign, its plots and worst runs' folders included, and the same bytes (the journal as a
+/// set of lines, in completion order).
+#[test]
+fn a_forced_campaign_leaves_nothing_of_the_one_before() {
+    let keep_two = RANDOM.replace("worst = 1", "worst = 2");
+    let before = load(&keep_two.replace("seed = 7", "seed = 8"));
+    let c = load(RANDOM);
+    let tmp = tempfile::tempdir().unwrap();
+    let (fresh, forced) = (tmp.path().join("fresh"), tmp.path().join("forced"));
+    let stop = AtomicBool::new(false);
+    let with_report = opts(2, [0, 1]);
+    // The one before with plots (when this build has them), which the new one does not write.
+    let with_plots = Options {
+        plots: mmauv::HAS_PLOTS,
+        ..with_report
+    };
+    campaign::run(&before, &forced, &with_plots, &stop, &()).unwrap();
+    let force = Options {
+        force: true,
+        ..with_report
+    };
+    campaign::run(&c, &forced, &force, &stop, &()).unwrap();
+    campaign::run(&c, &fresh, &with_report, &stop, &()).unwrap();
+    let sorted_journal = |files: Vec<(String, Vec<u8>)>| -> Vec<(String, Vec<u8>)> {
+        files
+            .into_iter()
+            .map(|(name, bytes)| {
+                if name != "runs.jsonl" {
+                    return (name, bytes);
+                }
+                let mut lines: Vec<&[u8]> = bytes.split(|b| *b == b'\n').collect();
+                lines.sort();
+                (name, lines.join(&b'\n'))
+            })
+            .collect()
+    };
+    let (want, got) = (sorted_journal(tree(&fresh)), sorted_journal(tree(&forced)));
+    let names = |t: &[(String, Vec<u8>)]| t.iter().map(|f| f.0.clone()).collect::<Vec<_>>();
+    assert_eq!(names(&got), names(&want));
+    for ((name, a), (_, b)) in want.iter().zip(&got) {
+        assert!(a == b, "{name} differs after --force over another campaign");
+    }
+}
+
 /// Worker threads are checked against the machine at once, not after spawning them.
 #[test]
 fn absurd_thread_counts_are_refused_at_once() {
