@@ -208,7 +208,8 @@ struct CampaignArgs {
     out: Option<PathBuf>,
     #[command(flatten)]
     outputs: OutputFlags,
-    /// Worker threads [default: one per core].
+    /// Worker threads of the runs [default: one per core]; the kept worst runs, re-run at the
+    /// end, get one more (they wait on the disk for part of their time).
     #[arg(long, value_name = "N")]
     threads: Option<usize>,
     /// Compute every run on its own instead of four at a time in SIMD lanes (the results are the
