@@ -423,12 +423,7 @@ impl OutputDir {
     /// Removes every file and folder mmauv wrote here except `keep`, saving the manifest once.
     pub fn remove_all_but(&mut self, keep: &[&str]) -> Result<(), DirError> {
         self.settle()?;
-        let names: Vec<String> = self
-            .own
-            .iter()
-            .filter(|n| !keep.contains(&n.as_str()))
-            .cloned()
-            .collect();
+        let names: Vec<String> = self.own_but(keep).collect();
         let mut removed = false;
         for name in names {
             match self.remove_unsaved(&name) {
@@ -453,12 +448,7 @@ impl OutputDir {
     /// folder: nothing is removed once the folder is released.
     pub fn remove_meanwhile(&mut self, keep: &[&str]) -> Result<(), DirError> {
         self.settle()?;
-        let names: BTreeSet<String> = self
-            .own
-            .iter()
-            .filter(|n| !keep.contains(&n.as_str()))
-            .cloned()
-            .collect();
+        let names: BTreeSet<String> = self.own_but(keep).collect();
         if names.is_empty() {
             return Ok(());
         }
@@ -488,6 +478,14 @@ impl OutputDir {
         });
         self.save_manifest()?;
         result
+    }
+
+    /// The names of what mmauv wrote here, but `keep`.
+    fn own_but<'a>(&'a self, keep: &'a [&str]) -> impl Iterator<Item = String> + 'a {
+        self.own
+            .iter()
+            .filter(|n| !keep.contains(&n.as_str()))
+            .cloned()
     }
 
     /// Waits for [`OutputDir::remove_meanwhile`] when it is removing `name`.

@@ -143,6 +143,20 @@ impl<O: OnWidths> OnLanes for Four<O> {
     }
 }
 
+/// An [`OnLanes`] as an [`OnWidths`]: the same operation whichever width the instruction set
+/// takes.
+struct AnyWidth<O>(O);
+
+impl<O: OnLanes> OnWidths for AnyWidth<O> {
+    type Output = O::Output;
+    fn x4<S: Simd>(self, simd: S) -> O::Output {
+        self.0.run(simd)
+    }
+    fn x8<S: Simd>(self, simd: S) -> O::Output {
+        self.0.run(simd)
+    }
+}
+
 /// The instruction set the lanes run in.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum Isa {
@@ -173,13 +187,7 @@ impl Isa {
     /// same in all of them, bit for bit: the same operations in the same order, and no fused
     /// multiply-add (Rust does not contract `a * b + c`).
     pub fn run<O: OnLanes>(self, op: O) -> O::Output {
-        #[cfg(all(feature = "std", target_arch = "x86_64"))]
-        match self.x86() {
-            Some(X86::Avx512(avx512)) => return op.run(avx512),
-            Some(X86::Avx2(avx2)) => return op.run(avx2),
-            None => {}
-        }
-        Self::baseline(op)
+        self.run_wide(AnyWidth(op))
     }
 
     /// Runs `op` in this instruction set on the engine's lanes for it: eight lanes in one

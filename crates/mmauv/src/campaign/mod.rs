@@ -304,7 +304,6 @@ pub fn run(
     // The worst runs are run again in parallel, on one thread more than the runs had: each
     // waits on the disk for a good part of its time (a file's fsync before its rename), and
     // the extra thread computes meanwhile.
-    let cores = || std::thread::available_parallelism().map_or(1, usize::from);
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(opts.threads.unwrap_or_else(cores) + 1)
         .build()
@@ -317,11 +316,15 @@ pub fn run(
     })
 }
 
+/// The cores of this machine (1 when it cannot tell).
+fn cores() -> usize {
+    std::thread::available_parallelism().map_or(1, usize::from)
+}
+
 /// The most worker threads accepted: more than this gains nothing on any machine mmauv runs on,
 /// and starting thousands of threads takes long.
 pub fn max_threads() -> usize {
-    let cores = std::thread::available_parallelism().map_or(1, usize::from);
-    (4 * cores).max(64)
+    (4 * cores()).max(64)
 }
 
 /// Checks a worker-thread count against the machine.
@@ -333,7 +336,7 @@ pub fn check_threads(threads: Option<usize>) -> Result<Option<usize>, CampaignFa
         Some(n) if n > max_threads() => Err(CampaignFailure::Input(format!(
             "--threads {n}: expected at most {} (this machine has {} cores; more threads than that only add overhead)",
             max_threads(),
-            std::thread::available_parallelism().map_or(1, usize::from)
+            cores()
         ))),
         other => Ok(other),
     }
