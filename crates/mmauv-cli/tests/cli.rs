@@ -307,6 +307,48 @@ fn no_report_skips_the_report_and_animate_draws_a_gif_of_a_stretch() {
         std::fs::read(dir.path().join("b.gif")).unwrap() == gif,
         "the same bytes every time"
     );
+    // The GIF is the run folder's (its manifest lists it) and replaces only an animation there;
+    // outside an output folder of mmauv's it is only ever a new file.
+    let manifest = std::fs::read_to_string(run.join(".mmauv-files")).unwrap();
+    assert!(manifest.lines().any(|l| l == "animation.gif"), "{manifest}");
+    std::fs::write(dir.path().join("thesis.txt"), "years of work").unwrap();
+    let summary = std::fs::read(run.join("summary.json")).unwrap();
+    for (out_to, says) in [
+        (
+            "thesis.txt",
+            "thesis.txt exists, and mmauv replaces a file only in an output folder",
+        ),
+        ("b.gif", "b.gif exists"),
+        (
+            "r/summary.json",
+            "r/summary.json is a file of the run mmauv wrote in that folder",
+        ),
+    ] {
+        let out = mmauv(
+            &[
+                "animate", "r", "--from", "20", "--to", "21", "--out", out_to,
+            ],
+            dir.path(),
+        );
+        assert_eq!(out.status.code(), Some(2), "{out_to}");
+        assert!(
+            text(&out.stderr).contains(says),
+            "{out_to}: {}",
+            text(&out.stderr)
+        );
+    }
+    assert_eq!(
+        std::fs::read_to_string(dir.path().join("thesis.txt")).unwrap(),
+        "years of work"
+    );
+    assert_eq!(std::fs::read(run.join("summary.json")).unwrap(), summary);
+    assert_eq!(std::fs::read(dir.path().join("b.gif")).unwrap(), gif);
+    let out = mmauv(&["animate", "r", "--from", "20", "--to", "21"], dir.path());
+    assert!(
+        out.status.success(),
+        "an animation replaces an animation: {}",
+        text(&out.stderr)
+    );
 
     for (bad, says) in [
         (&["--from", "30", "--to", "20"][..], "expected from < to"),

@@ -127,6 +127,84 @@ fn a_second_run_into_a_folder_in_use_is_refused() {
     assert!(toml.contains("name = \"paper-robustness\""));
 }
 
+/// The lock is on the folder itself: a lock file removed by hand during a run or a campaign
+/// lets no second writer in, so nothing is mixed and no run is done twice.
+#[test]
+fn a_lock_file_deleted_by_hand_lets_no_second_writer_in() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut run = spawn(
+        &[
+            "run",
+            "paper-robustness",
+            "--out",
+            "o",
+            "--set",
+            "simulation.duration=20000",
+            "--no-plots",
+        ],
+        dir.path(),
+    );
+    wait_for_lock(&run, &dir.path().join("o"));
+    std::fs::remove_file(dir.path().join("o/.mmauv.lock")).unwrap();
+    let second = mmauv(&["run", "paper-nominal", "--out", "o"], dir.path());
+    assert_eq!(second.status.code(), Some(2), "{}", text(&second.stderr));
+    assert!(text(&second.stderr).contains("in use by another mmauv"));
+
+    std::fs::write(dir.path().join("c.toml"), CAMPAIGN).unwrap();
+    let args = [
+        "campaign",
+        "c.toml",
+        "--out",
+        "c",
+        "--no-plots",
+        "--resume",
+        "--threads",
+        "1",
+    ];
+    let mut campaign = spawn(&args, dir.path());
+    wait_for_lock(&campaign, &dir.path().join("c"));
+    std::fs::remove_file(dir.path().join("c/.mmauv.lock")).unwrap();
+    let again = mmauv(&args, dir.path());
+    assert_eq!(again.status.code(), Some(2), "{}", text(&again.stderr));
+    assert!(text(&again.stderr).contains("in use by another mmauv"));
+
+    assert!(run.wait().unwrap().success());
+    let toml = std::fs::read_to_string(dir.path().join("o/scenario.toml")).unwrap();
+    assert!(toml.contains("name = \"paper-robustness\"") && toml.contains("duration = 20000.0"));
+    assert!(campaign.wait().unwrap().success());
+    let journal = std::fs::read_to_string(dir.path().join("c/runs.jsonl")).unwrap();
+    assert_eq!(journal.lines().count(), 400, "every run done once");
+}
+
+/// A lock file that is a symbolic link to someone's file: the run is refused with exit 2 and
+/// the file it points to is untouched.
+#[cfg(unix)]
+#[test]
+fn a_lock_file_that_is_a_link_is_refused_and_its_target_untouched() {
+    let dir = tempfile::tempdir().unwrap();
+    let victim = dir.path().join("thesis.txt");
+    std::fs::write(&victim, "years of work").unwrap();
+    std::fs::create_dir(dir.path().join("o")).unwrap();
+    std::os::unix::fs::symlink(&victim, dir.path().join("o/.mmauv.lock")).unwrap();
+    let out = mmauv(
+        &["run", "paper-nominal", "--out", "o", "--no-plots"],
+        dir.path(),
+    );
+    assert_eq!(out.status.code(), Some(2), "{}", text(&out.stderr));
+    assert!(
+        text(&out.stderr).contains("is a symbolic link"),
+        "{}",
+        text(&out.stderr)
+    );
+    assert_eq!(std::fs::read_to_string(&victim).unwrap(), "years of work");
+    let mut left: Vec<String> = std::fs::read_dir(dir.path().join("o"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    left.sort();
+    assert_eq!(left, [".mmauv.lock"], "nothing written beside it");
+}
+
 /// A lock file left by a killed mmauv is taken over: the OS released its lock, and the PID it
 /// names is overwritten. A killed run's temporary files are removed by the next run there.
 #[test]

@@ -20,7 +20,8 @@ use std::path::{Path, PathBuf};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use crate::output::{OutputError, write_atomic};
+use crate::outdir::{DirError, FileTarget};
+use crate::output::OutputError;
 use crate::plot::colors::{BLUE, GREEN, GREY, ORANGE, VERMILLION};
 use crate::plot::{FONT, register_fonts};
 use crate::scenario::{self, Origin};
@@ -73,6 +74,10 @@ pub enum AnimateError {
     /// The GIF could not be written.
     #[error(transparent)]
     Output(#[from] OutputError),
+    /// The GIF's place cannot be taken (a file it would replace, a folder in use), or the run's
+    /// folder is being written.
+    #[error(transparent)]
+    Dir(#[from] DirError),
 }
 
 /// What [`animate`] wrote.
@@ -654,7 +659,22 @@ pub fn animate(run_dir: &Path, opts: &Options, out: &Path) -> Result<Animation, 
             "{frames} frames (from {from} to {to} s at x{speed}, {fps} frames a second): at most {MAX_FRAMES}; raise --speed or lower --fps"
         ));
     }
+    // The GIF's place first, before any work: in a run's folder (or any output folder of
+    // mmauv's) it is claimed there, and replaces only an animation; anywhere else it is a new
+    // file. The run is read under a shared lock, so no mmauv writes it meanwhile (unless the
+    // GIF goes into the run's own folder, which the target holds locked already).
     let toml_path = run_dir.join("scenario.toml");
+    if let Err(source) = std::fs::metadata(&toml_path) {
+        return Err(AnimateError::Read {
+            path: toml_path,
+            source,
+        });
+    }
+    let target = FileTarget::take(out, is_gif)?;
+    let _reading = match target.holds_folder() {
+        Some(held) if crate::outdir::absolute(run_dir) == held => None,
+        _ => Some(crate::outdir::read_lock(run_dir)?),
+    };
     let text = scenario::read_input_file(&toml_path).map_err(|source| AnimateError::Read {
         path: toml_path.clone(),
         source,
@@ -773,15 +793,21 @@ pub fn animate(run_dir: &Path, opts: &Options, out: &Path) -> Result<Animation, 
             previous = Some(idx);
         }
     }
-    write_atomic(out, |f| io::Write::write_all(f, &gif_bytes)).map_err(|source| OutputError {
-        path: out.to_path_buf(),
-        source,
-    })?;
+    target.write(|f| io::Write::write_all(f, &gif_bytes))?;
     Ok(Animation {
         frames,
         delay_cs,
         bytes: gif_bytes.len(),
     })
+}
+
+/// True for a GIF file (its signature): the only kind of file of an output folder that
+/// [`animate`] replaces.
+fn is_gif(path: &Path) -> bool {
+    let mut head = [0u8; 6];
+    std::fs::File::open(path)
+        .and_then(|mut f| io::Read::read_exact(&mut f, &mut head))
+        .is_ok_and(|()| &head == b"GIF89a" || &head == b"GIF87a")
 }
 
 /// The frame that turns `prev` into `next`: the rectangle of changed pixels, the unchanged ones

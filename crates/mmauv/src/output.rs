@@ -165,10 +165,18 @@ pub fn temporary_name(path: &Path) -> PathBuf {
 }
 
 impl AtomicFile {
-    /// Starts writing `path`.
+    /// Starts writing `path`. The temporary file is made new (never through a link of that
+    /// name: one left there, a killed process's of the same PID, is removed first).
     pub fn create(path: &Path) -> io::Result<Self> {
         let tmp = temporary_name(path);
-        let file = fs::File::create(&tmp)?;
+        let create = || fs::File::create_new(&tmp);
+        let file = match create() {
+            Err(e) if e.kind() == io::ErrorKind::AlreadyExists => {
+                fs::remove_file(&tmp)?;
+                create()?
+            }
+            made => made?,
+        };
         Ok(AtomicFile {
             path: path.to_path_buf(),
             tmp,
@@ -193,6 +201,28 @@ impl AtomicFile {
         if result.is_err() {
             let _ = fs::remove_file(&self.tmp);
         }
+        result
+    }
+}
+
+impl AtomicFile {
+    /// [`AtomicFile::commit`], but never over an existing file: `AlreadyExists` if `path` exists
+    /// (also one made meanwhile). The file is linked into place, where the file system has hard
+    /// links; where it has none, renamed after a check that `path` is free.
+    pub fn commit_new(mut self) -> io::Result<()> {
+        let file = self.file.take();
+        let result = file.map_or(Ok(()), |f| f.sync_all()).and_then(|_| {
+            match fs::hard_link(&self.tmp, &self.path) {
+                Ok(()) => Ok(()),
+                Err(e) if e.kind() == io::ErrorKind::AlreadyExists => Err(e),
+                Err(_) if fs::symlink_metadata(&self.path).is_ok() => Err(io::Error::new(
+                    io::ErrorKind::AlreadyExists,
+                    "the file exists",
+                )),
+                Err(_) => fs::rename(&self.tmp, &self.path),
+            }
+        });
+        let _ = fs::remove_file(&self.tmp);
         result
     }
 }
@@ -242,21 +272,5 @@ pub fn at(path: &Path) -> impl FnOnce(io::Error) -> OutputError + '_ {
     move |source| OutputError {
         path: path.to_path_buf(),
         source,
-    }
-}
-
-/// Creates `dir` and checks that it can be written to, before any work is done.
-pub fn prepare_dir(dir: &Path) -> Result<(), OutputError> {
-    fs::create_dir_all(dir).map_err(at(dir))?;
-    let probe = dir.join(format!(".mmauv-write-test-{}", std::process::id()));
-    fs::write(&probe, b"").map_err(at(dir))?;
-    fs::remove_file(&probe).map_err(at(dir))
-}
-
-/// Removes `path` if it exists.
-pub fn remove_if_present(path: &Path) -> Result<(), OutputError> {
-    match fs::remove_file(path) {
-        Err(e) if e.kind() != io::ErrorKind::NotFound => Err(at(path)(e)),
-        _ => Ok(()),
     }
 }

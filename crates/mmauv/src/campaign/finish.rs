@@ -37,9 +37,9 @@ pub fn merge(
             "merge needs at least one folder".into(),
         ));
     };
-    let target = absolute(out);
+    let target = crate::outdir::absolute(out);
     for dir in dirs {
-        if absolute(dir) == target {
+        if crate::outdir::absolute(dir) == target {
             return Err(CampaignFailure::Input(format!(
                 "--out {} is one of the shards being merged: a merge never writes into its inputs; choose a new folder",
                 out.display()
@@ -136,25 +136,6 @@ pub fn merge(
         }
     }
     result
-}
-
-/// `path` made absolute and cleaned of `.` and `..` (through the real paths of the parts that
-/// exist), to compare folders given in different ways.
-fn absolute(path: &Path) -> PathBuf {
-    if let Ok(p) = std::fs::canonicalize(path) {
-        return p;
-    }
-    match (path.parent(), path.file_name()) {
-        (Some(parent), Some(name)) => {
-            let parent = if parent.as_os_str().is_empty() {
-                Path::new(".")
-            } else {
-                parent
-            };
-            absolute(parent).join(name)
-        }
-        _ => std::path::absolute(path).unwrap_or_else(|_| path.to_path_buf()),
-    }
 }
 
 /// `aggregate.json`.

@@ -643,3 +643,77 @@ fn absurd_thread_counts_are_refused_at_once() {
     }
     assert!(!tmp.path().join("state.json").exists());
 }
+
+/// A user's file inside a kept run blocks nothing and is never lost: `--resume` of the finished
+/// campaign goes on, `--force` runs it again beside the file, and so does a forced merge over it
+/// (the old campaign is not removed first only to fail). Folders inside another output folder,
+/// a kept run or a shard, are refused to a run or a merge of their own before anything is
+/// written.
+#[test]
+fn a_users_file_inside_a_kept_run_is_kept_and_blocks_nothing() {
+    let c = load(RANDOM);
+    let tmp = tempfile::tempdir().unwrap();
+    let stop = AtomicBool::new(false);
+    let (dir, fresh) = (tmp.path().join("c"), tmp.path().join("fresh"));
+    campaign::run(&c, &dir, &opts(2, [0, 1]), &stop, &()).unwrap();
+    campaign::run(&c, &fresh, &opts(2, [0, 1]), &stop, &()).unwrap();
+    let kept = std::fs::read_dir(dir.join("worst"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .find(|p| p.is_dir())
+        .expect("a kept run");
+    let notes = kept.join("notes.txt");
+    std::fs::write(&notes, "mine").unwrap();
+    let resume = Options {
+        resume: true,
+        ..opts(2, [0, 1])
+    };
+    let forced = Options {
+        force: true,
+        ..opts(2, [0, 1])
+    };
+    match campaign::run(&c, &dir, &resume, &stop, &()).unwrap() {
+        Ended::Complete { ran, .. } => assert_eq!(ran, 0),
+        other => panic!("{other:?}"),
+    }
+    campaign::run(&c, &dir, &forced, &stop, &()).unwrap();
+    assert_eq!(std::fs::read_to_string(&notes).unwrap(), "mine");
+    assert!(read(&dir, "runs.csv") == read(&fresh, "runs.csv"));
+    assert!(
+        kept.join("summary.json").exists(),
+        "the kept run, beside the notes"
+    );
+
+    let shards: Vec<_> = (0..2)
+        .map(|i| tmp.path().join(format!("shard-{i}")))
+        .collect();
+    for (i, shard) in shards.iter().enumerate() {
+        campaign::run(&c, shard, &opts(1, [i as u64, 2]), &stop, &()).unwrap();
+    }
+    campaign::merge(&shards, &dir, &NONE, true, &()).unwrap();
+    assert_eq!(std::fs::read_to_string(&notes).unwrap(), "mine");
+    assert!(read(&dir, "runs.csv") == read(&fresh, "runs.csv"));
+
+    let inside_shard = shards[0].join("merged");
+    for force in [false, true] {
+        let err = campaign::merge(&shards, &inside_shard, &NONE, force, &()).unwrap_err();
+        assert!(err.to_string().contains("is inside"), "{err}");
+    }
+    assert!(!inside_shard.exists());
+    let s = crate::util::scenario("paper-nominal", &["simulation.duration=5"]);
+    for inside in [kept.clone(), dir.join("worst/new")] {
+        let options = mmauv::RunOptions {
+            outputs: NONE,
+            force: true,
+        };
+        let err = mmauv::run_to_dir(&s, &inside, options).unwrap_err();
+        assert!(
+            err.to_string()
+                .contains("holds a campaign written by mmauv"),
+            "{err}"
+        );
+    }
+    assert!(!dir.join("worst/new").exists());
+    assert_eq!(std::fs::read_to_string(&notes).unwrap(), "mine");
+    assert!(kept.join("summary.json").exists());
+}
