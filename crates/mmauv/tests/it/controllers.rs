@@ -172,8 +172,9 @@ fn compare_writes_what_it_promises_and_is_deterministic() {
 }
 
 /// A comparison's folder is the comparison's: a second comparison there replaces the first
-/// whole (no controller folder of the first is left), a folder with someone else's files is
-/// refused unless forced, and those files are never touched.
+/// whole (no controller folder of the first is left), a user's file inside a controller's
+/// folder is kept and written beside (it refuses nothing: mmauv never touches it), a folder
+/// with someone else's files is refused unless forced, and those files are never touched.
 #[test]
 fn a_comparison_replaces_its_own_folder_whole_and_never_a_users_file() {
     let tmp = tempfile::tempdir().unwrap();
@@ -189,17 +190,10 @@ fn a_comparison_replaces_its_own_folder_whole_and_never_a_users_file() {
     };
     compare::run(&s, &entries, None, &out, &opts, &stop, &()).unwrap();
     assert!(out.join("lqr/summary.json").exists());
+    let pid_summary = read(&out, "pid/summary.json");
     std::fs::write(out.join("pid/my-notes.txt"), "mine").unwrap();
-    // A user's file inside a controller's folder: refused before anything is touched...
-    let err = compare::run(&s, &entries[..2], None, &out, &opts, &stop, &()).unwrap_err();
-    assert!(err.to_string().contains("pid/my-notes.txt"), "{err}");
-    assert!(out.join("compare.json").exists() && out.join("lqr").exists());
-    // ... and with --force written beside. Only two of the three: the third's folder goes.
-    let forced = compare::Options {
-        force: true,
-        ..opts
-    };
-    compare::run(&s, &entries[..2], None, &out, &forced, &stop, &()).unwrap();
+    // Only two of the three: the third's folder goes; the user's file stays beside the new run.
+    compare::run(&s, &entries[..2], None, &out, &opts, &stop, &()).unwrap();
     assert!(
         !out.join("lqr").exists(),
         "the earlier comparison's folder is left"
@@ -211,6 +205,11 @@ fn a_comparison_replaces_its_own_folder_whole_and_never_a_users_file() {
         "mine",
         "a user's file inside a controller's folder"
     );
+    assert!(read(&out, "pid/summary.json") == pid_summary, "the run written again");
+    let forced = compare::Options {
+        force: true,
+        ..opts
+    };
     let mine = tmp.path().join("mine");
     std::fs::create_dir_all(&mine).unwrap();
     std::fs::write(mine.join("notes.txt"), "notes").unwrap();
