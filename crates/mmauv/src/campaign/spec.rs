@@ -348,16 +348,29 @@ pub fn parse(
     for (k, mut v) in top.tables(&mut d, "vary").into_iter().enumerate() {
         if let Some(entry) = read_vary(&mut v, &mut d) {
             // One entry per key: a key in two entries would take only the later value, and
-            // runs.csv would show a value that was never applied.
+            // runs.csv would show a value that was never applied. The same holds for two
+            // spellings of one key (`[0]` and `[00]`) and for a table and a key inside it
+            // (`controller` and `controller.k_e`): the later one replaces (part of) the other.
             for key in &entry.keys {
-                if let Some(j) = vary.iter().position(|e| e.keys.contains(key)) {
-                    d.error(
+                let earlier = vary.iter().zip(&entry_of).find_map(|(e, j)| {
+                    e.keys.iter().find_map(|other| {
+                        reader::paths_overlap(other, key).map(|why| (j, other, why))
+                    })
+                });
+                match earlier {
+                    Some((j, other, _)) if other == key => d.error(
                         format!("vary[{k}]"),
                         format!(
-                            "`{key}` is varied by vary[{}] already: one entry per key (use `keys = [...]` in one entry to give several keys one value)",
-                            entry_of[j]
+                            "`{key}` is varied by vary[{j}] already: one entry per key (use `keys = [...]` in one entry to give several keys one value)"
                         ),
-                    );
+                    ),
+                    Some((j, other, why)) => d.error(
+                        format!("vary[{k}]"),
+                        format!(
+                            "`{key}` overlaps `{other}` of vary[{j}]: {why}, so each run would take one entry's value where runs.csv lists both; vary each value through one key of one entry"
+                        ),
+                    ),
+                    None => {}
                 }
             }
             vary.push(entry);
@@ -575,6 +588,14 @@ fn read_vary(v: &mut Section, d: &mut Diagnostics) -> Option<Vary> {
             d.error(
                 format!("{path}.keys[{i}]"),
                 format!("`{key}` is listed twice"),
+            );
+        } else if let Some(why) = keys[..i]
+            .iter()
+            .find_map(|other| reader::paths_overlap(other, key))
+        {
+            d.error(
+                format!("{path}.keys[{i}]"),
+                format!("{why}: the keys of one entry must be distinct values, or one replaces the other"),
             );
         }
     }

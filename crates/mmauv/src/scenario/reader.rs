@@ -706,8 +706,97 @@ pub fn split_path(path: &str) -> Vec<PathPart<'_>> {
     parts
 }
 
+/// A key path (of [`check_path`]'s form) in one spelling: its parts, each index written
+/// without leading zeros, so that `surge[00].phase` and `surge[0].phase` compare equal (both
+/// set the same item). A malformed index is kept as written.
+pub fn normal_path(path: &str) -> Vec<String> {
+    let mut parts = Vec::new();
+    for segment in path.split('.') {
+        let (name, mut rest) = match segment.find('[') {
+            Some(i) => (&segment[..i], &segment[i..]),
+            None => (segment, ""),
+        };
+        parts.push(name.to_string());
+        while let Some((index, after)) = rest
+            .strip_prefix('[')
+            .and_then(|r| r.split_once(']'))
+            .filter(|(n, _)| !n.is_empty() && n.bytes().all(|b| b.is_ascii_digit()))
+        {
+            let digits = index.trim_start_matches('0');
+            parts.push(format!(
+                "[{}]",
+                if digits.is_empty() { "0" } else { digits }
+            ));
+            rest = after;
+        }
+        if !rest.is_empty() {
+            parts.push(rest.to_string());
+        }
+    }
+    parts
+}
+
+/// Why key paths `a` and `b` set (part of) the same value, if they do: the same key spelt two
+/// ways, or one a table or array holding the other (`controller` holds `controller.k_e`).
+pub fn paths_overlap(a: &str, b: &str) -> Option<String> {
+    let (na, nb) = (normal_path(a), normal_path(b));
+    let show = |p: &[String]| {
+        p.iter()
+            .enumerate()
+            .map(|(k, s)| {
+                if k == 0 || s.starts_with('[') {
+                    s.clone()
+                } else {
+                    format!(".{s}")
+                }
+            })
+            .collect::<String>()
+    };
+    if na == nb {
+        Some(if a == b {
+            format!("`{a}` is named twice")
+        } else {
+            format!("`{a}` and `{b}` are one key, {}", show(&na))
+        })
+    } else if nb.starts_with(&na) {
+        Some(format!("`{a}` holds `{b}`"))
+    } else if na.starts_with(&nb) {
+        Some(format!("`{b}` holds `{a}`"))
+    } else {
+        None
+    }
+}
+
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn key_paths_overlap_when_one_holds_the_other_or_both_are_one() {
+        assert_eq!(
+            normal_path("disturbance.surge[007][0].phase"),
+            ["disturbance", "surge", "[7]", "[0]", "phase"]
+        );
+        assert!(
+            paths_overlap("a.b[0]", "a.b[00]")
+                .unwrap()
+                .contains("one key, a.b[0]")
+        );
+        assert!(paths_overlap("a.b", "a.b").unwrap().contains("named twice"));
+        assert!(
+            paths_overlap("controller", "controller.k_e")
+                .unwrap()
+                .contains("holds")
+        );
+        assert!(
+            paths_overlap("controller.k_e", "controller")
+                .unwrap()
+                .contains("holds")
+        );
+        assert!(paths_overlap("a.b", "a.b[1].c").is_some());
+        assert_eq!(paths_overlap("controller.k_e", "controller.k_ez"), None);
+        assert_eq!(paths_overlap("a.b[1]", "a.b[10]"), None);
+        assert_eq!(paths_overlap("a.b[0].c", "a.b[0].d"), None);
+    }
+
     #[test]
     fn units_are_read_from_the_end_of_a_description() {
         assert_eq!(unit_of("the slot length, m"), Some("m"));

@@ -345,6 +345,52 @@ fn bad_campaign_files_name_the_key() {
     }
 }
 
+/// `[[vary]]` keys that set (part of) one value twice are refused when the campaign is read,
+/// naming both keys and why they overlap: a table and one of its own keys, one key spelt two
+/// ways (`[0]` and `[00]`), in two entries or in one. Otherwise each run takes only one of the
+/// values, and runs.csv lists the other, which no run used.
+#[test]
+fn overlapping_vary_keys_are_refused_naming_both() {
+    let cases = [
+        (
+            "[[vary]]\nkey = 'controller.model_error'\nchoice = [{ m11 = 0.01 }, { m11 = 0.02 }]\n[[vary]]\nkey = 'controller.model_error.m11'\nuniform = { low = -0.05, high = 0.05 }",
+            "vary[1]: `controller.model_error.m11` overlaps `controller.model_error` of vary[0]: `controller.model_error` holds `controller.model_error.m11`",
+        ),
+        (
+            "[[vary]]\nkey = 'controller.k_e'\nuniform = { low = 10.0, high = 30.0 }\n[[vary]]\nkey = 'controller'\nchoice = [{ kind = 'backstepping' }]",
+            "vary[1]: `controller` overlaps `controller.k_e` of vary[0]: `controller` holds `controller.k_e`",
+        ),
+        (
+            "[[vary]]\nkey = 'disturbance.surge[0].phase'\nuniform = { low = 0.0, high = 1.0 }\n[[vary]]\nkey = 'disturbance.surge[00].phase'\nuniform = { low = 2.0, high = 3.0 }",
+            "vary[1]: `disturbance.surge[00].phase` overlaps `disturbance.surge[0].phase` of vary[0]: `disturbance.surge[0].phase` and `disturbance.surge[00].phase` are one key, disturbance.surge[0].phase",
+        ),
+        (
+            "[[vary]]\nkeys = ['disturbance.surge[0].phase', 'disturbance.surge[000].phase']\nuniform = { low = 0.0, high = 1.0 }",
+            "vary[0].keys[1]: `disturbance.surge[0].phase` and `disturbance.surge[000].phase` are one key",
+        ),
+        (
+            "[[vary]]\nkeys = ['controller.model_error.m11', 'controller.model_error']\nvalues = [0.01]",
+            "vary[0].keys[1]: `controller.model_error` holds `controller.model_error.m11`",
+        ),
+    ];
+    for (body, word) in cases {
+        let text = format!("name = 'overlap'\nbase = 'paper-robustness'\nruns = 2\n{body}\n");
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("c.toml");
+        std::fs::write(&path, &text).unwrap();
+        let err = campaign::load(path.to_str().unwrap(), &[])
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains(word), "`{body}`: `{err}` lacks `{word}`");
+    }
+    // Keys that only look alike are kept apart: other items, other keys of one table.
+    let text = "name = 'apart'\nbase = 'paper-robustness'\nruns = 2\n[[vary]]\nkey = 'controller.model_error.m11'\nvalues = [0.01]\n[[vary]]\nkey = 'controller.model_error.m22'\nvalues = [0.01]\n[[vary]]\nkey = 'disturbance.surge[0].phase'\nvalues = [0.5]\n";
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("c.toml");
+    std::fs::write(&path, text).unwrap();
+    campaign::load(path.to_str().unwrap(), &[]).unwrap();
+}
+
 #[test]
 fn the_presets_load_and_have_the_advertised_sizes() {
     let sizes = [
