@@ -245,7 +245,7 @@ impl Records {
     pub fn read(c: &Campaign, path: &Path) -> Result<Self, CampaignFailure> {
         let mut records = Records::new(c);
         records.records.reserve(c.total_runs() as usize);
-        journal::scan(path, |r, _| {
+        journal::scan_as(path, journal::Shape::Of(c), |r, _| {
             records.add(r);
             Ok(())
         })?;

@@ -225,15 +225,16 @@ pub fn run(
         ));
     }
 
-    // What the journal holds already. A torn or repeated line is dropped, and a journal that
-    // does not end with a newline is mended, by rewriting it, so that appending always starts
-    // on a fresh line.
+    // What the journal holds already. A torn or repeated line, or one that is not a record of
+    // this campaign (`journal::Shape`), is dropped, and a journal that does not end with a
+    // newline is mended, by rewriting it, so that appending always starts on a fresh line.
     let journal_path = out.claim("runs.jsonl")?;
     let mut done = HashSet::new();
     // A whole campaign keeps its records for the finish as they are read and written, instead
     // of reading the journal back.
     let mut records = (shards == 1).then(|| Records::new(c));
-    let skipped = journal::scan(&journal_path, |r, _| {
+    let shape = journal::Shape::Of(c);
+    let skipped = journal::scan_as(&journal_path, shape, |r, _| {
         done.insert(r.i);
         if let Some(records) = &mut records {
             records.add(r);
@@ -242,12 +243,17 @@ pub fn run(
     })?;
     if skipped > 0 {
         progress.warning(&format!(
-            "{}: {skipped} unreadable or repeated line(s) (a run cut short) are dropped; those runs are done again",
+            "{}: {skipped} unreadable or repeated line(s) (a run cut short, or a line that is not a record of this campaign) are dropped; those runs are done again",
             journal_path.display()
         ));
     }
     if skipped > 0 || !journal::ends_with_newline(&journal_path)? {
-        journal::copy(std::slice::from_ref(&journal_path), &journal_path, |_| true)?;
+        journal::copy_as(
+            std::slice::from_ref(&journal_path),
+            &journal_path,
+            shape,
+            |_| true,
+        )?;
     }
     let mine: Vec<u64> = (0..c.total_runs())
         .filter(|i| i % shards == shard)

@@ -18,7 +18,8 @@ use crate::metrics::Metrics;
 use crate::scenario::Scenario;
 use crate::sim::{self, Outcome};
 
-fn to_json(v: &Value) -> serde_json::Value {
+/// A varied key's value as the journal writes it.
+pub(crate) fn to_json(v: &Value) -> serde_json::Value {
     match v {
         Value::Float(x) => serde_json::json!(x),
         Value::Integer(i) => serde_json::json!(i),

@@ -391,6 +391,131 @@ fn overlapping_vary_keys_are_refused_naming_both() {
     campaign::load(path.to_str().unwrap(), &[]).unwrap();
 }
 
+/// Every record a campaign writes has the shape its journal reader asks of a record of that
+/// campaign (values of every kind, ok, diverged and invalid runs): none is ever dropped.
+#[test]
+fn every_record_a_campaign_writes_has_its_shape() {
+    let text = r#"
+name = "shapes"
+base = "paper-nominal"
+runs = 4
+set = ["simulation.duration=30"]
+[[vary]]
+key = "controller.k_w"
+values = [10.0, 40.0]
+[[vary]]
+key = "moving_mass.mass"
+normal = { mean = 1.0, sd = 3.0 }
+[[vary]]
+key = "simulation.seed"
+choice = [1, 2]
+[[vary]]
+key = "controller.model_error"
+choice = [{ m11 = 0.01 }, { m11 = -0.01 }]
+"#;
+    for c in [load(text), load(RANDOM)] {
+        let tmp = tempfile::tempdir().unwrap();
+        campaign::run(
+            &c,
+            tmp.path(),
+            &opts(2, [0, 1]),
+            &AtomicBool::new(false),
+            &(),
+        )
+        .unwrap();
+        let journal = tmp.path().join("runs.jsonl");
+        let mut statuses = std::collections::BTreeSet::new();
+        let skipped = campaign::journal::scan_as(
+            &journal,
+            campaign::journal::Shape::Of(&c.campaign),
+            |r, _| {
+                statuses.insert(format!("{:?}", r.status));
+                Ok(())
+            },
+        )
+        .unwrap();
+        assert_eq!(skipped, 0, "{}", c.campaign.name);
+        if c.campaign.name == "shapes" {
+            assert_eq!(
+                statuses.len(),
+                3,
+                "ok, diverged and invalid runs: {statuses:?}"
+            );
+        }
+    }
+}
+
+/// A journal line of the wrong shape (edited by hand, or from another campaign) is read as an
+/// unreadable line: dropped, and its run done again on resume, so that runs.csv and the
+/// statistics are those of the runs the campaign made.
+#[test]
+fn a_record_of_the_wrong_shape_is_dropped_and_its_run_done_again() {
+    use serde_json::{Value, json};
+    let c = load(RANDOM);
+    let tmp = tempfile::tempdir().unwrap();
+    let whole = tmp.path().join("whole");
+    campaign::run(&c, &whole, &opts(2, [0, 1]), &AtomicBool::new(false), &()).unwrap();
+    let journal = String::from_utf8(read(&whole, "runs.jsonl")).unwrap();
+    let lines: Vec<&str> = journal.lines().collect();
+    type Forge = fn(&mut Value);
+    let forgeries: [(&str, Forge); 11] = [
+        ("a string for a value", |r| r["values"][0] = json!("big")),
+        ("a value no run drew", |r| r["values"][0] = json!(0.0123)),
+        ("a value too few", |r| {
+            r["values"].as_array_mut().unwrap().pop();
+        }),
+        ("a value too many", |r| {
+            r["values"].as_array_mut().unwrap().push(json!(1.0))
+        }),
+        ("no metrics", |r| r["metrics"] = json!([])),
+        ("a metric too few", |r| {
+            r["metrics"].as_array_mut().unwrap().pop();
+        }),
+        ("ok with a reason", |r| r["reason"] = json!("no reason")),
+        ("invalid with metrics", |r| {
+            r["status"] = json!("invalid");
+            r["reason"] = json!("forged");
+        }),
+        ("a counter of no controller", |r| {
+            r["counters"] = json!({ "forged": 3 })
+        }),
+        ("an envelope cut short", |r| {
+            r["env"].as_array_mut().unwrap().truncate(10)
+        }),
+        ("an index of no run", |r| r["i"] = json!(24)),
+    ];
+    let resume = Options {
+        resume: true,
+        ..opts(2, [0, 1])
+    };
+    for (what, forge) in forgeries {
+        let cut = tmp.path().join(what.replace(' ', "-"));
+        campaign::run(&c, &cut, &opts(1, [0, 1]), &AtomicBool::new(true), &()).unwrap();
+        let mut text = String::new();
+        for (k, line) in lines.iter().enumerate() {
+            if k == 3 {
+                let mut r: Value = serde_json::from_str(line).unwrap();
+                forge(&mut r);
+                text.push_str(&serde_json::to_string(&r).unwrap());
+            } else {
+                text.push_str(line);
+            }
+            text.push('\n');
+        }
+        std::fs::write(cut.join("runs.jsonl"), &text).unwrap();
+        campaign::run(&c, &cut, &resume, &AtomicBool::new(false), &()).unwrap();
+        for f in OUTPUTS {
+            assert!(read(&whole, f) == read(&cut, f), "{what}: {f} differs");
+        }
+        let (records, skipped) = campaign::journal::read(&cut.join("runs.jsonl")).unwrap();
+        assert_eq!(
+            (records.len(), skipped),
+            (24, 0),
+            "{what}: the forged line is gone after resuming"
+        );
+    }
+}
+
 #[test]
 fn the_presets_load_and_have_the_advertised_sizes() {
     let sizes = [
