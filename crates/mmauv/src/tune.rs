@@ -321,6 +321,36 @@ pub fn parse(text: &str, origin: &str, dir: &Path) -> Result<TuneSpec, TuneError
             log,
         });
     }
+    // One gain per key: a key named twice (by two gains, or twice in one) would be set to one
+    // gain's value while the outputs list both ("best: k_e = 20.37, k_e = 248.75").
+    let mut named: Vec<(usize, &str)> = Vec::new();
+    for (i, g) in gains.iter().enumerate() {
+        for (k, key) in g.keys.iter().enumerate() {
+            if let Some((j, other, why)) = named
+                .iter()
+                .find_map(|(j, other)| reader::paths_overlap(other, key).map(|w| (*j, *other, w)))
+            {
+                let by = if j == i {
+                    "this gain".to_string()
+                } else {
+                    format!("gain[{j}]")
+                };
+                d.error(
+                    format!("gain[{i}].keys[{k}]"),
+                    if other == key {
+                        format!(
+                            "`{key}` is tuned by {by} already: one gain per key (`keys = [...]` in one gain sets several keys to one value)"
+                        )
+                    } else {
+                        format!(
+                            "`{key}` overlaps `{other}` of {by}: {why}; tune each value through one key of one gain"
+                        )
+                    },
+                );
+            }
+            named.push((i, key));
+        }
+    }
     if gains.is_empty() && d.errors.is_empty() {
         d.error(
             "gain",

@@ -392,6 +392,29 @@ fn tune_files_with_problems_name_the_key() {
     }
 }
 
+/// A tune file that names one gain twice (in two gains, or twice in one) is refused when it is
+/// read, naming the gain: the tuning would set the key to one value and report two.
+#[test]
+fn a_tune_file_naming_a_gain_twice_is_refused_naming_it() {
+    let tmp = tempfile::tempdir().unwrap();
+    small_campaign(tmp.path());
+    for (text, expected) in [
+        (
+            SMALL_TUNE.replace("key = \"k_p\"", "key = \"k_e\""),
+            "gain[1].keys[0]: `k_e` is tuned by gain[0] already",
+        ),
+        (
+            SMALL_TUNE.replace("[\"k_e\", \"k_z\", \"k_s\"]", "[\"k_e\", \"k_z\", \"k_e\"]"),
+            "gain[0].keys[2]: `k_e` is tuned by this gain already",
+        ),
+    ] {
+        let path = tmp.path().join("twice.toml");
+        std::fs::write(&path, &text).unwrap();
+        let e = tune::load(&path).unwrap_err().to_string();
+        assert!(e.contains(expected), "expected {expected:?} in\n{e}");
+    }
+}
+
 /// The bounded map of the optimiser: inside the bounds for any z, and a round trip.
 #[test]
 fn the_logit_map_keeps_gains_inside_their_bounds() {
