@@ -900,9 +900,7 @@ fn compare_entries(
 }
 
 fn compare(args: CompareArgs) -> Result<u8, Failure> {
-    if args.threads == Some(0) {
-        return Err(Failure::input("--threads 0: expected at least 1"));
-    }
+    campaign::check_threads(args.threads).map_err(Failure::input)?;
     let loaded = load(&args.scenario, &args.set)?;
     let s = &loaded.scenario;
     let entries = compare_entries(&args.controllers, s)?;
@@ -1119,9 +1117,7 @@ fn tune(
     force: bool,
 ) -> Result<u8, Failure> {
     let mmauv::Outputs { plots, report } = outputs;
-    if threads == Some(0) {
-        return Err(Failure::input("--threads 0: expected at least 1"));
-    }
+    campaign::check_threads(threads).map_err(Failure::input)?;
     let spec = mmauv::tune::load(file).map_err(Failure::input)?;
     let dir = out.unwrap_or_else(|| PathBuf::from("out").join(&spec.name));
     errln!(

@@ -213,3 +213,103 @@ fn malformed_key_paths_and_absurd_thread_counts_exit_2() {
         assert!(!dir.path().join("t").exists());
     }
 }
+
+/// `mmauv` with `args` in `cwd`, killed if it takes longer than `limit` (an argument that
+/// makes it hang fails the test instead of hanging it).
+fn mmauv_within(args: &[&std::ffi::OsStr], cwd: &Path, limit: Duration) -> Output {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_mmauv"))
+        .args(args)
+        .current_dir(cwd)
+        .env_remove("RUST_BACKTRACE")
+        .env_remove("RUST_LIB_BACKTRACE")
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("the binary starts");
+    let started = Instant::now();
+    while child.try_wait().unwrap().is_none() {
+        if started.elapsed() > limit {
+            let _ = child.kill();
+            let _ = child.wait();
+            panic!("{args:?} still running after {limit:?}");
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    child.wait_with_output().unwrap()
+}
+
+/// A campaign of three short runs, and a tune file of one gain over it.
+fn tiny_campaign_and_tune(dir: &Path) {
+    std::fs::write(
+        dir.join("c.toml"),
+        r#"
+name = "tiny"
+base = "paper-nominal"
+runs = 3
+seed = 1
+set = ["simulation.duration=20", "simulation.settle_time=10"]
+[[vary]]
+key = "controller.k_w"
+uniform = { low = 10.0, high = 20.0 }
+"#,
+    )
+    .unwrap();
+    std::fs::write(
+        dir.join("t.toml"),
+        "name = 'tt'\ncampaign = 'c.toml'\nruns = 2\nverify_runs = 2\niterations = 1\n[[gain]]\nkey = 'k_e'\nlow = 5.0\nhigh = 100.0\n",
+    )
+    .unwrap();
+}
+
+/// Every command's `--threads` is checked the one way `campaign --threads` is, before any
+/// work starts: `tune` neither hangs spawning the threads nor fails after the whole tuning,
+/// `compare` not after its first controller; exit 2, the value and the range named, nothing
+/// written.
+#[test]
+fn every_commands_threads_are_checked_before_any_work() {
+    let dir = tempfile::tempdir().unwrap();
+    tiny_campaign_and_tune(dir.path());
+    let commands: [&[&str]; 4] = [
+        &["campaign", "c.toml"],
+        &[
+            "compare",
+            "paper-nominal",
+            "--set",
+            "simulation.duration=20",
+        ],
+        &[
+            "compare",
+            "paper-nominal",
+            "--set",
+            "simulation.duration=20",
+            "--campaign",
+            "c.toml",
+            "--controller",
+            "backstepping",
+            "--controller",
+            "backstepping,k_e=30,label=stiff",
+        ],
+        &["tune", "t.toml"],
+    ];
+    for command in commands {
+        for n in ["0", "5000", "100000000"] {
+            let mut args: Vec<&std::ffi::OsStr> = command.iter().map(|a| a.as_ref()).collect();
+            args.extend(["--threads", n, "--out", "t", "--no-plots"].map(std::ffi::OsStr::new));
+            let out = mmauv_within(&args, dir.path(), Duration::from_secs(30));
+            let err = text(&out.stderr);
+            assert_eq!(
+                out.status.code(),
+                Some(2),
+                "{command:?} --threads {n}: {err}"
+            );
+            assert!(
+                err.contains(&format!("--threads {n}: expected 1 to ")),
+                "{command:?} --threads {n}: {err}"
+            );
+            assert!(
+                !dir.path().join("t").exists(),
+                "{command:?} --threads {n} wrote"
+            );
+        }
+    }
+}

@@ -347,7 +347,8 @@ pub fn campaign_on(
 /// Options of [`run`].
 #[derive(Clone, Debug)]
 pub struct Options {
-    /// Worker threads of the campaigns (`None`: one per core).
+    /// Worker threads of the campaigns (`None`: one per core; at most
+    /// [`campaign::max_threads`], checked before anything runs).
     pub threads: Option<usize>,
     /// Write plots.
     pub plots: bool,
@@ -445,6 +446,8 @@ pub fn run(
     if entries.is_empty() {
         return Err(CompareError::Input("no controller to compare".into()));
     }
+    // The campaigns' threads, checked before the first controller runs.
+    campaign::check_threads(opts.threads)?;
     if opts.plots && !crate::HAS_PLOTS {
         return Err(CompareError::Input(
             "this build of mmauv has no plots (the `plots` feature is off); run without them"

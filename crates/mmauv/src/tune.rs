@@ -757,7 +757,8 @@ pub struct Outcome {
 /// Options of [`run`].
 #[derive(Clone, Debug)]
 pub struct Options {
-    /// Worker threads (`None`: one per core).
+    /// Worker threads (`None`: one per core; at most [`campaign::max_threads`], checked before
+    /// anything runs).
     pub threads: Option<usize>,
     /// Write plots.
     pub plots: bool,
@@ -794,6 +795,8 @@ pub fn run(
                 .into(),
         ));
     }
+    // The threads of the search and of the comparisons after it, checked before either.
+    campaign::check_threads(opts.threads).map_err(CompareError::from)?;
     // The folder is locked now, and an earlier tuning there replaced only once this one has
     // finished: an interrupted tuning leaves the folder as it was.
     let mut dir = OutputDir::open(out, Holds::Tuning, opts.force, &OWN_FILES)?;

@@ -333,16 +333,15 @@ pub fn max_threads() -> usize {
     (4 * cores()).max(64)
 }
 
-/// Checks a worker-thread count against the machine.
+/// Checks a worker-thread count against the machine: the one check of every command's
+/// `--threads` (campaigns, comparisons, tunings), made before any work starts.
 pub fn check_threads(threads: Option<usize>) -> Result<Option<usize>, CampaignFailure> {
     match threads {
-        Some(0) => Err(CampaignFailure::Input(
-            "--threads 0: expected at least 1".into(),
-        )),
-        Some(n) if n > max_threads() => Err(CampaignFailure::Input(format!(
-            "--threads {n}: expected at most {} (this machine has {} cores; more threads than that only add overhead)",
+        Some(n) if n == 0 || n > max_threads() => Err(CampaignFailure::Input(format!(
+            "--threads {n}: expected 1 to {} worker threads (this machine has {} core{}; more threads than a few per core only add overhead)",
             max_threads(),
-            cores()
+            cores(),
+            if cores() == 1 { "" } else { "s" }
         ))),
         other => Ok(other),
     }

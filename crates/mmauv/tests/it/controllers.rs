@@ -270,6 +270,52 @@ fn substitution_carries_the_servo_and_the_model_errors_over() {
     );
 }
 
+/// `compare::run` and `tune::run` check their worker threads as a campaign does, before any
+/// run: at once, nothing written.
+#[test]
+fn compare_and_tune_check_their_threads_before_any_run() {
+    let tmp = tempfile::tempdir().unwrap();
+    let s = scenario("paper-nominal", &["simulation.duration=20"]);
+    let c = small_campaign(tmp.path());
+    let path = tmp.path().join("t.toml");
+    std::fs::write(&path, SMALL_TUNE).unwrap();
+    let spec = tune::load(&path).unwrap();
+    let stop = AtomicBool::new(false);
+    for n in [0, 5000, 100_000_000] {
+        let started = std::time::Instant::now();
+        let out = tmp.path().join("out");
+        let copts = compare::Options {
+            threads: Some(n),
+            plots: false,
+            report: false,
+            force: false,
+        };
+        let entries = compare::default_entries(&s);
+        for campaign in [None, Some(&c)] {
+            let e = compare::run(&s, &entries, campaign, &out, &copts, &stop, &()).unwrap_err();
+            assert!(
+                e.to_string()
+                    .contains(&format!("--threads {n}: expected 1 to")),
+                "{e}"
+            );
+        }
+        let topts = tune::Options {
+            threads: Some(n),
+            plots: false,
+            report: false,
+            force: false,
+        };
+        let e = tune::run(&spec, &out, &topts, &stop, &(), &()).unwrap_err();
+        assert!(
+            e.to_string()
+                .contains(&format!("--threads {n}: expected 1 to")),
+            "{e}"
+        );
+        assert!(!out.exists(), "--threads {n} wrote");
+        assert!(started.elapsed().as_secs() < 5);
+    }
+}
+
 const SMALL_TUNE: &str = r#"
 name = "tiny-tune"
 campaign = "tiny-mc.toml"
