@@ -313,3 +313,55 @@ fn every_commands_threads_are_checked_before_any_work() {
         }
     }
 }
+
+/// A compare label that names one of the comparison's own files (or another controller's
+/// campaign folder) is refused when the entries are read, before anything runs: exit 2, the
+/// label and the file named, nothing written.
+#[test]
+fn compare_labels_that_name_its_own_files_are_refused_before_anything_runs() {
+    let dir = tempfile::tempdir().unwrap();
+    tiny_campaign_and_tune(dir.path());
+    std::fs::write(
+        dir.path().join("clash.toml"),
+        "[[controller]]\nkind = 'pid'\nlabel = 'stiff-campaign'\n[[controller]]\nkind = 'lqr'\nlabel = 'stiff'\n",
+    )
+    .unwrap();
+    let cases: [(&str, &str); 7] = [
+        ("pid,label=compare.csv", "`compare.csv`"),
+        ("pid,label=compare.json", "`compare.json`"),
+        ("pid,label=report.html", "`report.html`"),
+        ("pid,label=compare-path.png", "`compare-path.png`"),
+        ("pid,label=compare-errors.svg", "`compare-errors.svg`"),
+        ("pid,label=Compare.CSV", "`compare.csv`"),
+        (
+            "clash.toml",
+            "label `stiff-campaign` is the name of controller `stiff`'s campaign folder",
+        ),
+    ];
+    for (controller, expected) in cases {
+        let started = Instant::now();
+        let args = [
+            "compare",
+            "paper-nominal",
+            "--campaign",
+            "c.toml",
+            "--controller",
+            controller,
+            "--out",
+            "cmp",
+        ]
+        .map(std::ffi::OsStr::new);
+        let out = mmauv_within(&args, dir.path(), Duration::from_secs(60));
+        let err = text(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{controller}: {err}");
+        assert!(
+            err.contains(expected),
+            "{controller}: expected {expected:?} in {err}"
+        );
+        assert!(
+            !dir.path().join("cmp").exists(),
+            "{controller}: something ran or was written"
+        );
+        assert!(started.elapsed() < Duration::from_secs(10), "{controller}");
+    }
+}

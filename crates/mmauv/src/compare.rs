@@ -79,11 +79,52 @@ pub enum CompareError {
     Dir(#[from] DirError),
 }
 
+/// The files [`run`] writes in a comparison's folder beside the controllers' folders (and the
+/// overlay plots, [`PLOT_FILES`]).
+pub const OWN_FILES: [&str; 3] = ["compare.csv", "compare.json", "report.html"];
+
+/// A label names its controller's folder (and `<label>-campaign/`) in the comparison's folder:
+/// a folder name that is none of the comparison's own files, in any case (a case-insensitive
+/// file system would take `Compare.csv` for `compare.csv`).
 fn check_label(label: &str) -> Result<(), String> {
     if !scenario::is_folder_name(label) {
         return Err(format!(
             "label = {label:?}: expected letters, digits, `-`, `_` and `.`, not starting with `.` (it names a folder)"
         ));
+    }
+    if let Some(file) = OWN_FILES
+        .iter()
+        .chain(&PLOT_FILES)
+        .find(|f| f.eq_ignore_ascii_case(label))
+    {
+        return Err(format!(
+            "label = {label:?}: the comparison writes its own `{file}` beside the controllers' folders; choose another label"
+        ));
+    }
+    Ok(())
+}
+
+/// Checks the labels of a comparison's entries together: each a valid label ([`Entry`]'s
+/// readers check that one by one), none given twice, and none the `<label>-campaign` folder of
+/// another.
+pub fn check_labels(entries: &[Entry]) -> Result<(), CompareError> {
+    for (i, e) in entries.iter().enumerate() {
+        check_label(&e.label).map_err(CompareError::Input)?;
+        if entries[..i].iter().any(|o| o.label == e.label) {
+            return Err(CompareError::Input(format!(
+                "label `{}` is given twice: give each controller its own label (label=...)",
+                e.label
+            )));
+        }
+        if let Some(o) = entries
+            .iter()
+            .find(|o| format!("{}-campaign", o.label) == e.label)
+        {
+            return Err(CompareError::Input(format!(
+                "label `{}` is the name of controller `{}`'s campaign folder: choose another label",
+                e.label, o.label
+            )));
+        }
     }
     Ok(())
 }
@@ -221,7 +262,8 @@ pub fn parse_file(text: &str, origin: &str) -> Result<Vec<Entry>, CompareError> 
             "{origin}: {key}: unknown key; a compare file has `description` and [[controller]] tables"
         )));
     }
-    list.into_iter()
+    let entries = list
+        .into_iter()
         .enumerate()
         .map(|(i, v)| match v {
             Value::Table(t) => Entry::from_table(t, &format!("{origin}: controller[{i}]")),
@@ -230,7 +272,9 @@ pub fn parse_file(text: &str, origin: &str) -> Result<Vec<Entry>, CompareError> 
                 reader::type_name(&other)
             ))),
         })
-        .collect()
+        .collect::<Result<Vec<_>, _>>()?;
+    check_labels(&entries).map_err(|e| CompareError::Input(format!("{origin}: {e}")))?;
+    Ok(entries)
 }
 
 /// The scenario's own controller (labelled by its kind) and every other closed-loop kind with
@@ -454,14 +498,7 @@ pub fn run(
                 .into(),
         ));
     }
-    for (i, e) in entries.iter().enumerate() {
-        if entries[..i].iter().any(|o| o.label == e.label) {
-            return Err(CompareError::Input(format!(
-                "label `{}` is given twice: give each controller its own label (label=...)",
-                e.label
-            )));
-        }
-    }
+    check_labels(entries)?;
     // Every controller and every campaign is checked before anything runs or is written.
     let mut prepared = Vec::new();
     for e in entries {
@@ -473,7 +510,7 @@ pub fn run(
     }
     // The folder is the comparison's ([`OutputDir`]): an earlier comparison there is replaced
     // whole, `compare.json` (which vouches for the rest) first.
-    let mut names = vec!["compare.csv", "compare.json", "report.html"];
+    let mut names = OWN_FILES.to_vec();
     if opts.plots {
         names.extend(PLOT_FILES);
     }
@@ -484,12 +521,6 @@ pub fn run(
     names.extend(entries.iter().map(|e| e.label.as_str()));
     if campaign.is_some() {
         names.extend(campaign_folders.iter().map(String::as_str));
-    }
-    if let Some(clash) = entries.iter().find(|e| campaign_folders.contains(&e.label)) {
-        return Err(CompareError::Input(format!(
-            "label `{}` is the name of another controller's campaign folder: choose another label",
-            clash.label
-        )));
     }
     let mut dir = OutputDir::open(out, Holds::Comparison, opts.force, &names)?;
     dir.remove("compare.json")?;

@@ -270,6 +270,61 @@ fn substitution_carries_the_servo_and_the_model_errors_over() {
     );
 }
 
+/// Labels that would name one of the comparison's own files are refused as the entries are
+/// read, from the command line or a compare file, and by `compare::run` for entries built by
+/// hand, before anything is written.
+#[test]
+fn compare_labels_that_name_its_own_files_are_refused_when_read() {
+    for label in [
+        "compare.csv",
+        "compare.json",
+        "report.html",
+        "compare-actuators.svg",
+        "REPORT.html",
+    ] {
+        let e = Entry::parse(&format!("pid,label={label}")).unwrap_err();
+        assert!(e.to_string().contains(&format!("label = {label:?}")), "{e}");
+        let file = format!("[[controller]]\nkind = 'pid'\nlabel = '{label}'\n");
+        let e = compare::parse_file(&file, "f.toml").unwrap_err();
+        assert!(e.to_string().contains("f.toml: controller[0].label"), "{e}");
+    }
+    let e = compare::parse_file(
+        "[[controller]]\nkind = 'pid'\nlabel = 'a-campaign'\n[[controller]]\nkind = 'lqr'\nlabel = 'a'\n",
+        "f.toml",
+    )
+    .unwrap_err();
+    assert!(
+        e.to_string()
+            .contains("f.toml: label `a-campaign` is the name of controller `a`'s campaign folder"),
+        "{e}"
+    );
+    let tmp = tempfile::tempdir().unwrap();
+    let s = scenario("paper-nominal", &["simulation.duration=20"]);
+    let by_hand = Entry {
+        label: "compare.csv".into(),
+        table: compare::default_entries(&s).remove(0).table,
+    };
+    let out = tmp.path().join("cmp");
+    let opts = compare::Options {
+        threads: None,
+        plots: false,
+        report: false,
+        force: false,
+    };
+    let e = compare::run(
+        &s,
+        &[by_hand],
+        None,
+        &out,
+        &opts,
+        &AtomicBool::new(false),
+        &(),
+    )
+    .unwrap_err();
+    assert!(e.to_string().contains("compare.csv"), "{e}");
+    assert!(!out.exists());
+}
+
 /// `compare::run` and `tune::run` check their worker threads as a campaign does, before any
 /// run: at once, nothing written.
 #[test]
