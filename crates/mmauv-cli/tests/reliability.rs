@@ -365,3 +365,37 @@ fn compare_labels_that_name_its_own_files_are_refused_before_anything_runs() {
         assert!(started.elapsed() < Duration::from_secs(10), "{controller}");
     }
 }
+
+/// An `--out` path that is not UTF-8 is refused with exit 2 and a message naming it, by every
+/// command that writes a folder: never a panic, nothing written.
+#[test]
+fn a_non_utf8_out_path_is_refused_not_a_panic() {
+    use std::os::unix::ffi::OsStrExt;
+    let dir = tempfile::tempdir().unwrap();
+    tiny_campaign_and_tune(dir.path());
+    let bad = std::ffi::OsStr::from_bytes(b"out-\xff");
+    let commands: [&[&str]; 5] = [
+        &["run", "paper-nominal", "--set", "simulation.duration=20"],
+        &["campaign", "c.toml"],
+        &[
+            "compare",
+            "paper-nominal",
+            "--set",
+            "simulation.duration=20",
+        ],
+        &["tune", "t.toml"],
+        &["merge", "shard-0", "shard-1"],
+    ];
+    for command in commands {
+        let mut args: Vec<&std::ffi::OsStr> = command.iter().map(|a| a.as_ref()).collect();
+        args.extend([std::ffi::OsStr::new("--out"), bad]);
+        let out = mmauv_within(&args, dir.path(), Duration::from_secs(60));
+        let err = text(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{command:?}: {err}");
+        assert!(
+            err.contains("\"out-\\xFF\" is not valid UTF-8") && !err.contains("panicked"),
+            "{command:?}: {err}"
+        );
+        assert!(!dir.path().join(bad).exists(), "{command:?} wrote");
+    }
+}
