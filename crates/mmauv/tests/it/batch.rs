@@ -86,11 +86,17 @@ fn run(
         panic!("not complete: {ended:?}");
     };
     let mut records = BTreeMap::new();
-    campaign::journal::scan(&dir.join("runs.jsonl"), |r, _| {
-        records.insert(r.i, r);
-        Ok(())
-    })
+    // Every record has the shape of a record of this campaign: none is dropped when read.
+    let skipped = campaign::journal::scan_as(
+        &dir.join("runs.jsonl"),
+        campaign::journal::Shape::Of(&c.campaign),
+        |r, _| {
+            records.insert(r.i, r);
+            Ok(())
+        },
+    )
     .unwrap();
+    assert_eq!(skipped, 0, "{engine:?}: records of another shape");
     (records, in_lanes)
 }
 
