@@ -595,7 +595,7 @@ fn read_vary(v: &mut Section, d: &mut Diagnostics) -> Option<Vary> {
         {
             d.error(
                 format!("{path}.keys[{i}]"),
-                format!("{why}: the keys of one entry must be distinct values, or one replaces the other"),
+                format!("{why}: each key of an entry must set a value of its own, or one replaces (part of) the other"),
             );
         }
     }
