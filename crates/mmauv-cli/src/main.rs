@@ -286,6 +286,15 @@ impl Failure {
 }
 
 fn main() -> ExitCode {
+    // Every argument must be UTF-8: the output folders record the command line as text
+    // (`std::env::args`, which panics at any other argument, as at a `--out` path that is not
+    // UTF-8), and paths are written into the outputs as text. Refused here, before any work.
+    if let Some(bad) = std::env::args_os().skip(1).find(|a| a.to_str().is_none()) {
+        errln!(
+            "error: argument {bad:?} is not valid UTF-8: mmauv takes arguments, paths included, in UTF-8 only; rename the path or choose another"
+        );
+        return ExitCode::from(2);
+    }
     let cli = Cli::parse();
     let result = match cli.command {
         None => run(RunArgs {
@@ -900,9 +909,7 @@ fn compare_entries(
 }
 
 fn compare(args: CompareArgs) -> Result<u8, Failure> {
-    if args.threads == Some(0) {
-        return Err(Failure::input("--threads 0: expected at least 1"));
-    }
+    campaign::check_threads(args.threads).map_err(Failure::input)?;
     let loaded = load(&args.scenario, &args.set)?;
     let s = &loaded.scenario;
     let entries = compare_entries(&args.controllers, s)?;
@@ -1119,9 +1126,7 @@ fn tune(
     force: bool,
 ) -> Result<u8, Failure> {
     let mmauv::Outputs { plots, report } = outputs;
-    if threads == Some(0) {
-        return Err(Failure::input("--threads 0: expected at least 1"));
-    }
+    campaign::check_threads(threads).map_err(Failure::input)?;
     let spec = mmauv::tune::load(file).map_err(Failure::input)?;
     let dir = out.unwrap_or_else(|| PathBuf::from("out").join(&spec.name));
     errln!(

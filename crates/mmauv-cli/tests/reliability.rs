@@ -291,3 +291,189 @@ fn malformed_key_paths_and_absurd_thread_counts_exit_2() {
         assert!(!dir.path().join("t").exists());
     }
 }
+
+/// `mmauv` with `args` in `cwd`, killed if it takes longer than `limit` (an argument that
+/// makes it hang fails the test instead of hanging it).
+fn mmauv_within(args: &[&std::ffi::OsStr], cwd: &Path, limit: Duration) -> Output {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_mmauv"))
+        .args(args)
+        .current_dir(cwd)
+        .env_remove("RUST_BACKTRACE")
+        .env_remove("RUST_LIB_BACKTRACE")
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("the binary starts");
+    let started = Instant::now();
+    while child.try_wait().unwrap().is_none() {
+        if started.elapsed() > limit {
+            let _ = child.kill();
+            let _ = child.wait();
+            panic!("{args:?} still running after {limit:?}");
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    child.wait_with_output().unwrap()
+}
+
+/// A campaign of three short runs, and a tune file of one gain over it.
+fn tiny_campaign_and_tune(dir: &Path) {
+    std::fs::write(
+        dir.join("c.toml"),
+        r#"
+name = "tiny"
+base = "paper-nominal"
+runs = 3
+seed = 1
+set = ["simulation.duration=20", "simulation.settle_time=10"]
+[[vary]]
+key = "controller.k_w"
+uniform = { low = 10.0, high = 20.0 }
+"#,
+    )
+    .unwrap();
+    std::fs::write(
+        dir.join("t.toml"),
+        "name = 'tt'\ncampaign = 'c.toml'\nruns = 2\nverify_runs = 2\niterations = 1\n[[gain]]\nkey = 'k_e'\nlow = 5.0\nhigh = 100.0\n",
+    )
+    .unwrap();
+}
+
+/// Every command's `--threads` is checked the one way `campaign --threads` is, before any
+/// work starts: `tune` neither hangs spawning the threads nor fails after the whole tuning,
+/// `compare` not after its first controller; exit 2, the value and the range named, nothing
+/// written.
+#[test]
+fn every_commands_threads_are_checked_before_any_work() {
+    let dir = tempfile::tempdir().unwrap();
+    tiny_campaign_and_tune(dir.path());
+    let commands: [&[&str]; 4] = [
+        &["campaign", "c.toml"],
+        &[
+            "compare",
+            "paper-nominal",
+            "--set",
+            "simulation.duration=20",
+        ],
+        &[
+            "compare",
+            "paper-nominal",
+            "--set",
+            "simulation.duration=20",
+            "--campaign",
+            "c.toml",
+            "--controller",
+            "backstepping",
+            "--controller",
+            "backstepping,k_e=30,label=stiff",
+        ],
+        &["tune", "t.toml"],
+    ];
+    for command in commands {
+        for n in ["0", "5000", "100000000"] {
+            let mut args: Vec<&std::ffi::OsStr> = command.iter().map(|a| a.as_ref()).collect();
+            args.extend(["--threads", n, "--out", "t", "--no-plots"].map(std::ffi::OsStr::new));
+            let out = mmauv_within(&args, dir.path(), Duration::from_secs(30));
+            let err = text(&out.stderr);
+            assert_eq!(
+                out.status.code(),
+                Some(2),
+                "{command:?} --threads {n}: {err}"
+            );
+            assert!(
+                err.contains(&format!("--threads {n}: expected 1 to ")),
+                "{command:?} --threads {n}: {err}"
+            );
+            assert!(
+                !dir.path().join("t").exists(),
+                "{command:?} --threads {n} wrote"
+            );
+        }
+    }
+}
+
+/// A compare label that names one of the comparison's own files (or another controller's
+/// campaign folder) is refused when the entries are read, before anything runs: exit 2, the
+/// label and the file named, nothing written.
+#[test]
+fn compare_labels_that_name_its_own_files_are_refused_before_anything_runs() {
+    let dir = tempfile::tempdir().unwrap();
+    tiny_campaign_and_tune(dir.path());
+    std::fs::write(
+        dir.path().join("clash.toml"),
+        "[[controller]]\nkind = 'pid'\nlabel = 'stiff-campaign'\n[[controller]]\nkind = 'lqr'\nlabel = 'stiff'\n",
+    )
+    .unwrap();
+    let cases: [(&str, &str); 7] = [
+        ("pid,label=compare.csv", "`compare.csv`"),
+        ("pid,label=compare.json", "`compare.json`"),
+        ("pid,label=report.html", "`report.html`"),
+        ("pid,label=compare-path.png", "`compare-path.png`"),
+        ("pid,label=compare-errors.svg", "`compare-errors.svg`"),
+        ("pid,label=Compare.CSV", "`compare.csv`"),
+        (
+            "clash.toml",
+            "label `stiff-campaign` is the name of controller `stiff`'s campaign folder",
+        ),
+    ];
+    for (controller, expected) in cases {
+        let started = Instant::now();
+        let args = [
+            "compare",
+            "paper-nominal",
+            "--campaign",
+            "c.toml",
+            "--controller",
+            controller,
+            "--out",
+            "cmp",
+        ]
+        .map(std::ffi::OsStr::new);
+        let out = mmauv_within(&args, dir.path(), Duration::from_secs(60));
+        let err = text(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{controller}: {err}");
+        assert!(
+            err.contains(expected),
+            "{controller}: expected {expected:?} in {err}"
+        );
+        assert!(
+            !dir.path().join("cmp").exists(),
+            "{controller}: something ran or was written"
+        );
+        assert!(started.elapsed() < Duration::from_secs(10), "{controller}");
+    }
+}
+
+/// An `--out` path that is not UTF-8 is refused with exit 2 and a message naming it, by every
+/// command that writes a folder: never a panic, nothing written.
+#[test]
+fn a_non_utf8_out_path_is_refused_not_a_panic() {
+    use std::os::unix::ffi::OsStrExt;
+    let dir = tempfile::tempdir().unwrap();
+    tiny_campaign_and_tune(dir.path());
+    let bad = std::ffi::OsStr::from_bytes(b"out-\xff");
+    let commands: [&[&str]; 5] = [
+        &["run", "paper-nominal", "--set", "simulation.duration=20"],
+        &["campaign", "c.toml"],
+        &[
+            "compare",
+            "paper-nominal",
+            "--set",
+            "simulation.duration=20",
+        ],
+        &["tune", "t.toml"],
+        &["merge", "shard-0", "shard-1"],
+    ];
+    for command in commands {
+        let mut args: Vec<&std::ffi::OsStr> = command.iter().map(|a| a.as_ref()).collect();
+        args.extend([std::ffi::OsStr::new("--out"), bad]);
+        let out = mmauv_within(&args, dir.path(), Duration::from_secs(60));
+        let err = text(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{command:?}: {err}");
+        assert!(
+            err.contains("\"out-\\xFF\" is not valid UTF-8") && !err.contains("panicked"),
+            "{command:?}: {err}"
+        );
+        assert!(!dir.path().join(bad).exists(), "{command:?} wrote");
+    }
+}

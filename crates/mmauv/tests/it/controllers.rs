@@ -269,6 +269,107 @@ fn substitution_carries_the_servo_and_the_model_errors_over() {
     );
 }
 
+/// Labels that would name one of the comparison's own files are refused as the entries are
+/// read, from the command line or a compare file, and by `compare::run` for entries built by
+/// hand, before anything is written.
+#[test]
+fn compare_labels_that_name_its_own_files_are_refused_when_read() {
+    for label in [
+        "compare.csv",
+        "compare.json",
+        "report.html",
+        "compare-actuators.svg",
+        "REPORT.html",
+    ] {
+        let e = Entry::parse(&format!("pid,label={label}")).unwrap_err();
+        assert!(e.to_string().contains(&format!("label = {label:?}")), "{e}");
+        let file = format!("[[controller]]\nkind = 'pid'\nlabel = '{label}'\n");
+        let e = compare::parse_file(&file, "f.toml").unwrap_err();
+        assert!(e.to_string().contains("f.toml: controller[0].label"), "{e}");
+    }
+    let e = compare::parse_file(
+        "[[controller]]\nkind = 'pid'\nlabel = 'a-campaign'\n[[controller]]\nkind = 'lqr'\nlabel = 'a'\n",
+        "f.toml",
+    )
+    .unwrap_err();
+    assert!(
+        e.to_string()
+            .contains("f.toml: label `a-campaign` is the name of controller `a`'s campaign folder"),
+        "{e}"
+    );
+    let tmp = tempfile::tempdir().unwrap();
+    let s = scenario("paper-nominal", &["simulation.duration=20"]);
+    let by_hand = Entry {
+        label: "compare.csv".into(),
+        table: compare::default_entries(&s).remove(0).table,
+    };
+    let out = tmp.path().join("cmp");
+    let opts = compare::Options {
+        threads: None,
+        plots: false,
+        report: false,
+        force: false,
+    };
+    let e = compare::run(
+        &s,
+        &[by_hand],
+        None,
+        &out,
+        &opts,
+        &AtomicBool::new(false),
+        &(),
+    )
+    .unwrap_err();
+    assert!(e.to_string().contains("compare.csv"), "{e}");
+    assert!(!out.exists());
+}
+
+/// `compare::run` and `tune::run` check their worker threads as a campaign does, before any
+/// run: at once, nothing written.
+#[test]
+fn compare_and_tune_check_their_threads_before_any_run() {
+    let tmp = tempfile::tempdir().unwrap();
+    let s = scenario("paper-nominal", &["simulation.duration=20"]);
+    let c = small_campaign(tmp.path());
+    let path = tmp.path().join("t.toml");
+    std::fs::write(&path, SMALL_TUNE).unwrap();
+    let spec = tune::load(&path).unwrap();
+    let stop = AtomicBool::new(false);
+    for n in [0, 5000, 100_000_000] {
+        let started = std::time::Instant::now();
+        let out = tmp.path().join("out");
+        let copts = compare::Options {
+            threads: Some(n),
+            plots: false,
+            report: false,
+            force: false,
+        };
+        let entries = compare::default_entries(&s);
+        for campaign in [None, Some(&c)] {
+            let e = compare::run(&s, &entries, campaign, &out, &copts, &stop, &()).unwrap_err();
+            assert!(
+                e.to_string()
+                    .contains(&format!("--threads {n}: expected 1 to")),
+                "{e}"
+            );
+        }
+        let topts = tune::Options {
+            threads: Some(n),
+            plots: false,
+            report: false,
+            force: false,
+        };
+        let e = tune::run(&spec, &out, &topts, &stop, &(), &()).unwrap_err();
+        assert!(
+            e.to_string()
+                .contains(&format!("--threads {n}: expected 1 to")),
+            "{e}"
+        );
+        assert!(!out.exists(), "--threads {n} wrote");
+        assert!(started.elapsed().as_secs() < 5);
+    }
+}
+
 const SMALL_TUNE: &str = r#"
 name = "tiny-tune"
 campaign = "tiny-mc.toml"
@@ -385,6 +486,29 @@ fn tune_files_with_problems_name_the_key() {
         ),
     ] {
         let path = tmp.path().join("bad.toml");
+        std::fs::write(&path, &text).unwrap();
+        let e = tune::load(&path).unwrap_err().to_string();
+        assert!(e.contains(expected), "expected {expected:?} in\n{e}");
+    }
+}
+
+/// A tune file that names one gain twice (in two gains, or twice in one) is refused when it is
+/// read, naming the gain: the tuning would set the key to one value and report two.
+#[test]
+fn a_tune_file_naming_a_gain_twice_is_refused_naming_it() {
+    let tmp = tempfile::tempdir().unwrap();
+    small_campaign(tmp.path());
+    for (text, expected) in [
+        (
+            SMALL_TUNE.replace("key = \"k_p\"", "key = \"k_e\""),
+            "gain[1].keys[0]: `k_e` is tuned by gain[0] already",
+        ),
+        (
+            SMALL_TUNE.replace("[\"k_e\", \"k_z\", \"k_s\"]", "[\"k_e\", \"k_z\", \"k_e\"]"),
+            "gain[0].keys[2]: `k_e` is tuned by this gain already",
+        ),
+    ] {
+        let path = tmp.path().join("twice.toml");
         std::fs::write(&path, &text).unwrap();
         let e = tune::load(&path).unwrap_err().to_string();
         assert!(e.contains(expected), "expected {expected:?} in\n{e}");
