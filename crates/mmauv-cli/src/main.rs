@@ -286,15 +286,6 @@ impl Failure {
 }
 
 fn main() -> ExitCode {
-    // Every argument must be UTF-8: the output folders record the command line as text
-    // (`std::env::args`, which panics at any other argument, as at a `--out` path that is not
-    // UTF-8), and paths are written into the outputs as text. Refused here, before any work.
-    if let Some(bad) = std::env::args_os().skip(1).find(|a| a.to_str().is_none()) {
-        errln!(
-            "error: argument {bad:?} is not valid UTF-8: mmauv takes arguments, paths included, in UTF-8 only; rename the path or choose another"
-        );
-        return ExitCode::from(2);
-    }
     let cli = Cli::parse();
     let result = match cli.command {
         None => run(RunArgs {

@@ -444,14 +444,14 @@ fn compare_labels_that_name_its_own_files_are_refused_before_anything_runs() {
     }
 }
 
-/// An `--out` path that is not UTF-8 is refused with exit 2 and a message naming it, by every
-/// command that writes a folder: never a panic, nothing written.
+/// An `--out` path that is not UTF-8 is an ordinary path to every command that writes a folder:
+/// written there, never a panic (the holder's command line goes into the lock file lossily).
 #[test]
-fn a_non_utf8_out_path_is_refused_not_a_panic() {
+fn a_non_utf8_out_path_is_written_not_a_panic() {
     use std::os::unix::ffi::OsStrExt;
     let dir = tempfile::tempdir().unwrap();
     tiny_campaign_and_tune(dir.path());
-    let bad = std::ffi::OsStr::from_bytes(b"out-\xff");
+
     let commands: [&[&str]; 5] = [
         &["run", "paper-nominal", "--set", "simulation.duration=20"],
         &["campaign", "c.toml"],
@@ -464,16 +464,36 @@ fn a_non_utf8_out_path_is_refused_not_a_panic() {
         &["tune", "t.toml"],
         &["merge", "shard-0", "shard-1"],
     ];
-    for command in commands {
+    for i in 0..2 {
+        let shard = format!("{i}/2");
+        let out = format!("shard-{i}");
+        let args = [
+            "campaign",
+            "c.toml",
+            "--shard",
+            &shard,
+            "--out",
+            &out,
+            "--no-plots",
+        ];
+        assert!(mmauv(&args, dir.path()).status.success());
+    }
+    for (i, command) in commands.into_iter().enumerate() {
+        let name = [b"out-\xff-".as_slice(), i.to_string().as_bytes()].concat();
+        let bad = std::ffi::OsStr::from_bytes(&name);
         let mut args: Vec<&std::ffi::OsStr> = command.iter().map(|a| a.as_ref()).collect();
-        args.extend([std::ffi::OsStr::new("--out"), bad]);
-        let out = mmauv_within(&args, dir.path(), Duration::from_secs(60));
+        args.extend([
+            std::ffi::OsStr::new("--out"),
+            bad,
+            std::ffi::OsStr::new("--no-plots"),
+        ]);
+        let out = mmauv_within(&args, dir.path(), Duration::from_secs(120));
         let err = text(&out.stderr);
-        assert_eq!(out.status.code(), Some(2), "{command:?}: {err}");
+        assert_eq!(out.status.code(), Some(0), "{command:?}: {err}");
+        assert!(!err.contains("panicked"), "{command:?}: {err}");
         assert!(
-            err.contains("\"out-\\xFF\" is not valid UTF-8") && !err.contains("panicked"),
-            "{command:?}: {err}"
+            dir.path().join(bad).join(".mmauv-files").exists(),
+            "{command:?}"
         );
-        assert!(!dir.path().join(bad).exists(), "{command:?} wrote");
     }
 }

@@ -205,7 +205,10 @@ fn a_comparison_replaces_its_own_folder_whole_and_never_a_users_file() {
         "mine",
         "a user's file inside a controller's folder"
     );
-    assert!(read(&out, "pid/summary.json") == pid_summary, "the run written again");
+    assert!(
+        read(&out, "pid/summary.json") == pid_summary,
+        "the run written again"
+    );
     let forced = compare::Options {
         force: true,
         ..opts
