@@ -333,11 +333,23 @@ fn draw_panel<DB: DrawingBackend>(
     panel: &Panel,
     font: u32,
 ) -> DrawResult<DB> {
-    let x = panel
-        .x_range
-        .unwrap_or_else(|| panel.data_x().unwrap_or((0.0, 1.0)));
+    // A range that is not finite (a panel of metrics no run has, such as the `_settled` ones of
+    // runs that end before `settle_time`) is drawn as an empty unit range, not handed to
+    // plotters, which asserts on it.
+    let finite = |r: (f64, f64)| {
+        if r.0.is_finite() && r.1.is_finite() {
+            r
+        } else {
+            (0.0, 1.0)
+        }
+    };
+    let x = finite(
+        panel
+            .x_range
+            .unwrap_or_else(|| panel.data_x().unwrap_or((0.0, 1.0))),
+    );
     let x = if x.1 > x.0 { x } else { padded(x) };
-    let mut y = panel.y_range.unwrap_or_else(|| {
+    let mut y = finite(panel.y_range.unwrap_or_else(|| {
         let (lo, hi) = panel.data_y().unwrap_or((0.0, 1.0));
         let short = panel.y_min_span - (hi - lo);
         padded(if short > 0.0 {
@@ -345,7 +357,7 @@ fn draw_panel<DB: DrawingBackend>(
         } else {
             (lo, hi)
         })
-    });
+    }));
     let mut x = x;
     // Room for the longest tick label beside the axis description.
     let y_label_chars = [y.0, y.1, 0.5 * (y.0 + y.1)]

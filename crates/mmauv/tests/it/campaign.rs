@@ -888,3 +888,28 @@ fn a_users_file_inside_a_kept_run_is_kept_and_blocks_nothing() {
     assert_eq!(std::fs::read_to_string(&notes).unwrap(), "mine");
     assert!(kept.join("summary.json").exists());
 }
+
+/// A campaign whose runs end before `settle_time` (so no run has a `_settled` metric) draws its
+/// plots with those panels empty instead of panicking in the plotting library.
+#[test]
+fn a_campaign_without_settled_metrics_draws_its_plots() {
+    let c = load(
+        r#"
+name = "unsettled"
+base = "paper-nominal"
+runs = 3
+seed = 1
+set = ["simulation.duration=20"]
+[[vary]]
+key = "controller.k_w"
+uniform = { low = 10.0, high = 20.0 }
+"#,
+    );
+    let tmp = tempfile::tempdir().unwrap();
+    let with_plots = Options {
+        plots: mmauv::HAS_PLOTS,
+        ..opts(1, [0, 1])
+    };
+    campaign::run(&c, tmp.path(), &with_plots, &AtomicBool::new(false), &()).unwrap();
+    assert!(!mmauv::HAS_PLOTS || tmp.path().join("histograms.png").exists());
+}
