@@ -96,12 +96,9 @@ fn a_second_campaign_on_a_folder_in_use_is_refused_with_the_holders_pid() {
     assert_eq!(journal.lines().count(), 400, "every run done once");
 }
 
-/// Two `mmauv run` into one folder at once: the second is refused, so the files beside
-/// `summary.json` all come from one run (its scenario hash is that of `scenario.toml`).
-#[test]
-fn a_second_run_into_a_folder_in_use_is_refused() {
-    let dir = tempfile::tempdir().unwrap();
-    let mut first = spawn(
+/// A run of `paper-robustness` long enough (20,000 s) to be caught writing `o`.
+fn spawn_long_run(cwd: &Path) -> Child {
+    spawn(
         &[
             "run",
             "paper-robustness",
@@ -111,8 +108,16 @@ fn a_second_run_into_a_folder_in_use_is_refused() {
             "simulation.duration=20000",
             "--no-plots",
         ],
-        dir.path(),
-    );
+        cwd,
+    )
+}
+
+/// Two `mmauv run` into one folder at once: the second is refused, so the files beside
+/// `summary.json` all come from one run (its scenario hash is that of `scenario.toml`).
+#[test]
+fn a_second_run_into_a_folder_in_use_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut first = spawn_long_run(dir.path());
     wait_for_lock(&first, &dir.path().join("o"));
     let second = mmauv(&["run", "paper-nominal", "--out", "o"], dir.path());
     assert_eq!(second.status.code(), Some(2), "{}", text(&second.stderr));
@@ -132,18 +137,7 @@ fn a_second_run_into_a_folder_in_use_is_refused() {
 #[test]
 fn a_lock_file_deleted_by_hand_lets_no_second_writer_in() {
     let dir = tempfile::tempdir().unwrap();
-    let mut run = spawn(
-        &[
-            "run",
-            "paper-robustness",
-            "--out",
-            "o",
-            "--set",
-            "simulation.duration=20000",
-            "--no-plots",
-        ],
-        dir.path(),
-    );
+    let mut run = spawn_long_run(dir.path());
     wait_for_lock(&run, &dir.path().join("o"));
     std::fs::remove_file(dir.path().join("o/.mmauv.lock")).unwrap();
     let second = mmauv(&["run", "paper-nominal", "--out", "o"], dir.path());

@@ -42,6 +42,16 @@ fn load(text: &str) -> campaign::Loaded {
     campaign::load(path.to_str().unwrap(), &[]).unwrap()
 }
 
+/// The message of a campaign file `text` that is refused.
+fn load_error(text: &str) -> String {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("c.toml");
+    std::fs::write(&path, text).unwrap();
+    campaign::load(path.to_str().unwrap(), &[])
+        .unwrap_err()
+        .to_string()
+}
+
 fn opts(threads: usize, shard: [u64; 2]) -> Options {
     Options {
         threads: Some(threads),
@@ -334,13 +344,7 @@ fn bad_campaign_files_name_the_key() {
         ),
     ];
     for (body, word) in cases {
-        let text = format!("name = 'bad'\n{body}\n");
-        let dir = tempfile::tempdir().unwrap();
-        let path = dir.path().join("c.toml");
-        std::fs::write(&path, &text).unwrap();
-        let err = campaign::load(path.to_str().unwrap(), &[])
-            .unwrap_err()
-            .to_string();
+        let err = load_error(&format!("name = 'bad'\n{body}\n"));
         assert!(err.contains(word), "`{body}`: `{err}` lacks `{word}`");
     }
 }
@@ -374,13 +378,9 @@ fn overlapping_vary_keys_are_refused_naming_both() {
         ),
     ];
     for (body, word) in cases {
-        let text = format!("name = 'overlap'\nbase = 'paper-robustness'\nruns = 2\n{body}\n");
-        let dir = tempfile::tempdir().unwrap();
-        let path = dir.path().join("c.toml");
-        std::fs::write(&path, &text).unwrap();
-        let err = campaign::load(path.to_str().unwrap(), &[])
-            .unwrap_err()
-            .to_string();
+        let err = load_error(&format!(
+            "name = 'overlap'\nbase = 'paper-robustness'\nruns = 2\n{body}\n"
+        ));
         assert!(err.contains(word), "`{body}`: `{err}` lacks `{word}`");
     }
     // Keys that only look alike are kept apart: other items, other keys of one table.
