@@ -491,3 +491,30 @@ fn a_non_utf8_out_path_is_written_not_a_panic() {
         );
     }
 }
+
+/// A tuning killed in the moment one of its comparison's run folders held its lock but not yet
+/// its manifest (here made by hand: the folder emptied but for the lock file) is mmauv's state,
+/// not a user's: the next tuning into the folder, forced or not, runs to its end.
+#[test]
+fn a_tuning_killed_before_a_run_folders_manifest_is_taken_over() {
+    let dir = tempfile::tempdir().unwrap();
+    tiny_campaign_and_tune(dir.path());
+    let args = ["tune", "t.toml", "--out", "t", "--no-plots", "--no-report"];
+    assert!(mmauv(&args, dir.path()).status.success());
+    for force in [false, true] {
+        let run = dir.path().join("t/compare-tuning/start");
+        for entry in std::fs::read_dir(&run).unwrap() {
+            let path = entry.unwrap().path();
+            if path.file_name().unwrap() != ".mmauv.lock" {
+                std::fs::remove_file(path).unwrap();
+            }
+        }
+        let mut again = args.to_vec();
+        if force {
+            again.push("--force");
+        }
+        let out = mmauv(&again, dir.path());
+        assert!(out.status.success(), "force {force}: {}", text(&out.stderr));
+        assert!(run.join("summary.json").exists());
+    }
+}
