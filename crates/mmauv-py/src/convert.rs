@@ -173,11 +173,14 @@ pub fn overrides(py: Python<'_>, set: Option<&Bound<'_, PyAny>>) -> PyResult<Vec
             continue;
         };
         match to_toml(&v, 0) {
-            Ok(value) => out.push(Override {
-                text: format!("{path}={value}"),
-                path,
-                value,
-            }),
+            // The check of `--set`'s key paths, with its message.
+            Ok(value) => {
+                let text = format!("{path}={value}");
+                match Override::new(&path, value, text) {
+                    Ok(o) => out.push(o),
+                    Err(message) => problems.push(Problem::whole(message)),
+                }
+            }
             Err(bad) => problems.push(Problem {
                 path: format!("{path}{}", bad.inner),
                 message: bad.message,

@@ -113,3 +113,23 @@ def test_a_divergence_is_a_status_not_an_exception(cli, tmp_path):
     assert d["message"] in p.stderr
     assert set(d["state"]) == set(mmauv.STATE_NAMES)
     assert len(r) == r.summary["samples"] and r.timeseries["t"][-1] < d["t"]
+
+
+@pytest.mark.parametrize("key", ["controller..k_e", ".controller.k_e", "controller.k_e.", ""])
+def test_malformed_set_key_paths_are_refused_as_the_clis_set_refuses_them(cli, key):
+    p = run_cli(cli, "check", "paper-nominal", "--set", f"{key}=5", check=False)
+    assert p.returncode == 2, p.stderr
+    # clap's frame around the library's message: invalid value '...' for '--set <KEY=VALUE>': MESSAGE
+    message = p.stderr.split("for '--set <KEY=VALUE>': ", 1)[1].split("\n", 1)[0]
+    assert message.startswith(f"`{key}=5`: ")
+    calls = [
+        lambda: mmauv.check("paper-nominal", set={key: 5}),
+        lambda: mmauv.run("paper-nominal", set={key: 5}),
+        lambda: mmauv.Simulation("paper-nominal", set={key: 5}),
+        lambda: mmauv.campaign("paper-robustness-mc", set={key: 5}),
+    ]
+    for call in calls:
+        with pytest.raises(mmauv.ScenarioError) as e:
+            call()
+        assert [x.message for x in e.value.problems] == [message]
+        assert str(e.value) == f"set: 1 problem found:\n  {message}"

@@ -52,20 +52,30 @@ impl std::str::FromStr for Override {
         let Some((key, value)) = s.split_once('=') else {
             return Err(format!("`{s}`: expected KEY=VALUE, e.g. controller.k_e=50"));
         };
-        let key = key.trim();
-        if key.is_empty() {
-            return Err(format!("`{s}`: the key before `=` is empty"));
-        }
-        reader::check_path(key).map_err(|why| format!("`{s}`: {why}"))?;
         let value = value.trim();
         let parsed = toml::from_str::<Table>(&format!("v = {value}"))
             .ok()
             .and_then(|mut t| t.remove("v"))
             .unwrap_or_else(|| Value::String(value.to_string()));
+        Override::new(key.trim(), parsed, s.to_string())
+    }
+}
+
+impl Override {
+    /// The override of the key path `path` with `value`, `text` the way it was given (`KEY=VALUE`,
+    /// for messages), the key path checked: the one check of every override, from `--set` and
+    /// from the Python module's `set` dicts alike, so that both refuse the same keys with the
+    /// same message. The error is the message, e.g. "`controller..k_e=5`: key path
+    /// `controller..k_e` has two dots in a row: ...".
+    pub fn new(path: &str, value: Value, text: String) -> Result<Self, String> {
+        if path.is_empty() {
+            return Err(format!("`{text}`: the key before `=` is empty"));
+        }
+        reader::check_path(path).map_err(|why| format!("`{text}`: {why}"))?;
         Ok(Override {
-            path: key.to_string(),
-            value: parsed,
-            text: s.to_string(),
+            path: path.to_string(),
+            value,
+            text,
         })
     }
 }
