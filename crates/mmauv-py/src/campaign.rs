@@ -2,9 +2,6 @@
 //! aggregate.
 
 use std::path::Path;
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::mpsc;
-use std::time::Duration;
 
 use mmauv::campaign::{self, Ended, RunRecord, RunStatus, finish::metric_names};
 use numpy::PyArray1;
@@ -14,6 +11,7 @@ use pyo3::types::{PyDict, PyList};
 
 use crate::convert::{self, Spec};
 use crate::errors;
+use crate::watch;
 
 /// A finished campaign: ``runs``, one row per run as ``runs.csv`` has them, and
 /// ``aggregate``, the figures of ``aggregate.json``.
@@ -125,32 +123,7 @@ fn run_watched(
     dir: &Path,
     opts: &campaign::Options,
 ) -> PyResult<Result<Ended, campaign::CampaignFailure>> {
-    let stop = AtomicBool::new(false);
-    std::thread::scope(|scope| {
-        let (tx, rx) = mpsc::channel();
-        let stop = &stop;
-        scope.spawn(move || {
-            let ended = errors::guarded(|| campaign::run(loaded, dir, opts, stop, &()));
-            let _ = tx.send(ended);
-        });
-        let mut rx = rx;
-        loop {
-            let (got, back) = py.detach(move || (rx.recv_timeout(Duration::from_millis(100)), rx));
-            rx = back;
-            match got {
-                Ok(ended) => return ended,
-                Err(mpsc::RecvTimeoutError::Disconnected) => {
-                    return Err(PyRuntimeError::new_err("the campaign's thread stopped"));
-                }
-                Err(mpsc::RecvTimeoutError::Timeout) => {}
-            }
-            if let Err(e) = py.check_signals() {
-                stop.store(true, Ordering::SeqCst);
-                let _ = py.detach(move || rx.recv());
-                return Err(e);
-            }
-        }
-    })
+    watch::watched(py, |stop| campaign::run(loaded, dir, opts, stop, &()))
 }
 
 fn column<'py>(py: Python<'py>, values: Vec<Bound<'py, PyAny>>) -> PyResult<Bound<'py, PyAny>> {

@@ -8,7 +8,9 @@ use std::path::Path;
 
 use mmauv::campaign::{CampaignError, CampaignFailure};
 use mmauv::scenario::{Problem as LibProblem, ScenarioError as LibScenarioError};
-use pyo3::exceptions::{PyOSError, PyRuntimeError, PyUserWarning, PyValueError};
+use pyo3::exceptions::{
+    PyKeyboardInterrupt, PyOSError, PyRuntimeError, PyUserWarning, PyValueError,
+};
 use pyo3::prelude::*;
 use pyo3::types::PyList;
 
@@ -165,6 +167,7 @@ pub fn from_run(py: Python<'_>, e: &mmauv::RunError) -> PyErr {
             scenario_error(py, e.to_string(), vec![Problem::whole(e.to_string())])
         }
         mmauv::RunError::NoPlots => PyRuntimeError::new_err(e.to_string()),
+        mmauv::RunError::Interrupted => PyKeyboardInterrupt::new_err(e.to_string()),
         mmauv::RunError::Dir(d) => from_dir(d),
     }
 }

@@ -15,12 +15,14 @@ mod convert;
 mod errors;
 mod result;
 mod simulation;
+mod watch;
 
 use std::sync::Arc;
 
 use mmauv::columns::TimeSeries;
 use mmauv::metrics::Metrics;
 use mmauv::scenario::presets;
+use pyo3::exceptions::PyKeyboardInterrupt;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
@@ -33,7 +35,8 @@ use crate::result::{Driver, Finished, RunResult};
 /// dict of the same tables. ``set``: overrides, as the CLI's ``--set``:
 /// ``{"controller.k_e": 50, "moving_mass.end_stops": False}``. Raises ``mmauv.ScenarioError``
 /// when the scenario is not valid; a run that diverges returns a result with
-/// ``status == "diverged"``. The GIL is released while the simulation runs.
+/// ``status == "diverged"``. The GIL is released while the simulation runs; Ctrl-C stops it
+/// within a control period and raises ``KeyboardInterrupt``.
 #[pyfunction]
 #[pyo3(signature = (scenario = None, set = None))]
 fn run(
@@ -46,17 +49,19 @@ fn run(
     errors::warn_all(py, &loaded.warnings)?;
     let scenario = Arc::new(loaded.scenario);
     let s = Arc::clone(&scenario);
-    let done = py.detach(move || {
-        errors::guarded(move || {
-            let sim = mmauv::sim::Simulation::new(&s)?;
-            let mut rec = (TimeSeries::default(), Metrics::new(&s));
-            let outcome = sim.run(&mut rec);
-            Ok::<_, mmauv::sim::SetupError>(Finished::new(&s, rec.0, &rec.1, outcome))
-        })
+    let done = watch::watched(py, move |stop| {
+        let sim = mmauv::sim::Simulation::new(&s)?;
+        let mut rec = (TimeSeries::default(), Metrics::new(&s));
+        let outcome = watch::run_until(sim, &mut rec, stop);
+        Ok::<_, mmauv::sim::SetupError>(
+            outcome.map(|outcome| Finished::new(&s, rec.0, &rec.1, outcome)),
+        )
     })?;
     let done = done.map_err(|e| {
         errors::scenario_error(py, e.to_string(), vec![Problem::whole(e.to_string())])
     })?;
+    // Stopped only on a signal, whose exception `watched` returned; this is for safety.
+    let done = done.ok_or_else(|| PyKeyboardInterrupt::new_err("the run was interrupted"))?;
     RunResult::new(py, scenario, done, &loaded.warnings, Driver::Controller)
 }
 
@@ -202,6 +207,11 @@ fn _bench_library(
 #[pymodule]
 fn _mmauv(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
+    // numpy's C API, fetched now. Fetched on the first array instead, it runs Python code
+    // (numpy's version check), where a Ctrl-C pending since a run makes it fail, and rust-numpy
+    // panics on that (a `PanicException` in place of the `KeyboardInterrupt`).
+    numpy::get_array_module(py)?;
+    drop(numpy::PyArray1::<f64>::from_vec(py, Vec::new()));
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add("STATE_NAMES", mmauv::core::State::NAMES.to_vec())?;
     m.add("ScenarioError", py.get_type::<errors::ScenarioError>())?;

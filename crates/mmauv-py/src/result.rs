@@ -2,6 +2,7 @@
 
 use std::path::PathBuf;
 use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use mmauv::columns::TimeSeries;
 use mmauv::core::{Command, State};
@@ -15,6 +16,7 @@ use pyo3::types::{PyDict, PyList};
 
 use crate::convert;
 use crate::errors::{self, Problem};
+use crate::watch;
 
 /// One control sample of a run driven through `Simulation.step`, kept so that the run can be
 /// replayed exactly (to write its files).
@@ -43,18 +45,32 @@ pub enum Driver {
 }
 
 impl Driver {
-    /// Drives `sim` into `recorder` as the original run went.
-    pub fn drive(&self, sim: Simulation, recorder: &mut dyn Recorder) -> Outcome {
+    /// Drives `sim` into `recorder` as the original run went; `None` when `stop` is set before
+    /// the end (looked at once per control sample).
+    pub fn drive(
+        &self,
+        sim: Simulation,
+        recorder: &mut dyn Recorder,
+        stop: &AtomicBool,
+    ) -> Option<Outcome> {
         match self {
-            Driver::Controller => sim.run(recorder),
-            Driver::Steps(entries) => replay(sim, recorder, entries),
+            Driver::Controller => watch::run_until(sim, recorder, stop),
+            Driver::Steps(entries) => replay(sim, recorder, entries, stop),
         }
     }
 }
 
-fn replay(mut sim: Simulation, recorder: &mut dyn Recorder, entries: &[Entry]) -> Outcome {
+fn replay(
+    mut sim: Simulation,
+    recorder: &mut dyn Recorder,
+    entries: &[Entry],
+    stop: &AtomicBool,
+) -> Option<Outcome> {
     sim.start(recorder);
     for entry in entries {
+        if stop.load(Ordering::Relaxed) {
+            return None;
+        }
         let (command, from_controller) = match *entry {
             Entry::Controller => (sim.command(), true),
             Entry::Outside { command, asked } => {
@@ -69,7 +85,7 @@ fn replay(mut sim: Simulation, recorder: &mut dyn Recorder, entries: &[Entry]) -
             break;
         }
     }
-    sim.outcome()
+    Some(sim.outcome())
 }
 
 /// The state as a dict of the paper's names.
@@ -260,7 +276,10 @@ impl RunResult {
     /// exactly this result). The folder rules are ``mmauv run``'s: an earlier run of mmauv's
     /// there is replaced whole, a folder holding files mmauv did not write is refused unless
     /// ``force`` (and those files are never touched), and a folder another mmauv is writing is
-    /// refused. Raises ``OSError`` when ``dir`` cannot be written or is refused.
+    /// refused. Raises ``OSError`` when ``dir`` cannot be written or is refused. The GIL is
+    /// released meanwhile; Ctrl-C stops the run within a control period and raises
+    /// ``KeyboardInterrupt``, having written none of its files (the earlier run's there are
+    /// removed before the run begins).
     #[pyo3(signature = (dir, plots = true, report = true, force = false))]
     fn write(
         &self,
@@ -276,9 +295,9 @@ impl RunResult {
             outputs: mmauv::Outputs { plots, report },
             force,
         };
-        let written = py.detach(|| {
-            errors::guarded(|| {
-                mmauv::run_to_dir_with(&scenario, &dir, options, |sim, rec| driver.drive(sim, rec))
+        let written = watch::watched(py, |stop| {
+            mmauv::run_to_dir_until(&scenario, &dir, options, |sim, rec| {
+                driver.drive(sim, rec, stop)
             })
         })?;
         match written {

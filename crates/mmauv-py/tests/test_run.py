@@ -131,3 +131,69 @@ def test_presets_show_and_check(cli):
     assert c["message"] == run_cli(cli, "check", "paper-robustness").stdout.strip()
     assert c["rows"] == 10001 and c["warnings"] == []
     assert mmauv.run("paper-robustness").scenario == c["scenario"]
+
+
+CTRL_C_SCRIPT = """
+import sys
+import time
+
+import mmauv
+
+what = sys.argv[1]
+long = {"simulation.duration": 2e5, "simulation.settle_time": 1}
+if what == "write":
+    result = mmauv.run("paper-nominal", set={**long, "simulation.duration": 5e4})
+print("ready", flush=True)
+started = time.monotonic()
+try:
+    if what == "run":
+        mmauv.run("paper-nominal", set=long)
+    elif what == "write":
+        result.write("o", plots=False)
+    else:
+        mmauv.campaign("paper-robustness-mc", set={"simulation.duration": 2e4}, threads=1)
+except BaseException as e:
+    print(type(e).__name__, flush=True)
+    print(f"{time.monotonic() - started:.3f}", flush=True)
+    raise
+print("finished", flush=True)
+"""
+
+
+@pytest.mark.parametrize("what", ["run", "write", "campaign"])
+def test_ctrl_c_stops_a_long_call_with_keyboard_interrupt(tmp_path, what):
+    """SIGINT (Ctrl-C) during a long mmauv.run, Result.write or mmauv.campaign, GIL released:
+    the call stops within a fraction of a second and raises KeyboardInterrupt (not a
+    PanicException), the process ends as an interrupted Python does, and write leaves no file
+    of the run, whole or in part."""
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    p = subprocess.Popen(
+        [sys.executable, "-c", CTRL_C_SCRIPT, what],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        cwd=tmp_path,
+    )
+    try:
+        assert p.stdout.readline() == "ready\n"
+        time.sleep(0.3)
+        assert p.poll() is None, "the call ended before the signal"
+        p.send_signal(signal.SIGINT)
+        sent = time.monotonic()
+        out, err = p.communicate(timeout=30)
+        waited = time.monotonic() - sent
+    finally:
+        p.kill()
+        p.wait()
+    lines = out.split()
+    assert lines[:1] == ["KeyboardInterrupt"], f"{out}\n{err}"
+    assert "PanicException" not in err and "panicked" not in err, err
+    assert p.returncode == -signal.SIGINT, err
+    assert waited < 5, f"stopped {waited:.1f} s after Ctrl-C"
+    if what == "write":
+        left = sorted(f.name for f in (tmp_path / "o").iterdir())
+        assert all(f in (".mmauv-files", ".mmauv.lock") for f in left), left

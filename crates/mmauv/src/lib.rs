@@ -85,6 +85,10 @@ pub enum RunError {
     /// Plots were asked of a build without the `plots` feature.
     #[error("this build of mmauv has no plots (the `plots` feature is off); run without them")]
     NoPlots,
+    /// The caller stopped the run before its end ([`run_to_dir_until`]): nothing of it was
+    /// written.
+    #[error("the run was interrupted: none of its files were written")]
+    Interrupted,
 }
 
 /// What a run, a campaign or a merge writes besides its data files (`timeseries.csv`,
@@ -169,6 +173,22 @@ pub fn run_to_dir_with(
     options: RunOptions,
     drive: impl FnOnce(Simulation, &mut dyn sim::Recorder) -> Outcome,
 ) -> Result<RunResult, RunError> {
+    run_to_dir_until(scenario, dir, options, |simulation, recorder| {
+        Some(drive(simulation, recorder))
+    })
+}
+
+/// [`run_to_dir_with`] whose `drive` may give up before the run's end, returning `None` (the
+/// Python module's Ctrl-C): then [`RunError::Interrupted`], and nothing of the run is written.
+/// The CSV's temporary file is removed and the folder is left as a run stopped at that point
+/// leaves it: the earlier run's files, removed before the run began (`summary.json` first), are
+/// gone, and the folder holds no file of mmauv's.
+pub fn run_to_dir_until(
+    scenario: &Scenario,
+    dir: &Path,
+    options: RunOptions,
+    drive: impl FnOnce(Simulation, &mut dyn sim::Recorder) -> Option<Outcome>,
+) -> Result<RunResult, RunError> {
     let Outputs {
         plots,
         report: with_report,
@@ -197,7 +217,8 @@ pub fn run_to_dir_with(
             with_report.then(TrackRecorder::default),
         ),
     );
-    let outcome = drive(simulation, &mut recorder);
+    // Dropped on `None`, the CSV writer removes its temporary file.
+    let outcome = drive(simulation, &mut recorder).ok_or(RunError::Interrupted)?;
     let (csv, metrics, (buffer, track)) = recorder;
     let csv_path = dir.join("timeseries.csv");
     let csv = csv.finish().map_err(at(&csv_path))?;

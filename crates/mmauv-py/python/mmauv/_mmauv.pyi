@@ -72,7 +72,7 @@ class Result:
     ) -> List[Path]:
         """Writes the files of ``mmauv run`` into ``dir`` (``report.html`` when ``report``), by
         its folder rules (``force`` writes beside files mmauv did not write); returns their
-        paths."""
+        paths. Ctrl-C raises KeyboardInterrupt, none of the run's files written."""
     def __len__(self) -> int: ...
 
 class Simulation:
@@ -131,7 +131,7 @@ class CheckResult(TypedDict):
     message: str
 
 def run(scenario: ScenarioSpec = "paper-nominal", set: Overrides = None) -> Result:
-    """Runs a scenario to its end (the GIL released)."""
+    """Runs a scenario to its end (the GIL released; Ctrl-C raises KeyboardInterrupt)."""
 
 def check(scenario: ScenarioSpec, set: Overrides = None) -> CheckResult:
     """Validates a scenario without running it."""
