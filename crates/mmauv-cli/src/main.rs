@@ -663,20 +663,37 @@ fn run_campaign(args: CampaignArgs) -> Result<u8, Failure> {
 /// threads, --no-plots, ...), with the output folder named and `--resume` in place of
 /// `--force`, quoted for a POSIX shell.
 fn resume_command(dir: &std::path::Path) -> String {
-    let mut args: Vec<String> = std::env::args()
+    // Not `env::args`, which panics on an argument that is not UTF-8 (a path may be any bytes).
+    let args: Vec<String> = std::env::args_os()
         .skip(1)
-        .filter(|a| a != "--force")
+        .map(|a| a.to_string_lossy().into_owned())
         .collect();
-    let names_out = args.iter().any(|a| a == "--out" || a.starts_with("--out="));
+    resume_line(&args, dir)
+}
+
+/// [`resume_command`] of the arguments `args` (without the program's name). The options are
+/// those before a `--`, if any: the added ones go there too, since after it they would be
+/// taken as the campaign.
+fn resume_line(args: &[String], dir: &std::path::Path) -> String {
+    let end = args.iter().position(|a| a == "--").unwrap_or(args.len());
+    let (options, rest) = args.split_at(end);
+    let mut options: Vec<String> = options
+        .iter()
+        .filter(|a| *a != "--force")
+        .cloned()
+        .collect();
+    let names_out = options
+        .iter()
+        .any(|a| a == "--out" || a.starts_with("--out="));
     if !names_out {
-        args.push("--out".into());
-        args.push(dir.display().to_string());
+        options.push("--out".into());
+        options.push(dir.display().to_string());
     }
-    if !args.iter().any(|a| a == "--resume") {
-        args.push("--resume".into());
+    if !options.iter().any(|a| a == "--resume") {
+        options.push("--resume".into());
     }
     std::iter::once("mmauv".to_string())
-        .chain(args.iter().map(|a| shell_quote(a)))
+        .chain(options.iter().chain(rest).map(|a| shell_quote(a)))
         .collect::<Vec<_>>()
         .join(" ")
 }
@@ -1210,4 +1227,65 @@ fn tune(
         if plots { " convergence.png" } else { "" }
     );
     Ok(0)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::resume_line;
+
+    fn line(args: &[&str]) -> String {
+        let args: Vec<String> = args.iter().map(|a| a.to_string()).collect();
+        resume_line(&args, std::path::Path::new("out/my mc"))
+    }
+
+    /// The options the resume command adds go before a `--`; after it, words that look like
+    /// options (`--force`, `--out`, `--resume`) are names, kept as they are.
+    #[test]
+    fn the_resume_command_puts_its_options_before_a_double_dash() {
+        assert_eq!(
+            line(&["campaign", "--threads", "1", "--", "c.toml"]),
+            "mmauv campaign --threads 1 --out 'out/my mc' --resume -- c.toml"
+        );
+        assert_eq!(
+            line(&["campaign", "--force", "--", "--force"]),
+            "mmauv campaign --out 'out/my mc' --resume -- --force"
+        );
+        assert_eq!(
+            line(&["campaign", "--out", "o", "--", "--resume", "--"]),
+            "mmauv campaign --out o --resume -- --resume --"
+        );
+        assert_eq!(
+            line(&["campaign", "--", "--out"]),
+            "mmauv campaign --out 'out/my mc' --resume -- --out"
+        );
+    }
+
+    /// Without `--`: the options at the end, `--force` dropped, `--out=DIR` kept, and odd words
+    /// quoted for a POSIX shell.
+    #[test]
+    fn the_resume_command_quotes_odd_arguments() {
+        assert_eq!(
+            line(&["campaign", "c.toml", "--force"]),
+            "mmauv campaign c.toml --out 'out/my mc' --resume"
+        );
+        assert_eq!(
+            line(&["campaign", "c.toml", "--out=x y", "--resume"]),
+            "mmauv campaign c.toml '--out=x y' --resume"
+        );
+        assert_eq!(
+            line(&[
+                "campaign",
+                "it's.toml",
+                "--set",
+                "trajectory.kind=\"line\"",
+                "--set",
+                "",
+                "--set",
+                "controller.delta=[-0.02, 0.0]",
+                "--",
+            ]),
+            "mmauv campaign 'it'\\''s.toml' --set 'trajectory.kind=\"line\"' --set '' --set \
+             'controller.delta=[-0.02, 0.0]' --out 'out/my mc' --resume --"
+        );
+    }
 }

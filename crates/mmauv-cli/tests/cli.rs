@@ -723,6 +723,63 @@ fn the_resume_hint_after_ctrl_c_is_the_whole_command() {
     assert!(resumed.status.success(), "{}", text(&resumed.stderr));
 }
 
+/// A campaign named after `--` (here a file whose name starts with a dash, and needs quoting):
+/// the resume command printed after Ctrl-C puts the options it adds before the `--`, and pasted
+/// into a shell as it is, it finishes the campaign.
+#[test]
+fn the_resume_hint_after_ctrl_c_works_after_a_double_dash() {
+    let dir = tempfile::tempdir().unwrap();
+    let long = SMALL_CAMPAIGN.replace("runs = 120", "runs = 2000");
+    std::fs::write(dir.path().join("-my campaign.toml"), &long).unwrap();
+    let args = [
+        "campaign",
+        "--threads",
+        "1",
+        "--no-plots",
+        "--no-report",
+        "--",
+        "-my campaign.toml",
+    ];
+    let child = Command::new(env!("CARGO_BIN_EXE_mmauv"))
+        .args(args)
+        .current_dir(dir.path())
+        .env_remove("RUST_BACKTRACE")
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let journal = dir.path().join("out/cli-mc/runs.jsonl");
+    let started = std::time::Instant::now();
+    while std::fs::read(&journal).map_or(0, |b| b.len()) < 5000 {
+        assert!(started.elapsed().as_secs() < 60);
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    let out = child.wait_with_output().unwrap();
+    assert_eq!(out.status.code(), Some(130));
+    let err = text(&out.stderr);
+    let hint = err
+        .lines()
+        .find_map(|l| l.split_once("Continue with: ").map(|(_, c)| c.to_string()))
+        .unwrap_or_else(|| panic!("no resume command in {err}"));
+    assert_eq!(
+        hint,
+        "mmauv campaign --threads 1 --no-plots --no-report --out out/cli-mc --resume -- '-my campaign.toml'"
+    );
+    let bin = env!("CARGO_BIN_EXE_mmauv");
+    let resumed = Command::new("sh")
+        .args(["-c", &hint.replacen("mmauv", bin, 1)])
+        .current_dir(dir.path())
+        .env_remove("RUST_BACKTRACE")
+        .output()
+        .unwrap();
+    assert!(resumed.status.success(), "{}", text(&resumed.stderr));
+    assert!(dir.path().join("out/cli-mc/aggregate.json").exists());
+}
+
 /// Small things a newcomer meets first: a misspelt preset gets a suggestion; `check` checks a
 /// campaign file without running it, all its problems at once; counts print as whole numbers
 /// and times as the decimals they are; a tied `keys` entry shows every key in runs.csv.
