@@ -908,7 +908,10 @@ fn compare_entries(
     let mut out = Vec::new();
     for spec in specs {
         if spec.ends_with(".toml") && !spec.trim_start().starts_with('{') {
-            out.extend(compare::read_file(std::path::Path::new(spec)).map_err(Failure::input)?);
+            let path = std::path::Path::new(spec);
+            scenario::check_file_kind(path, scenario::InputKind::Compare)
+                .map_err(Failure::input)?;
+            out.extend(compare::read_file(path).map_err(Failure::input)?);
         } else {
             out.push(Entry::parse(spec).map_err(Failure::input)?);
         }
@@ -1139,6 +1142,7 @@ fn tune(
     if threads == Some(0) {
         return Err(Failure::input("--threads 0: expected at least 1"));
     }
+    scenario::check_file_kind(file, scenario::InputKind::Tune).map_err(Failure::input)?;
     let spec = mmauv::tune::load(file).map_err(Failure::input)?;
     let dir = out.unwrap_or_else(|| PathBuf::from("out").join(&spec.name));
     errln!(

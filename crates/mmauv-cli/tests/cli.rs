@@ -780,6 +780,97 @@ fn the_resume_hint_after_ctrl_c_works_after_a_double_dash() {
     assert!(dir.path().join("out/cli-mc/aggregate.json").exists());
 }
 
+/// A preset or a file of the wrong kind: a scenario given to `campaign`, a campaign to `run`,
+/// `compare` or `tune`, a tune file to `compare --controller`, ...: the message says what was
+/// given and what was expected (and the command that takes it), exit code 2, nothing written.
+#[test]
+fn the_wrong_kind_of_preset_or_file_is_named() {
+    let dir = tempfile::tempdir().unwrap();
+    let show = |name: &str| text(&mmauv(&["show", name], dir.path()).stdout);
+    std::fs::write(dir.path().join("s.toml"), show("paper-nominal")).unwrap();
+    std::fs::write(dir.path().join("c.toml"), show("paper-robustness-mc")).unwrap();
+    let repo = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    std::fs::copy(
+        repo.join("tune/paper-robustness-backstepping.toml"),
+        dir.path().join("t.toml"),
+    )
+    .unwrap();
+    std::fs::copy(
+        repo.join("compare/paper-robustness-controllers.toml"),
+        dir.path().join("k.toml"),
+    )
+    .unwrap();
+    std::fs::write(dir.path().join("my c.toml"), show("paper-robustness-mc")).unwrap();
+    let cases: [(&[&str], &str); 13] = [
+        (
+            &["campaign", "paper-nominal"],
+            "`paper-nominal` is a scenario preset, not a campaign: run it with `mmauv run paper-nominal`",
+        ),
+        (
+            &["run", "paper-robustness-mc"],
+            "`paper-robustness-mc` is a campaign preset, not a scenario: run it with `mmauv campaign paper-robustness-mc`",
+        ),
+        (
+            &["compare", "paper-robustness-mc"],
+            "`paper-robustness-mc` is a campaign preset, not a scenario",
+        ),
+        (
+            &["compare", "paper-nominal", "--campaign", "paper-nominal"],
+            "`paper-nominal` is a scenario preset, not a campaign",
+        ),
+        (
+            &["tune", "paper-nominal"],
+            "`paper-nominal` is a scenario preset, not a tune file: run it with `mmauv run paper-nominal`",
+        ),
+        (
+            &["tune", "paper-robustness-mc"],
+            "`paper-robustness-mc` is a campaign preset, not a tune file",
+        ),
+        (
+            &["run", "c.toml"],
+            "c.toml: 1 problem found:\n  c.toml:6:1: base: this is a campaign (it has `base`), not a scenario: run it with `mmauv campaign c.toml`",
+        ),
+        (
+            &["run", "my c.toml"],
+            "not a scenario: run it with `mmauv campaign 'my c.toml'`",
+        ),
+        (
+            &["campaign", "s.toml"],
+            "s.toml: 1 problem found:\n  s.toml:7:2: simulation: this is a scenario (it has [simulation]), not a campaign: run it with `mmauv run s.toml`, or name it as a campaign's `base`",
+        ),
+        (
+            &["tune", "c.toml"],
+            "this is a campaign (it has `base`), not a tune file: run it with `mmauv campaign c.toml`",
+        ),
+        (
+            &["run", "t.toml"],
+            "this is a tune file (it has [[gain]]), not a scenario: run it with `mmauv tune t.toml`",
+        ),
+        (
+            &["compare", "paper-nominal", "--controller", "t.toml"],
+            "this is a tune file (it has [[gain]]), not a compare file: run it with `mmauv tune t.toml`",
+        ),
+        (
+            &["campaign", "k.toml"],
+            "this is a compare file (it has [[controller]]), not a campaign: run it with `mmauv compare SCENARIO --controller k.toml`",
+        ),
+    ];
+    for (args, expected) in cases {
+        let mut all = args.to_vec();
+        all.extend(["--out", "o"]);
+        let out = mmauv(&all, dir.path());
+        let err = text(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+        assert!(
+            err.contains(expected),
+            "{args:?}: `{err}` lacks `{expected}`"
+        );
+        assert!(!err.contains("did you mean"), "{args:?}: {err}");
+        assert!(!err.contains("unknown key"), "{args:?}: {err}");
+        assert!(!dir.path().join("o").exists(), "{args:?}");
+    }
+}
+
 /// Small things a newcomer meets first: a misspelt preset gets a suggestion; `check` checks a
 /// campaign file without running it, all its problems at once; counts print as whole numbers
 /// and times as the decimals they are; a tied `keys` entry shows every key in runs.csv.

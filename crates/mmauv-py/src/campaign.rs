@@ -4,6 +4,7 @@
 use std::path::Path;
 
 use mmauv::campaign::{self, Ended, RunRecord, RunStatus, finish::metric_names};
+use mmauv::scenario::Origin;
 use numpy::PyArray1;
 use pyo3::exceptions::{PyImportError, PyKeyboardInterrupt, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
@@ -90,6 +91,10 @@ fn load(
     let extra = convert::overrides(py, set)?;
     let is_preset = |s: &str| campaign::PRESETS.iter().any(|p| p.name == s);
     let parse = |text: String, origin: &str| {
+        // Another kind of input (a scenario's text, say) is named as such, as from a file.
+        if let Ok(root) = text.parse::<toml::Table>() {
+            campaign::folder::check_kind(&root, Some(&text), &Origin::Text(origin.into()))?;
+        }
         campaign::spec::parse(&text, origin, Path::new("."), &extra).map(|c| campaign::Loaded {
             base_toml: c.base.to_toml(),
             campaign: c,

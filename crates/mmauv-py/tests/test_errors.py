@@ -133,3 +133,20 @@ def test_malformed_set_key_paths_are_refused_as_the_clis_set_refuses_them(cli, k
             call()
         assert [x.message for x in e.value.problems] == [message]
         assert str(e.value) == f"set: 1 problem found:\n  {message}"
+
+
+def test_the_wrong_kind_of_input_is_named():
+    scenario_text = mmauv.show("paper-nominal")
+    campaign_text = mmauv.show("paper-robustness-mc")
+    cases = [
+        (lambda: mmauv.run(campaign_text), "base: this is a campaign (it has `base`), not a scenario"),
+        (lambda: mmauv.check({"base": "paper-nominal", "runs": 2}), "this is a campaign (it has `base`), not a scenario"),
+        (lambda: mmauv.campaign(scenario_text), "simulation: this is a scenario (it has [simulation]), not a campaign"),
+        (lambda: mmauv.campaign("paper-nominal"), "`paper-nominal` is a scenario preset, not a campaign"),
+        (lambda: mmauv.run("paper-robustness-mc"), "`paper-robustness-mc` is a campaign preset, not a scenario"),
+    ]
+    for call, expected in cases:
+        with pytest.raises(mmauv.ScenarioError) as e:
+            call()
+        assert expected in str(e.value)
+        assert "did you mean" not in str(e.value) and "unknown key" not in str(e.value)

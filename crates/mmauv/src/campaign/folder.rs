@@ -11,8 +11,8 @@ use toml::Value;
 use super::spec::{self, Campaign, CampaignError};
 use super::{CampaignFailure, io_at};
 use crate::outdir::{Holds, OutputDir};
-use crate::scenario::Override;
 use crate::scenario::presets::Preset;
+use crate::scenario::{InputKind, Origin, Override};
 
 /// What identifies a campaign folder.
 #[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -102,6 +102,9 @@ pub fn load(spec: &str, extra: &[Override]) -> Result<Loaded, CampaignError> {
                     path: path.clone(),
                     source,
                 })?;
+            if let Ok(root) = text.parse::<toml::Table>() {
+                check_kind(&root, Some(&text), &Origin::File(path.clone()))?;
+            }
             let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
             (text, spec.to_string(), dir)
         }
@@ -113,6 +116,24 @@ pub fn load(spec: &str, extra: &[Override]) -> Result<Loaded, CampaignError> {
         text,
         base_toml,
     })
+}
+
+/// Refuses `root` (from `text`, when it has one) when it is another kind of input than a
+/// campaign, a scenario, a tune or a compare file, saying so at the key that tells
+/// ([`scenario::kind_problem`](crate::scenario::kind_problem)) rather than listing its keys as
+/// unknown.
+pub fn check_kind(
+    root: &toml::Table,
+    text: Option<&str>,
+    origin: &Origin,
+) -> Result<(), CampaignError> {
+    match crate::scenario::kind_problem(root, text, origin, InputKind::Campaign) {
+        Some(p) => Err(CampaignError::Invalid {
+            origin: origin.to_string(),
+            problems: vec![p],
+        }),
+        None => Ok(()),
+    }
 }
 
 /// Loads the campaign of a folder written by [`super::run`] (its `campaign.toml` with `base.toml`).

@@ -109,17 +109,209 @@ pub enum ScenarioError {
     },
 }
 
-/// `; did you mean `P`?` when `path` is not a file and looks like a misspelt preset `P`.
+/// What to say when `path`, neither a preset of the kind wanted nor a file, was to be a scenario
+/// or a campaign: that it is a preset of the other kind (a scenario loads every scenario
+/// preset, a campaign every campaign preset, so an exact name here is of the other kind), or
+/// `; did you mean the preset `P`?` when it looks like a misspelt preset `P`.
 pub fn preset_hint(path: &Path) -> String {
     let given = path.to_string_lossy();
     if path.exists() {
         return String::new();
+    }
+    match preset_kind(&given) {
+        Some(InputKind::Scenario) => {
+            return format!("; {}", wrong_preset(&given, InputKind::Campaign));
+        }
+        Some(_) => return format!("; {}", wrong_preset(&given, InputKind::Scenario)),
+        None => {}
     }
     let mut names = presets::names();
     names.extend(crate::campaign::PRESETS.iter().map(|p| p.name));
     reader::suggestion(&given, &names)
         .map(|s| format!("; did you mean the preset `{s}`?"))
         .unwrap_or_default()
+}
+
+/// The kinds of TOML input mmauv reads, each by its own command.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum InputKind {
+    /// A scenario (`mmauv run`).
+    Scenario,
+    /// A campaign (`mmauv campaign`).
+    Campaign,
+    /// A tune file (`mmauv tune`).
+    Tune,
+    /// A compare file (`mmauv compare SCENARIO --controller FILE`).
+    Compare,
+}
+
+impl InputKind {
+    /// What `root` is by the keys only that kind has, and the key that tells: a campaign has
+    /// `base` or `[[vary]]`, a tune file `[[gain]]`, `[objective]` or `campaign`, a compare file
+    /// `[[controller]]` tables, a scenario one of its sections (`[simulation]`, `[vehicle]`,
+    /// ..., `[controller]` a table). `None` when nothing tells (let the reader say what is
+    /// missing).
+    pub fn of(root: &Table) -> Option<(Self, &'static str)> {
+        let has = |key: &'static str| root.contains_key(key).then_some(key);
+        if let Some(key) = has("base").or_else(|| has("vary")) {
+            return Some((InputKind::Campaign, key));
+        }
+        if let Some(key) = has("gain")
+            .or_else(|| has("objective"))
+            .or_else(|| has("campaign"))
+        {
+            return Some((InputKind::Tune, key));
+        }
+        if let Some(Value::Array(_)) = root.get("controller") {
+            return Some((InputKind::Compare, "controller"));
+        }
+        let sections = [
+            "simulation",
+            "vehicle",
+            "moving_mass",
+            "thruster",
+            "initial",
+            "trajectory",
+            "controller",
+            "disturbance",
+            "current",
+        ];
+        sections
+            .into_iter()
+            .find_map(has)
+            .map(|key| (InputKind::Scenario, key))
+    }
+
+    /// Its name in messages: "a scenario", "a campaign", "a tune file", "a compare file".
+    pub fn name(self) -> &'static str {
+        match self {
+            InputKind::Scenario => "a scenario",
+            InputKind::Campaign => "a campaign",
+            InputKind::Tune => "a tune file",
+            InputKind::Compare => "a compare file",
+        }
+    }
+
+    /// The command that takes the file `file` of this kind, `file` quoted for a POSIX shell.
+    fn command(self, file: &str) -> String {
+        let safe = !file.is_empty()
+            && file
+                .chars()
+                .all(|c| c.is_ascii_alphanumeric() || "-_./=:,+@%".contains(c));
+        let file = if safe {
+            file.to_string()
+        } else {
+            format!("'{}'", file.replace('\'', "'\\''"))
+        };
+        match self {
+            InputKind::Scenario => format!("mmauv run {file}"),
+            InputKind::Campaign => format!("mmauv campaign {file}"),
+            InputKind::Tune => format!("mmauv tune {file}"),
+            InputKind::Compare => format!("mmauv compare SCENARIO --controller {file}"),
+        }
+    }
+}
+
+/// Which kind of preset `name` is, if it is one.
+fn preset_kind(name: &str) -> Option<InputKind> {
+    if presets::get(name).is_some() {
+        Some(InputKind::Scenario)
+    } else if crate::campaign::PRESETS.iter().any(|p| p.name == name) {
+        Some(InputKind::Campaign)
+    } else {
+        None
+    }
+}
+
+/// "`NAME` is a scenario preset, not a campaign: run it with `mmauv run NAME`" for a preset
+/// `name` given where `expected` was wanted.
+fn wrong_preset(name: &str, expected: InputKind) -> String {
+    let kind = preset_kind(name).unwrap_or(InputKind::Scenario);
+    format!(
+        "`{name}` is {} preset, not {}: run it with `{}`",
+        kind.name(),
+        expected.name(),
+        kind.command(name)
+    )
+}
+
+/// For the readers of other kinds of input files (`mmauv tune`'s, `mmauv compare
+/// --controller`'s): the message when `path` is no file but names a preset, or is a file of
+/// another kind ([`kind_problem`]); `Ok` otherwise, for the reader to read it (and say what
+/// else is wrong).
+pub fn check_file_kind(path: &Path, expected: InputKind) -> Result<(), String> {
+    if !path.exists() {
+        return match preset_kind(&path.to_string_lossy()) {
+            Some(_) => Err(wrong_preset(&path.to_string_lossy(), expected)),
+            None => Ok(()),
+        };
+    }
+    let Some(root) = read_input_file(path)
+        .ok()
+        .and_then(|text| Some((text.parse::<Table>().ok()?, text)))
+    else {
+        return Ok(());
+    };
+    let origin = Origin::File(path.to_path_buf());
+    match kind_problem(&root.0, Some(&root.1), &origin, expected) {
+        Some(p) => Err(ScenarioError::Invalid {
+            origin,
+            problems: vec![p],
+        }
+        .to_string()),
+        None => Ok(()),
+    }
+}
+
+/// The problem of a tree `root` (from `text`, when it has one, read from `origin`) that is of
+/// another kind than `expected`: at the key that tells, what it is, what was expected and
+/// the command that takes it. `None` when it is of the kind expected, or nothing tells.
+pub fn kind_problem(
+    root: &Table,
+    text: Option<&str>,
+    origin: &Origin,
+    expected: InputKind,
+) -> Option<Problem> {
+    let (kind, key) = InputKind::of(root).filter(|(kind, _)| *kind != expected)?;
+    let run = match origin {
+        Origin::File(path) => format!(
+            ": run it with `{}`",
+            kind.command(&path.display().to_string())
+        ),
+        Origin::Preset(_) | Origin::Text(_) => String::new(),
+    };
+    let but = if expected == InputKind::Campaign && kind == InputKind::Scenario {
+        ", or name it as a campaign's `base`"
+    } else {
+        ""
+    };
+    let shown = if matches!(root.get(key), Some(Value::Table(_))) {
+        format!("[{key}]")
+    } else if matches!(root.get(key), Some(Value::Array(a)) if a.iter().all(Value::is_table)) {
+        format!("[[{key}]]")
+    } else {
+        format!("`{key}`")
+    };
+    Some(Problem {
+        path: key.to_string(),
+        message: format!(
+            "this is {} (it has {shown}), not {}{run}{but}",
+            kind.name(),
+            expected.name()
+        ),
+        location: text
+            .and_then(|text| reader::locate(text, key))
+            .map(|(line, col)| format!("{}:{line}:{col}", located(origin))),
+    })
+}
+
+/// How a location names `origin`: the file's path, the preset's or the text's name.
+fn located(origin: &Origin) -> String {
+    match origin {
+        Origin::File(path) => path.display().to_string(),
+        Origin::Preset(name) => name.to_string(),
+        Origin::Text(name) => name.clone(),
+    }
 }
 
 fn list(problems: &[Problem]) -> String {
@@ -229,6 +421,12 @@ fn resolve(
     base: &Path,
     overrides: &[Override],
 ) -> Result<Loaded, ScenarioError> {
+    if let Some(p) = kind_problem(&root, text, &origin, InputKind::Scenario) {
+        return Err(ScenarioError::Invalid {
+            origin,
+            problems: vec![p],
+        });
+    }
     let mut d = Diagnostics::default();
     // An override that changes a table's kind (`trajectory.kind`, `controller.kind`) starts the
     // table afresh: the base's other keys there belong to the kind it replaces. Such overrides
@@ -279,11 +477,7 @@ fn resolve(
             Some(o) => Some(format!("--set {}", o.text)),
             None => text
                 .and_then(|text| reader::locate(text, &p.path))
-                .map(|(line, col)| match &origin {
-                    Origin::File(path) => format!("{}:{line}:{col}", path.display()),
-                    Origin::Preset(name) => format!("{name}:{line}:{col}"),
-                    Origin::Text(name) => format!("{name}:{line}:{col}"),
-                }),
+                .map(|(line, col)| format!("{}:{line}:{col}", located(&origin))),
         };
         p
     };

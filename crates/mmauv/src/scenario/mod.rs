@@ -36,8 +36,9 @@ use crate::plants::PlantSpec;
 use crate::trajectories::TrajectorySpec;
 
 pub use load::{
-    Loaded, MAX_INPUT_BYTES, MAX_PATH_PARTS, Origin, Override, ScenarioError, apply_override,
-    check_input_file, from_table, load, parse, parse_table, read_input_file,
+    InputKind, Loaded, MAX_INPUT_BYTES, MAX_PATH_PARTS, Origin, Override, ScenarioError,
+    apply_override, check_file_kind, check_input_file, from_table, kind_problem, load, parse,
+    parse_table, read_input_file,
 };
 pub use read::ReadContext;
 pub use reader::{Diagnostics, Problem};
