@@ -318,3 +318,48 @@ fn run_to_dir_with_an_outside_driver_writes_what_run_to_dir_writes() {
         "signals are NaN"
     );
 }
+
+/// A driver that gives up before the end (the Python module's Ctrl-C) gets
+/// `RunError::Interrupted`, and none of the run's files is written, whole or in part: the
+/// folder holds no file of mmauv's but its lock and manifest (the earlier run there was
+/// removed before the run began, as always).
+#[test]
+fn run_to_dir_until_a_driver_that_gives_up_writes_nothing_of_the_run() {
+    const NO_PLOTS: mmauv::RunOptions = mmauv::RunOptions {
+        outputs: mmauv::Outputs {
+            plots: false,
+            report: true,
+        },
+        force: false,
+    };
+    let s = scenario("paper-nominal", &["simulation.duration=50"]);
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("o");
+    mmauv::run_to_dir(&s, &out, NO_PLOTS).unwrap();
+    let stopped = mmauv::run_to_dir_until(&s, &out, NO_PLOTS, |mut sim, rec| {
+        sim.start(rec);
+        for _ in 0..200 {
+            let command = sim.command();
+            sim.record(&command, true, rec);
+            sim.advance(&command).unwrap();
+        }
+        None
+    });
+    assert!(
+        matches!(stopped, Err(mmauv::RunError::Interrupted)),
+        "{stopped:?}"
+    );
+    let mut left: Vec<String> = std::fs::read_dir(&out)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    left.sort();
+    assert!(
+        left.iter()
+            .all(|n| n == ".mmauv-files" || n == ".mmauv.lock"),
+        "{left:?}"
+    );
+    // And the folder takes the next run as any other.
+    mmauv::run_to_dir(&s, &out, NO_PLOTS).unwrap();
+    assert!(out.join("summary.json").exists());
+}
