@@ -49,18 +49,25 @@ fn run(
     errors::warn_all(py, &loaded.warnings)?;
     let scenario = Arc::new(loaded.scenario);
     let s = Arc::clone(&scenario);
-    let done = watch::watched(py, move |stop| {
-        let sim = mmauv::sim::Simulation::new(&s)?;
-        let mut rec = (TimeSeries::default(), Metrics::new(&s));
-        let outcome = watch::run_until(sim, &mut rec, stop);
-        Ok::<_, mmauv::sim::SetupError>(
-            outcome.map(|outcome| Finished::new(&s, rec.0, &rec.1, outcome)),
-        )
-    })?;
-    let done = done.map_err(|e| {
+    let (done, signals) = py.detach(move || {
+        let mut signals = watch::Signals::new();
+        let done = errors::guarded(|| {
+            let sim = mmauv::sim::Simulation::new(&s)?;
+            let mut rec = (TimeSeries::default(), Metrics::new(&s));
+            let outcome = watch::run_until(sim, &mut rec, || signals.raised());
+            Ok::<_, mmauv::sim::SetupError>(
+                outcome.map(|outcome| Finished::new(&s, rec.0, &rec.1, outcome)),
+            )
+        });
+        (done, signals)
+    });
+    if let Some(e) = signals.caught() {
+        return Err(e);
+    }
+    let done = done?.map_err(|e| {
         errors::scenario_error(py, e.to_string(), vec![Problem::whole(e.to_string())])
     })?;
-    // Stopped only on a signal, whose exception `watched` returned; this is for safety.
+    // Stopped only on a signal, whose exception is raised above; this is for safety.
     let done = done.ok_or_else(|| PyKeyboardInterrupt::new_err("the run was interrupted"))?;
     RunResult::new(py, scenario, done, &loaded.warnings, Driver::Controller)
 }

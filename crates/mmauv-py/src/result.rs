@@ -2,7 +2,6 @@
 
 use std::path::PathBuf;
 use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
 
 use mmauv::columns::TimeSeries;
 use mmauv::core::{Command, State};
@@ -45,13 +44,13 @@ pub enum Driver {
 }
 
 impl Driver {
-    /// Drives `sim` into `recorder` as the original run went; `None` when `stop` is set before
-    /// the end (looked at once per control sample).
+    /// Drives `sim` into `recorder` as the original run went; `None` when `stop` says so before
+    /// the end (asked once per control sample).
     pub fn drive(
         &self,
         sim: Simulation,
         recorder: &mut dyn Recorder,
-        stop: &AtomicBool,
+        stop: impl FnMut() -> bool,
     ) -> Option<Outcome> {
         match self {
             Driver::Controller => watch::run_until(sim, recorder, stop),
@@ -64,11 +63,11 @@ fn replay(
     mut sim: Simulation,
     recorder: &mut dyn Recorder,
     entries: &[Entry],
-    stop: &AtomicBool,
+    mut stop: impl FnMut() -> bool,
 ) -> Option<Outcome> {
     sim.start(recorder);
     for entry in entries {
-        if stop.load(Ordering::Relaxed) {
+        if stop() {
             return None;
         }
         let (command, from_controller) = match *entry {
@@ -295,11 +294,19 @@ impl RunResult {
             outputs: mmauv::Outputs { plots, report },
             force,
         };
-        let written = watch::watched(py, |stop| {
-            mmauv::run_to_dir_until(&scenario, &dir, options, |sim, rec| {
-                driver.drive(sim, rec, stop)
-            })
-        })?;
+        let (written, signals) = py.detach(|| {
+            let mut signals = watch::Signals::new();
+            let written = errors::guarded(|| {
+                mmauv::run_to_dir_until(&scenario, &dir, options, |sim, rec| {
+                    driver.drive(sim, rec, || signals.raised())
+                })
+            });
+            (written, signals)
+        });
+        if let Some(e) = signals.caught() {
+            return Err(e);
+        }
+        let written = written?;
         match written {
             Ok(r) => Ok(r.files),
             Err(e) => Err(errors::from_run(py, &e)),

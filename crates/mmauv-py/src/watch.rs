@@ -1,9 +1,11 @@
-//! Long calls (`mmauv.run`, `mmauv.campaign`) watched for Ctrl-C: the work on a thread of its
-//! own, the GIL released, while the calling thread runs Python's signal handlers.
+//! Long calls watched for Ctrl-C: `mmauv.campaign` on a thread of its own while the calling
+//! thread, the GIL released, runs Python's signal handlers ([`watched`]); `mmauv.run` and
+//! `Result.write` on the calling thread, GIL released, taking it back now and then to run them
+//! ([`Signals`]).
 
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc;
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 use mmauv::sim::{Outcome, Recorder, Simulation};
 use pyo3::exceptions::PyRuntimeError;
@@ -47,16 +49,66 @@ pub fn watched<T: Send>(py: Python<'_>, work: impl FnOnce(&AtomicBool) -> T + Se
     })
 }
 
-/// [`Simulation::run`] that gives up when `stop` is set, looked at once per control sample:
+/// Python's signal handlers, run now and then from work that runs on the calling thread with
+/// the GIL released (`mmauv.run`, `Result.write`): a thread of its own, as [`watched`] uses,
+/// costs more than a short run (some 80 us against 130). [`Signals::raised`] is cheap enough to
+/// be called once per control sample: it looks at the clock every [`EVERY`] calls, and takes
+/// the GIL to run the handlers at most once per [`POLL`].
+pub struct Signals {
+    calls: u32,
+    next: Instant,
+    caught: Option<PyErr>,
+}
+
+/// How many calls of [`Signals::raised`] between two looks at the clock.
+const EVERY: u32 = 256;
+
+impl Signals {
+    /// Starts watching; the first handlers run after [`POLL`].
+    pub fn new() -> Self {
+        Signals {
+            calls: 0,
+            next: Instant::now() + POLL,
+            caught: None,
+        }
+    }
+
+    /// True once a signal handler raised (Ctrl-C: `KeyboardInterrupt`); the exception is kept
+    /// for [`Signals::caught`].
+    pub fn raised(&mut self) -> bool {
+        if self.caught.is_some() {
+            return true;
+        }
+        self.calls += 1;
+        if self.calls < EVERY {
+            return false;
+        }
+        self.calls = 0;
+        let now = Instant::now();
+        if now < self.next {
+            return false;
+        }
+        self.next = now + POLL;
+        self.caught = Python::attach(|py| py.check_signals().err());
+        self.caught.is_some()
+    }
+
+    /// The exception a signal handler raised, if one did.
+    pub fn caught(self) -> Option<PyErr> {
+        self.caught
+    }
+}
+
+/// [`Simulation::run`] that gives up when `stop` says so, asked once per control sample:
 /// `None` then. Otherwise the same loop, so the same records bit for bit.
 pub fn run_until<R: Recorder + ?Sized>(
     mut sim: Simulation,
     recorder: &mut R,
-    stop: &AtomicBool,
+    mut stop: impl FnMut() -> bool,
 ) -> Option<Outcome> {
     sim.start(recorder);
     loop {
-        if stop.load(Ordering::Relaxed) {
+        if stop() {
             return None;
         }
         let command = sim.command();
