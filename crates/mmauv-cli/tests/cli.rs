@@ -765,6 +765,154 @@ fn the_resume_hint_after_ctrl_c_is_the_whole_command() {
     assert!(resumed.status.success(), "{}", text(&resumed.stderr));
 }
 
+/// A campaign named after `--` (here a file whose name starts with a dash, and needs quoting):
+/// the resume command printed after Ctrl-C puts the options it adds before the `--`, and pasted
+/// into a shell as it is, it finishes the campaign.
+#[test]
+fn the_resume_hint_after_ctrl_c_works_after_a_double_dash() {
+    let dir = tempfile::tempdir().unwrap();
+    let long = SMALL_CAMPAIGN.replace("runs = 120", "runs = 2000");
+    std::fs::write(dir.path().join("-my campaign.toml"), &long).unwrap();
+    let args = [
+        "campaign",
+        "--threads",
+        "1",
+        "--no-plots",
+        "--no-report",
+        "--",
+        "-my campaign.toml",
+    ];
+    let child = Command::new(env!("CARGO_BIN_EXE_mmauv"))
+        .args(args)
+        .current_dir(dir.path())
+        .env_remove("RUST_BACKTRACE")
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let journal = dir.path().join("out/cli-mc/runs.jsonl");
+    let started = std::time::Instant::now();
+    while std::fs::read(&journal).map_or(0, |b| b.len()) < 5000 {
+        assert!(started.elapsed().as_secs() < 60);
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    let out = child.wait_with_output().unwrap();
+    assert_eq!(out.status.code(), Some(130));
+    let err = text(&out.stderr);
+    let hint = err
+        .lines()
+        .find_map(|l| l.split_once("Continue with: ").map(|(_, c)| c.to_string()))
+        .unwrap_or_else(|| panic!("no resume command in {err}"));
+    assert_eq!(
+        hint,
+        "mmauv campaign --threads 1 --no-plots --no-report --out out/cli-mc --resume -- '-my campaign.toml'"
+    );
+    let bin = env!("CARGO_BIN_EXE_mmauv");
+    let resumed = Command::new("sh")
+        .args(["-c", &hint.replacen("mmauv", bin, 1)])
+        .current_dir(dir.path())
+        .env_remove("RUST_BACKTRACE")
+        .output()
+        .unwrap();
+    assert!(resumed.status.success(), "{}", text(&resumed.stderr));
+    assert!(dir.path().join("out/cli-mc/aggregate.json").exists());
+}
+
+/// A preset or a file of the wrong kind: a scenario given to `campaign`, a campaign to `run`,
+/// `compare` or `tune`, a tune file to `compare --controller`, ...: the message says what was
+/// given and what was expected (and the command that takes it), exit code 2, nothing written.
+#[test]
+fn the_wrong_kind_of_preset_or_file_is_named() {
+    let dir = tempfile::tempdir().unwrap();
+    let show = |name: &str| text(&mmauv(&["show", name], dir.path()).stdout);
+    std::fs::write(dir.path().join("s.toml"), show("paper-nominal")).unwrap();
+    std::fs::write(dir.path().join("c.toml"), show("paper-robustness-mc")).unwrap();
+    let repo = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    std::fs::copy(
+        repo.join("tune/paper-robustness-backstepping.toml"),
+        dir.path().join("t.toml"),
+    )
+    .unwrap();
+    std::fs::copy(
+        repo.join("compare/paper-robustness-controllers.toml"),
+        dir.path().join("k.toml"),
+    )
+    .unwrap();
+    std::fs::write(dir.path().join("my c.toml"), show("paper-robustness-mc")).unwrap();
+    let cases: [(&[&str], &str); 13] = [
+        (
+            &["campaign", "paper-nominal"],
+            "`paper-nominal` is a scenario preset, not a campaign: run it with `mmauv run paper-nominal`",
+        ),
+        (
+            &["run", "paper-robustness-mc"],
+            "`paper-robustness-mc` is a campaign preset, not a scenario: run it with `mmauv campaign paper-robustness-mc`",
+        ),
+        (
+            &["compare", "paper-robustness-mc"],
+            "`paper-robustness-mc` is a campaign preset, not a scenario",
+        ),
+        (
+            &["compare", "paper-nominal", "--campaign", "paper-nominal"],
+            "`paper-nominal` is a scenario preset, not a campaign",
+        ),
+        (
+            &["tune", "paper-nominal"],
+            "`paper-nominal` is a scenario preset, not a tune file: run it with `mmauv run paper-nominal`",
+        ),
+        (
+            &["tune", "paper-robustness-mc"],
+            "`paper-robustness-mc` is a campaign preset, not a tune file",
+        ),
+        (
+            &["run", "c.toml"],
+            "c.toml: 1 problem found:\n  c.toml:6:1: base: this is a campaign (it has `base`), not a scenario: run it with `mmauv campaign c.toml`",
+        ),
+        (
+            &["run", "my c.toml"],
+            "not a scenario: run it with `mmauv campaign 'my c.toml'`",
+        ),
+        (
+            &["campaign", "s.toml"],
+            "s.toml: 1 problem found:\n  s.toml:7:2: simulation: this is a scenario (it has [simulation]), not a campaign: run it with `mmauv run s.toml`, or name it as a campaign's `base`",
+        ),
+        (
+            &["tune", "c.toml"],
+            "this is a campaign (it has `base`), not a tune file: run it with `mmauv campaign c.toml`",
+        ),
+        (
+            &["run", "t.toml"],
+            "this is a tune file (it has [[gain]]), not a scenario: run it with `mmauv tune t.toml`",
+        ),
+        (
+            &["compare", "paper-nominal", "--controller", "t.toml"],
+            "this is a tune file (it has [[gain]]), not a compare file: run it with `mmauv tune t.toml`",
+        ),
+        (
+            &["campaign", "k.toml"],
+            "this is a compare file (it has [[controller]]), not a campaign: run it with `mmauv compare SCENARIO --controller k.toml`",
+        ),
+    ];
+    for (args, expected) in cases {
+        let mut all = args.to_vec();
+        all.extend(["--out", "o"]);
+        let out = mmauv(&all, dir.path());
+        let err = text(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+        assert!(
+            err.contains(expected),
+            "{args:?}: `{err}` lacks `{expected}`"
+        );
+        assert!(!err.contains("did you mean"), "{args:?}: {err}");
+        assert!(!err.contains("unknown key"), "{args:?}: {err}");
+        assert!(!dir.path().join("o").exists(), "{args:?}");
+    }
+}
+
 /// Small things a newcomer meets first: a misspelt preset gets a suggestion; `check` checks a
 /// campaign file without running it, all its problems at once; counts print as whole numbers
 /// and times as the decimals they are; a tied `keys` entry shows every key in runs.csv.
