@@ -54,7 +54,7 @@ fn run(
         let done = errors::guarded(|| {
             let sim = mmauv::sim::Simulation::new(&s)?;
             let mut rec = (TimeSeries::default(), Metrics::new(&s));
-            let outcome = watch::run_until(sim, &mut rec, || signals.raised());
+            let outcome = sim.run_until(&mut rec, || signals.raised());
             Ok::<_, mmauv::sim::SetupError>(
                 outcome.map(|outcome| Finished::new(&s, rec.0, &rec.1, outcome)),
             )

@@ -53,7 +53,7 @@ impl Driver {
         stop: impl FnMut() -> bool,
     ) -> Option<Outcome> {
         match self {
-            Driver::Controller => watch::run_until(sim, recorder, stop),
+            Driver::Controller => sim.run_until(recorder, stop),
             Driver::Steps(entries) => replay(sim, recorder, entries, stop),
         }
     }

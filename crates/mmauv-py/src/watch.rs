@@ -7,7 +7,6 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc;
 use std::time::{Duration, Instant};
 
-use mmauv::sim::{Outcome, Recorder, Simulation};
 use pyo3::exceptions::PyRuntimeError;
 use pyo3::prelude::*;
 
@@ -97,25 +96,4 @@ impl Signals {
     pub fn caught(self) -> Option<PyErr> {
         self.caught
     }
-}
-
-/// [`Simulation::run`] that gives up when `stop` says so, asked once per control sample:
-/// `None` then. Otherwise the same loop, so the same records bit for bit.
-pub fn run_until<R: Recorder + ?Sized>(
-    mut sim: Simulation,
-    recorder: &mut R,
-    mut stop: impl FnMut() -> bool,
-) -> Option<Outcome> {
-    sim.start(recorder);
-    loop {
-        if stop() {
-            return None;
-        }
-        let command = sim.command();
-        sim.record(&command, true, recorder);
-        if sim.finished() || sim.advance(&command).is_err() {
-            break;
-        }
-    }
-    Some(sim.outcome())
 }

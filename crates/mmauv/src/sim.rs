@@ -627,16 +627,41 @@ impl Simulation {
 
     /// Runs to the end (or to divergence) with the scenario's controller, feeding every sample
     /// to `recorder`.
-    pub fn run<R: Recorder + ?Sized>(mut self, recorder: &mut R) -> Outcome {
+    pub fn run<R: Recorder + ?Sized>(self, recorder: &mut R) -> Outcome {
+        let Ok(outcome) = self.drive(recorder, || None::<std::convert::Infallible>);
+        outcome
+    }
+
+    /// [`Simulation::run`] that gives up when `stop` says so, asked before each control sample
+    /// (a caller watching for Ctrl-C): `None` then. Otherwise the same loop, so the same
+    /// records bit for bit.
+    pub fn run_until<R: Recorder + ?Sized>(
+        self,
+        recorder: &mut R,
+        mut stop: impl FnMut() -> bool,
+    ) -> Option<Outcome> {
+        self.drive(recorder, || stop().then_some(())).ok()
+    }
+
+    /// The loop of [`Simulation::run`] and [`Simulation::run_until`], written once: `stop`
+    /// ends it early with its value.
+    fn drive<R: Recorder + ?Sized, E>(
+        mut self,
+        recorder: &mut R,
+        mut stop: impl FnMut() -> Option<E>,
+    ) -> Result<Outcome, E> {
         self.start(recorder);
         loop {
+            if let Some(e) = stop() {
+                return Err(e);
+            }
             let command = self.command();
             self.record(&command, true, recorder);
             if self.k >= self.periods || self.advance(&command).is_err() {
                 break;
             }
         }
-        self.outcome()
+        Ok(self.outcome())
     }
 
     /// How the run stands: its divergence, last sample, end stops and the controller's counters.

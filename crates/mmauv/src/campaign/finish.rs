@@ -78,10 +78,13 @@ pub fn merge(
     let journals: Vec<PathBuf> = dirs.iter().map(|d| d.join("runs.jsonl")).collect();
     let total = loaded.campaign.total_runs();
     let keep = |i: u64| i < total && shards_seen.contains(&(i % n));
+    // Records of this campaign's shape only: a line edited by hand, or of another campaign,
+    // is unreadable as a torn one is, and its run is missing until its shard is resumed.
+    let shape = journal::Shape::Of(&loaded.campaign);
     // Every run must be there before anything is written.
     let mut present = std::collections::HashSet::new();
     for path in &journals {
-        let skipped = journal::scan(path, |r, _| {
+        let skipped = journal::scan_as(path, shape, |r, _| {
             if keep(r.i) {
                 present.insert(r.i);
             }
@@ -120,7 +123,7 @@ pub fn merge(
     let result = (|| {
         dir.remove_all_but(&[])?;
         let merged = dir.claim("runs.jsonl")?;
-        journal::copy(&journals, &merged, keep)?;
+        journal::copy_as(&journals, &merged, shape, keep)?;
         write_identity(&loaded, &loaded.state([0, 1]), &mut dir)?;
         finish(&loaded, &mut dir, outputs)
     })();

@@ -913,3 +913,39 @@ uniform = { low = 10.0, high = 20.0 }
     campaign::run(&c, tmp.path(), &with_plots, &AtomicBool::new(false), &()).unwrap();
     assert!(!mmauv::HAS_PLOTS || tmp.path().join("histograms.png").exists());
 }
+
+/// A merge reads its shards' records with the campaign's shape: a record edited to values no
+/// run drew is unreadable, so the merge says the run is missing (writing nothing) instead of
+/// listing those values, and the shard's resume does the run again.
+#[test]
+fn a_merge_drops_a_shard_record_of_another_shape() {
+    let c = load(RANDOM);
+    let tmp = tempfile::tempdir().unwrap();
+    let stop = AtomicBool::new(false);
+    let whole = tmp.path().join("whole");
+    campaign::run(&c, &whole, &opts(2, [0, 1]), &stop, &()).unwrap();
+    let shards: Vec<_> = (0..2)
+        .map(|i| tmp.path().join(format!("shard-{i}")))
+        .collect();
+    for (i, dir) in shards.iter().enumerate() {
+        campaign::run(&c, dir, &opts(1, [i as u64, 2]), &stop, &()).unwrap();
+    }
+    let journal = shards[0].join("runs.jsonl");
+    let text = std::fs::read_to_string(&journal).unwrap();
+    let mut lines: Vec<String> = text.lines().map(str::to_string).collect();
+    let mut r: serde_json::Value = serde_json::from_str(&lines[0]).unwrap();
+    r["values"][0] = serde_json::json!(0.0123);
+    lines[0] = serde_json::to_string(&r).unwrap();
+    std::fs::write(&journal, lines.join("\n") + "\n").unwrap();
+    let out = tmp.path().join("merged");
+    let err = campaign::merge(&shards, &out, &NONE, false, &()).unwrap_err();
+    assert!(err.to_string().contains("23 of the 24 runs"), "{err}");
+    assert!(!out.exists());
+    let resume = Options {
+        resume: true,
+        ..opts(1, [0, 2])
+    };
+    campaign::run(&c, &shards[0], &resume, &stop, &()).unwrap();
+    campaign::merge(&shards, &out, &NONE, false, &()).unwrap();
+    assert!(read(&out, "runs.csv") == read(&whole, "runs.csv"));
+}
