@@ -909,6 +909,10 @@ fn the_wrong_kind_of_preset_or_file_is_named() {
         );
         assert!(!err.contains("did you mean"), "{args:?}: {err}");
         assert!(!err.contains("unknown key"), "{args:?}: {err}");
+        assert!(
+            !err.contains("No such file"),
+            "{args:?}: a preset is no missing file: {err}"
+        );
         assert!(!dir.path().join("o").exists(), "{args:?}");
     }
 }

@@ -133,7 +133,7 @@ impl Campaign {
 #[derive(Debug, thiserror::Error)]
 pub enum CampaignError {
     /// Not readable.
-    #[error("cannot read campaign `{}`: {source}{} (campaign presets: {})", path.display(), scenario::load::preset_hint(path), super::PRESETS.iter().map(|p| p.name).collect::<Vec<_>>().join(", "))]
+    #[error("{}", scenario::load::unreadable("campaign", path, source, &super::PRESETS.iter().map(|p| p.name).collect::<Vec<_>>()))]
     Io {
         /// The path.
         path: PathBuf,

@@ -84,7 +84,7 @@ impl Override {
 #[derive(Debug, thiserror::Error)]
 pub enum ScenarioError {
     /// Neither a preset nor a readable file.
-    #[error("cannot read scenario `{}`: {source}{} (presets: {})", path.display(), preset_hint(path), presets::names().join(", "))]
+    #[error("{}", unreadable("scenario", path, source, &presets::names()))]
     Io {
         /// The path tried.
         path: PathBuf,
@@ -130,6 +130,28 @@ pub fn preset_hint(path: &Path) -> String {
     reader::suggestion(&given, &names)
         .map(|s| format!("; did you mean the preset `{s}`?"))
         .unwrap_or_default()
+}
+
+/// The message for `path`, to be a `what` (`scenario` or `campaign`), that could not be read:
+/// that it is a preset of the other kind, when it names one and no file; else the error with
+/// [`preset_hint`] and the presets of the kind wanted.
+pub fn unreadable(what: &str, path: &Path, source: &std::io::Error, presets: &[&str]) -> String {
+    let given = path.to_string_lossy();
+    let wanted = if what == "campaign" {
+        InputKind::Campaign
+    } else {
+        InputKind::Scenario
+    };
+    match preset_kind(&given) {
+        Some(kind) if kind != wanted && !path.exists() => wrong_preset(&given, wanted),
+        _ => format!(
+            "cannot read {what} `{}`: {source}{} ({}presets: {})",
+            path.display(),
+            preset_hint(path),
+            if what == "campaign" { "campaign " } else { "" },
+            presets.join(", ")
+        ),
+    }
 }
 
 /// The kinds of TOML input mmauv reads, each by its own command.
