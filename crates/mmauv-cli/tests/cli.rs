@@ -699,6 +699,50 @@ fn a_closed_stdout_is_not_a_crash() {
     assert!(dir.path().join("o/summary.json").exists());
 }
 
+/// Starts the campaign `args` in `dir`, interrupts it with SIGINT once its folder `out` holds
+/// some runs, checks exit code 130 and returns the resume command it printed.
+fn interrupted_hint(dir: &Path, args: &[&str], out: &str) -> String {
+    let child = Command::new(env!("CARGO_BIN_EXE_mmauv"))
+        .args(args)
+        .current_dir(dir)
+        .env_remove("RUST_BACKTRACE")
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let journal = dir.join(out).join("runs.jsonl");
+    let started = std::time::Instant::now();
+    while std::fs::read(&journal).map_or(0, |b| b.len()) < 5000 {
+        assert!(started.elapsed().as_secs() < 60);
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    let out = child.wait_with_output().unwrap();
+    assert_eq!(out.status.code(), Some(130));
+    let err = text(&out.stderr);
+    err.lines()
+        .find_map(|l| l.split_once("Continue with: ").map(|(_, c)| c.to_string()))
+        .unwrap_or_else(|| panic!("no resume command in {err}"))
+}
+
+/// Runs the resume command `hint` in a POSIX shell as it is (with this build's binary), which
+/// must finish the campaign.
+fn resume_in_shell(dir: &Path, hint: &str) {
+    let resumed = Command::new("sh")
+        .args([
+            "-c",
+            &hint.replacen("mmauv", env!("CARGO_BIN_EXE_mmauv"), 1),
+        ])
+        .current_dir(dir)
+        .env_remove("RUST_BACKTRACE")
+        .output()
+        .unwrap();
+    assert!(resumed.status.success(), "{}", text(&resumed.stderr));
+}
+
 /// The resume command printed after Ctrl-C keeps every option the campaign was started with
 /// (shard, --set, threads, --no-plots), and pasted into a shell it finishes the campaign.
 #[test]
@@ -719,31 +763,7 @@ fn the_resume_hint_after_ctrl_c_is_the_whole_command() {
         "trajectory.x0=0.2",
         "--no-plots",
     ];
-    let child = Command::new(env!("CARGO_BIN_EXE_mmauv"))
-        .args(args)
-        .current_dir(dir.path())
-        .env_remove("RUST_BACKTRACE")
-        .stdout(std::process::Stdio::null())
-        .stderr(std::process::Stdio::piped())
-        .spawn()
-        .unwrap();
-    let journal = dir.path().join("out/cli-mc-shard1of2/runs.jsonl");
-    let started = std::time::Instant::now();
-    while std::fs::read(&journal).map_or(0, |b| b.len()) < 5000 {
-        assert!(started.elapsed().as_secs() < 60);
-        std::thread::sleep(std::time::Duration::from_millis(5));
-    }
-    Command::new("kill")
-        .args(["-INT", &child.id().to_string()])
-        .status()
-        .unwrap();
-    let out = child.wait_with_output().unwrap();
-    assert_eq!(out.status.code(), Some(130));
-    let err = text(&out.stderr);
-    let hint = err
-        .lines()
-        .find_map(|l| l.split_once("Continue with: ").map(|(_, c)| c.to_string()))
-        .unwrap_or_else(|| panic!("no resume command in {err}"));
+    let hint = interrupted_hint(dir.path(), &args, "out/cli-mc-shard1of2");
     for part in [
         "--shard 1/2",
         "--threads 1",
@@ -755,14 +775,7 @@ fn the_resume_hint_after_ctrl_c_is_the_whole_command() {
     ] {
         assert!(hint.contains(part), "`{hint}` lacks `{part}`");
     }
-    let bin = env!("CARGO_BIN_EXE_mmauv");
-    let resumed = Command::new("sh")
-        .args(["-c", &hint.replacen("mmauv", bin, 1)])
-        .current_dir(dir.path())
-        .env_remove("RUST_BACKTRACE")
-        .output()
-        .unwrap();
-    assert!(resumed.status.success(), "{}", text(&resumed.stderr));
+    resume_in_shell(dir.path(), &hint);
 }
 
 /// A campaign named after `--` (here a file whose name starts with a dash, and needs quoting):
@@ -782,43 +795,12 @@ fn the_resume_hint_after_ctrl_c_works_after_a_double_dash() {
         "--",
         "-my campaign.toml",
     ];
-    let child = Command::new(env!("CARGO_BIN_EXE_mmauv"))
-        .args(args)
-        .current_dir(dir.path())
-        .env_remove("RUST_BACKTRACE")
-        .stdout(std::process::Stdio::null())
-        .stderr(std::process::Stdio::piped())
-        .spawn()
-        .unwrap();
-    let journal = dir.path().join("out/cli-mc/runs.jsonl");
-    let started = std::time::Instant::now();
-    while std::fs::read(&journal).map_or(0, |b| b.len()) < 5000 {
-        assert!(started.elapsed().as_secs() < 60);
-        std::thread::sleep(std::time::Duration::from_millis(5));
-    }
-    Command::new("kill")
-        .args(["-INT", &child.id().to_string()])
-        .status()
-        .unwrap();
-    let out = child.wait_with_output().unwrap();
-    assert_eq!(out.status.code(), Some(130));
-    let err = text(&out.stderr);
-    let hint = err
-        .lines()
-        .find_map(|l| l.split_once("Continue with: ").map(|(_, c)| c.to_string()))
-        .unwrap_or_else(|| panic!("no resume command in {err}"));
+    let hint = interrupted_hint(dir.path(), &args, "out/cli-mc");
     assert_eq!(
         hint,
         "mmauv campaign --threads 1 --no-plots --no-report --out out/cli-mc --resume -- '-my campaign.toml'"
     );
-    let bin = env!("CARGO_BIN_EXE_mmauv");
-    let resumed = Command::new("sh")
-        .args(["-c", &hint.replacen("mmauv", bin, 1)])
-        .current_dir(dir.path())
-        .env_remove("RUST_BACKTRACE")
-        .output()
-        .unwrap();
-    assert!(resumed.status.success(), "{}", text(&resumed.stderr));
+    resume_in_shell(dir.path(), &hint);
     assert!(dir.path().join("out/cli-mc/aggregate.json").exists());
 }
 
