@@ -447,18 +447,6 @@ impl OutputDir {
         write_atomic(&path, |f| f.write_all(text.as_bytes())).map_err(at(&path))
     }
 
-    /// Fails when any of `names` is taken by a file mmauv did not write (with `force`), so that
-    /// nothing is started that could not be finished.
-    pub fn check_free(&self, names: &[&str]) -> Result<(), DirError> {
-        match names.iter().find(|n| self.foreign.contains(**n)) {
-            Some(name) => Err(DirError::Collision {
-                path: self.path.clone(),
-                name: name.to_string(),
-            }),
-            None => Ok(()),
-        }
-    }
-
     /// Claims `name` for mmauv: recorded in the manifest before it is written, so that the
     /// folder never holds a file of mmauv's the manifest does not list. Fails on a foreign file
     /// of that name.
