@@ -52,6 +52,33 @@ fn load_error(text: &str) -> String {
         .to_string()
 }
 
+/// Writes `journal` as the interrupted folder `cut`'s, resumes it, and checks that it finishes
+/// as the uninterrupted `whole` did, with a clean journal of all 24 runs (`what` names the
+/// case).
+fn resumes_to_the_whole(
+    c: &campaign::Loaded,
+    whole: &Path,
+    cut: &Path,
+    journal: &[u8],
+    what: &str,
+) {
+    std::fs::write(cut.join("runs.jsonl"), journal).unwrap();
+    let resume = Options {
+        resume: true,
+        ..opts(2, [0, 1])
+    };
+    campaign::run(c, cut, &resume, &AtomicBool::new(false), &()).unwrap();
+    for f in OUTPUTS {
+        assert!(read(whole, f) == read(cut, f), "{what}: {f} differs");
+    }
+    let (records, skipped) = campaign::journal::read(&cut.join("runs.jsonl")).unwrap();
+    assert_eq!(
+        (records.len(), skipped),
+        (24, 0),
+        "{what}: the journal is clean after resuming"
+    );
+}
+
 fn opts(threads: usize, shard: [u64; 2]) -> Options {
     Options {
         threads: Some(threads),
@@ -484,10 +511,6 @@ fn a_record_of_the_wrong_shape_is_dropped_and_its_run_done_again() {
         }),
         ("an index of no run", |r| r["i"] = json!(24)),
     ];
-    let resume = Options {
-        resume: true,
-        ..opts(2, [0, 1])
-    };
     for (what, forge) in forgeries {
         let cut = tmp.path().join(what.replace(' ', "-"));
         campaign::run(&c, &cut, &opts(1, [0, 1]), &AtomicBool::new(true), &()).unwrap();
@@ -502,17 +525,7 @@ fn a_record_of_the_wrong_shape_is_dropped_and_its_run_done_again() {
             }
             text.push('\n');
         }
-        std::fs::write(cut.join("runs.jsonl"), &text).unwrap();
-        campaign::run(&c, &cut, &resume, &AtomicBool::new(false), &()).unwrap();
-        for f in OUTPUTS {
-            assert!(read(&whole, f) == read(&cut, f), "{what}: {f} differs");
-        }
-        let (records, skipped) = campaign::journal::read(&cut.join("runs.jsonl")).unwrap();
-        assert_eq!(
-            (records.len(), skipped),
-            (24, 0),
-            "{what}: the forged line is gone after resuming"
-        );
+        resumes_to_the_whole(&c, &whole, &cut, text.as_bytes(), what);
     }
 }
 
@@ -609,24 +622,10 @@ fn every_ending_of_a_journal_resumes_to_the_same_result() {
             [head(9), lines[3].to_vec(), b"\n".to_vec()].concat(),
         ),
     ];
-    let resume = Options {
-        resume: true,
-        ..opts(2, [0, 1])
-    };
     for (what, bytes) in endings {
         let cut = tmp.path().join(what.replace(' ', "-"));
         campaign::run(&c, &cut, &opts(1, [0, 1]), &AtomicBool::new(true), &()).unwrap();
-        std::fs::write(cut.join("runs.jsonl"), &bytes).unwrap();
-        campaign::run(&c, &cut, &resume, &AtomicBool::new(false), &()).unwrap();
-        for f in OUTPUTS {
-            assert!(read(&whole, f) == read(&cut, f), "{what}: {f} differs");
-        }
-        let (records, skipped) = campaign::journal::read(&cut.join("runs.jsonl")).unwrap();
-        assert_eq!(
-            (records.len(), skipped),
-            (24, 0),
-            "{what}: the journal is clean after resuming"
-        );
+        resumes_to_the_whole(&c, &whole, &cut, &bytes, what);
     }
 }
 
