@@ -52,22 +52,25 @@ key = "controller.model_error.m11"
 uniform = { low = -0.05, high = 0.05 }
 "#;
 
+/// `CAMPAIGN` (as `c.toml`) resumed into `c`, one thread: long enough to be caught writing it.
+const RESUME_C: [&str; 8] = [
+    "campaign",
+    "c.toml",
+    "--out",
+    "c",
+    "--no-plots",
+    "--resume",
+    "--threads",
+    "1",
+];
+
 /// Two `mmauv campaign --resume` on one folder at once: the second is refused at once with the
 /// first's PID and what to do, and the first's result is the uninterrupted one.
 #[test]
 fn a_second_campaign_on_a_folder_in_use_is_refused_with_the_holders_pid() {
     let dir = tempfile::tempdir().unwrap();
     std::fs::write(dir.path().join("c.toml"), CAMPAIGN).unwrap();
-    let args = [
-        "campaign",
-        "c.toml",
-        "--out",
-        "c",
-        "--no-plots",
-        "--resume",
-        "--threads",
-        "1",
-    ];
+    let args = RESUME_C;
     let mut first = spawn(&args, dir.path());
     wait_for_lock(&first, &dir.path().join("c"));
     let second = mmauv(&args, dir.path());
@@ -145,16 +148,7 @@ fn a_lock_file_deleted_by_hand_lets_no_second_writer_in() {
     assert!(text(&second.stderr).contains("in use by another mmauv"));
 
     std::fs::write(dir.path().join("c.toml"), CAMPAIGN).unwrap();
-    let args = [
-        "campaign",
-        "c.toml",
-        "--out",
-        "c",
-        "--no-plots",
-        "--resume",
-        "--threads",
-        "1",
-    ];
+    let args = RESUME_C;
     let mut campaign = spawn(&args, dir.path());
     wait_for_lock(&campaign, &dir.path().join("c"));
     std::fs::remove_file(dir.path().join("c/.mmauv.lock")).unwrap();

@@ -260,18 +260,20 @@ fn random_disturbances_are_reproducible_and_independent_of_the_step() {
     );
 }
 
+/// A run's outputs but its plots.
+const NO_PLOTS: mmauv::RunOptions = mmauv::RunOptions {
+    outputs: mmauv::Outputs {
+        plots: false,
+        report: true,
+    },
+    force: false,
+};
+
 /// A loop driven from outside (record, then advance, with commands from elsewhere) writes the
 /// same files as `run_to_dir` when its commands are the controller's; with other commands the
 /// files differ and say so (NaN signals, no offset).
 #[test]
 fn run_to_dir_with_an_outside_driver_writes_what_run_to_dir_writes() {
-    const NO_PLOTS: mmauv::RunOptions = mmauv::RunOptions {
-        outputs: mmauv::Outputs {
-            plots: false,
-            report: true,
-        },
-        force: false,
-    };
     let s = scenario("paper-nominal", &["simulation.duration=50"]);
     let dir = tempfile::tempdir().unwrap();
     let (a, b, c) = (
@@ -325,13 +327,6 @@ fn run_to_dir_with_an_outside_driver_writes_what_run_to_dir_writes() {
 /// removed before the run began, as always).
 #[test]
 fn run_to_dir_until_a_driver_that_gives_up_writes_nothing_of_the_run() {
-    const NO_PLOTS: mmauv::RunOptions = mmauv::RunOptions {
-        outputs: mmauv::Outputs {
-            plots: false,
-            report: true,
-        },
-        force: false,
-    };
     let s = scenario("paper-nominal", &["simulation.duration=50"]);
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("o");
