@@ -693,22 +693,14 @@ fn resume_line(args: &[String], dir: &std::path::Path) -> String {
         options.push("--resume".into());
     }
     std::iter::once("mmauv".to_string())
-        .chain(options.iter().chain(rest).map(|a| shell_quote(a)))
+        .chain(
+            options
+                .iter()
+                .chain(rest)
+                .map(|a| scenario::load::shell_quote(a)),
+        )
         .collect::<Vec<_>>()
         .join(" ")
-}
-
-/// `word` as one word for a POSIX shell: unchanged when it is safe, else in single quotes.
-fn shell_quote(word: &str) -> String {
-    let safe = !word.is_empty()
-        && word
-            .chars()
-            .all(|c| c.is_ascii_alphanumeric() || "-_./=:,+@%".contains(c));
-    if safe {
-        word.to_string()
-    } else {
-        format!("'{}'", word.replace('\'', "'\\''"))
-    }
 }
 
 fn merge(
@@ -908,10 +900,7 @@ fn compare_entries(
     let mut out = Vec::new();
     for spec in specs {
         if spec.ends_with(".toml") && !spec.trim_start().starts_with('{') {
-            let path = std::path::Path::new(spec);
-            scenario::check_file_kind(path, scenario::InputKind::Compare)
-                .map_err(Failure::input)?;
-            out.extend(compare::read_file(path).map_err(Failure::input)?);
+            out.extend(compare::read_file(std::path::Path::new(spec)).map_err(Failure::input)?);
         } else {
             out.push(Entry::parse(spec).map_err(Failure::input)?);
         }
@@ -1138,7 +1127,6 @@ fn tune(
 ) -> Result<u8, Failure> {
     let mmauv::Outputs { plots, report } = outputs;
     campaign::check_threads(threads).map_err(Failure::input)?;
-    scenario::check_file_kind(file, scenario::InputKind::Tune).map_err(Failure::input)?;
     let spec = mmauv::tune::load(file).map_err(Failure::input)?;
     let dir = out.unwrap_or_else(|| PathBuf::from("out").join(&spec.name));
     errln!(

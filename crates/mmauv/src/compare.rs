@@ -228,6 +228,8 @@ fn split_top_level(text: &str) -> Vec<&str> {
 /// Reads a compare file: `[[controller]]` tables, each a full `[controller]` table with a
 /// `label`, and an optional `description`.
 pub fn read_file(path: &Path) -> Result<Vec<Entry>, CompareError> {
+    // A preset's name, or a file of another kind, is named as such.
+    scenario::check_file_kind(path, scenario::InputKind::Compare).map_err(CompareError::Input)?;
     let origin = path.display().to_string();
     let text = scenario::read_input_file(path)
         .map_err(|e| CompareError::Input(format!("cannot read compare file `{origin}`: {e}")))?;

@@ -203,6 +203,8 @@ fn problems(origin: &str, text: &str, d: Diagnostics) -> TuneError {
 
 /// Loads a tune file.
 pub fn load(path: &Path) -> Result<TuneSpec, TuneError> {
+    // A preset's name, or a file of another kind, is named as such.
+    scenario::check_file_kind(path, scenario::InputKind::Tune).map_err(TuneError::Input)?;
     let origin = path.display().to_string();
     let text = scenario::read_input_file(path)
         .map_err(|e| TuneError::Input(format!("cannot read tune file `{origin}`: {e}")))?;

@@ -109,21 +109,12 @@ pub enum ScenarioError {
     },
 }
 
-/// What to say when `path`, neither a preset of the kind wanted nor a file, was to be a scenario
-/// or a campaign: that it is a preset of the other kind (a scenario loads every scenario
-/// preset, a campaign every campaign preset, so an exact name here is of the other kind), or
-/// `; did you mean the preset `P`?` when it looks like a misspelt preset `P`.
+/// `; did you mean the preset `P`?` when `path` is not a file and looks like a misspelt preset
+/// `P` (a preset of the other kind, named exactly, is [`unreadable`]'s to say).
 pub fn preset_hint(path: &Path) -> String {
     let given = path.to_string_lossy();
     if path.exists() {
         return String::new();
-    }
-    match preset_kind(&given) {
-        Some(InputKind::Scenario) => {
-            return format!("; {}", wrong_preset(&given, InputKind::Campaign));
-        }
-        Some(_) => return format!("; {}", wrong_preset(&given, InputKind::Scenario)),
-        None => {}
     }
     let mut names = presets::names();
     names.extend(crate::campaign::PRESETS.iter().map(|p| p.name));
@@ -216,21 +207,27 @@ impl InputKind {
 
     /// The command that takes the file `file` of this kind, `file` quoted for a POSIX shell.
     fn command(self, file: &str) -> String {
-        let safe = !file.is_empty()
-            && file
-                .chars()
-                .all(|c| c.is_ascii_alphanumeric() || "-_./=:,+@%".contains(c));
-        let file = if safe {
-            file.to_string()
-        } else {
-            format!("'{}'", file.replace('\'', "'\\''"))
-        };
+        let file = shell_quote(file);
         match self {
             InputKind::Scenario => format!("mmauv run {file}"),
             InputKind::Campaign => format!("mmauv campaign {file}"),
             InputKind::Tune => format!("mmauv tune {file}"),
             InputKind::Compare => format!("mmauv compare SCENARIO --controller {file}"),
         }
+    }
+}
+
+/// `word` as one word for a POSIX shell: unchanged when it is safe, else in single quotes (for
+/// the commands messages suggest).
+pub fn shell_quote(word: &str) -> String {
+    let safe = !word.is_empty()
+        && word
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || "-_./=:,+@%".contains(c));
+    if safe {
+        word.to_string()
+    } else {
+        format!("'{}'", word.replace('\'', "'\\''"))
     }
 }
 
