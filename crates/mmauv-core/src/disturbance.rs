@@ -7,30 +7,52 @@
 //! `mmauv` crate.
 
 use crate::State;
-use crate::math::sin;
+use crate::real::{Mask, Real};
 
 /// The environment at one instant.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct EnvSample {
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct EnvSample<R = f64> {
     /// Disturbance `tau_d = [surge N, heave N, pitch N m]` of eq. (2), in the body frame.
-    pub tau: [f64; 3],
+    pub tau: [R; 3],
     /// Water current velocity in the inertial frame `[x, y]`, m/s. Damping acts on the velocity
     /// relative to the water; zero gives the paper's model exactly.
-    pub current: [f64; 2],
+    pub current: [R; 2],
 }
 
-impl EnvSample {
+crate::soa!(EnvSample { tau, current });
+
+impl Default for EnvSample {
+    fn default() -> Self {
+        EnvSample::still([0.0; 3])
+    }
+}
+
+impl<R: Real> EnvSample<R> {
+    /// Still water and the disturbance `tau`.
+    #[inline(always)]
+    pub fn still(tau: [R; 3]) -> Self {
+        let zero = tau[0].c(0.0);
+        EnvSample {
+            tau,
+            current: [zero; 2],
+        }
+    }
+
     /// The body-frame velocity of `st` relative to the water, `(u_rel, v_rel)`, for the pitch's
     /// `(sin(theta), cos(theta))`: damping sees the relative velocity, the current being
     /// inertial. In still water this is `(u, v)`, and the current's terms are skipped.
     #[inline(always)]
-    pub fn relative_velocity(&self, st: &State, (sn, cs): (f64, f64)) -> (f64, f64) {
+    pub fn relative_velocity(&self, st: &State<R>, (sn, cs): (R, R)) -> (R, R) {
         let [cx, cy] = self.current;
-        if cx == 0.0 && cy == 0.0 {
-            (st.u, st.v)
-        } else {
-            (st.u - (cs * cx + sn * cy), st.v - (cs * cy - sn * cx))
+        let zero = cx.c(0.0);
+        let still = cx.eq(zero) & cy.eq(zero);
+        if still.all() {
+            return (st.u, st.v);
         }
+        (
+            R::select(still, st.u, st.u - (cs * cx + sn * cy)),
+            R::select(still, st.v, st.v - (cs * cy - sn * cx)),
+        )
     }
 }
 
@@ -50,34 +72,34 @@ impl Environment for () {
 
 /// One term of a disturbance channel.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub enum DisturbanceTerm {
+pub enum DisturbanceTerm<R = f64> {
     /// A constant `value`.
     Constant {
         /// N (surge, heave) or N m (pitch).
-        value: f64,
+        value: R,
     },
     /// `amplitude * sin(omega t + phase)`.
     Sine {
         /// N (surge, heave) or N m (pitch).
-        amplitude: f64,
+        amplitude: R,
         /// Angular frequency, rad/s.
-        omega: f64,
+        omega: R,
         /// Phase, rad.
-        phase: f64,
+        phase: R,
     },
 }
 
-impl DisturbanceTerm {
+impl<R: Real> DisturbanceTerm<R> {
     /// The term's value at time `t`.
-    #[inline]
-    pub fn value(&self, t: f64) -> f64 {
+    #[inline(always)]
+    pub fn value(&self, t: R) -> R {
         match *self {
             DisturbanceTerm::Constant { value } => value,
             DisturbanceTerm::Sine {
                 amplitude,
                 omega,
                 phase,
-            } => amplitude * sin(omega * t + phase),
+            } => amplitude * (omega * t + phase).sin(),
         }
     }
 }
@@ -115,6 +137,7 @@ impl Environment for Disturbance<'_> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::math::sin;
 
     #[test]
     fn channels_sum_their_terms() {

@@ -60,18 +60,22 @@ pub mod disturbance;
 mod math;
 pub mod params;
 pub mod plant;
+pub mod real;
 pub mod reference;
 pub mod rk4;
 pub mod state;
 
 pub use control::{
-    Backstepping, BacksteppingGains, Command, Controller, Lqr, Offset, OpenLoop, PathErrors, Pid,
-    PidGains, PointMassServo, ServoGains, ServoLaw, Signal, saturate,
+    Backstepping, BacksteppingGains, BacksteppingLaw, Command, Controller, Lqr, Offset, OpenLoop,
+    PathErrors, Pid, PidGains, PointMassServo, ServoGains, ServoLaw, Signal, TrackingSignals,
+    saturate,
 };
 pub use disturbance::{Disturbance, DisturbanceTerm, EnvSample, Environment};
 pub use params::{Model, ModelError, ModelParams, MovingMassParams, ThrusterLimits, VehicleParams};
 pub use plant::{
-    Dynamics, EndStops, PaperModel, Plant, PlantInput, RigidBody, SlotContact, StepReport,
+    Dynamics, DynamicsIn, EndStops, PaperModel, Plant, PlantInput, RigidBody, SlotContact,
+    StepReport, rk4_in,
 };
+pub use real::{F32, Mask, Real, Soa};
 pub use reference::{RefSample, Reference};
 pub use state::{PitchTrig, State};

@@ -6,6 +6,7 @@ pub(crate) fn sin_cos(x: f64) -> (f64, f64) {
     libm::sincos(x)
 }
 
+#[cfg(test)]
 #[inline(always)]
 pub(crate) fn sin(x: f64) -> f64 {
     libm::sin(x)

@@ -9,35 +9,50 @@
 /// Damping is `X_u u + X_uu |u| u` (`docs/model.md` §3), and likewise for heave and pitch; all
 /// coefficients are positive for a dissipative hull.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct VehicleParams {
+pub struct VehicleParams<R = f64> {
     /// Surge mass including added mass, kg (paper: 215).
-    pub m11: f64,
+    pub m11: R,
     /// Heave mass including added mass, kg (paper: 265).
-    pub m22: f64,
+    pub m22: R,
     /// Pitch inertia including added inertia, kg m^2 (paper: 80).
-    pub m33: f64,
+    pub m33: R,
     /// Linear surge damping `X_u`, kg/s (paper: 70).
-    pub x_u: f64,
+    pub x_u: R,
     /// Quadratic surge damping `X_{u|u|}`, kg/m (paper: 100).
-    pub x_uu: f64,
+    pub x_uu: R,
     /// Linear heave damping `Y_v`, kg/s (paper: 100).
-    pub y_v: f64,
+    pub y_v: R,
     /// Quadratic heave damping `Y_{v|v|}`, kg/m (paper: 200).
-    pub y_vv: f64,
+    pub y_vv: R,
     /// Linear pitch damping `N_r`, kg m^2/s (paper: 50).
-    pub n_r: f64,
+    pub n_r: R,
     /// Quadratic pitch damping `N_{r|r|}`, kg m^2 (paper: 100).
-    pub n_rr: f64,
+    pub n_rr: R,
     /// Gravitational acceleration, m/s^2 (not given by the paper; 9.81).
-    pub g: f64,
+    pub g: R,
     /// Distance of the hull's centre of gravity below its centre of buoyancy, m (paper: 0, the
     /// hull's mass spread uniformly). With `hull_mass` it gives the restoring moment
     /// `-hull_mass g bg sin(theta)` in pitch (`docs/model.md` §11).
-    pub bg: f64,
+    pub bg: R,
     /// The hull's own mass `m_h` (without the moving mass and the added mass), kg: the weight
     /// whose offset `bg` makes the restoring moment (paper: unused; 0 here by default).
-    pub hull_mass: f64,
+    pub hull_mass: R,
 }
+
+crate::soa!(VehicleParams {
+    m11,
+    m22,
+    m33,
+    x_u,
+    x_uu,
+    y_v,
+    y_vv,
+    n_r,
+    n_rr,
+    g,
+    bg,
+    hull_mass
+});
 
 impl Default for VehicleParams {
     fn default() -> Self {
@@ -60,14 +75,20 @@ impl Default for VehicleParams {
 
 /// The internal point mass, its slot and its servo.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct MovingMassParams {
+pub struct MovingMassParams<R = f64> {
     /// Point mass `m`, kg (paper: 1.0).
-    pub mass: f64,
+    pub mass: R,
     /// Slot length `l`, m; the mass moves in `[-l/2, l/2]` (paper: 0.2).
-    pub slot_length: f64,
+    pub slot_length: R,
     /// Servo time constant `T` of eq. (21), s. The paper gives no value; mmauv uses 0.1 s.
-    pub lag: f64,
+    pub lag: R,
 }
+
+crate::soa!(MovingMassParams {
+    mass,
+    slot_length,
+    lag
+});
 
 impl Default for MovingMassParams {
     fn default() -> Self {
@@ -98,12 +119,26 @@ impl Default for ThrusterLimits {
 }
 
 /// Everything the equations of motion need: hull and moving mass.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct ModelParams {
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ModelParams<R = f64> {
     /// Hull parameters.
-    pub vehicle: VehicleParams,
+    pub vehicle: VehicleParams<R>,
     /// Moving mass parameters.
-    pub moving_mass: MovingMassParams,
+    pub moving_mass: MovingMassParams<R>,
+}
+
+crate::soa!(ModelParams {
+    vehicle,
+    moving_mass
+});
+
+impl Default for ModelParams {
+    fn default() -> Self {
+        ModelParams {
+            vehicle: VehicleParams::default(),
+            moving_mass: MovingMassParams::default(),
+        }
+    }
 }
 
 /// Relative errors of a controller's copy of the parameters: the controller uses
@@ -160,24 +195,37 @@ impl ModelParams {
 
 /// [`ModelParams`] with the constant quantities derived once, for the hot path.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Model {
+pub struct Model<R = f64> {
     /// The parameters this model was built from.
-    pub params: ModelParams,
-    pub(crate) inv_m11: f64,
-    pub(crate) inv_m22: f64,
-    pub(crate) inv_mass: f64,
-    pub(crate) inv_lag: f64,
+    pub params: ModelParams<R>,
+    pub(crate) inv_m11: R,
+    pub(crate) inv_m22: R,
+    pub(crate) inv_mass: R,
+    pub(crate) inv_lag: R,
     /// `m11 - m22`, the Munk moment coefficient of eq. (2).
-    pub(crate) munk: f64,
+    pub(crate) munk: R,
     /// `m g`, N.
-    pub(crate) mg: f64,
+    pub(crate) mg: R,
     /// `l / 2`, m.
-    pub(crate) half_slot: f64,
+    pub(crate) half_slot: R,
     /// `hull_mass g bg`, N m: the restoring moment is `-restoring sin(theta)`.
-    pub(crate) restoring: f64,
+    pub(crate) restoring: R,
     /// `1 / (m11 - m)`: the hull's own surge inertia in the first-principles model.
-    pub(crate) inv_m11_hull: f64,
+    pub(crate) inv_m11_hull: R,
 }
+
+crate::soa!(Model {
+    params,
+    inv_m11,
+    inv_m22,
+    inv_mass,
+    inv_lag,
+    munk,
+    mg,
+    half_slot,
+    restoring,
+    inv_m11_hull
+});
 
 impl Model {
     /// Derives the model. The parameters are taken as given; validation (positive masses and so
@@ -199,30 +247,32 @@ impl Model {
         }
     }
 
-    /// Hull parameters.
-    #[inline(always)]
-    pub fn vehicle(&self) -> &VehicleParams {
-        &self.params.vehicle
-    }
-
-    /// Point mass `m`, kg.
-    #[inline(always)]
-    pub fn mass(&self) -> f64 {
-        self.params.moving_mass.mass
-    }
-
-    /// Half the slot length, `l/2`, m.
-    #[inline(always)]
-    pub fn half_slot(&self) -> f64 {
-        self.half_slot
-    }
-
     /// The symmetric heave/pitch mass matrix `[[m22, m s], [m s, m33 + m s^2]]` that couples
     /// `v_dot` and `r_dot` through `w2` and `w3` (eqs. (2), (4); `docs/model.md` §4).
     pub fn heave_pitch_mass_matrix(&self, s: f64) -> [[f64; 2]; 2] {
         let v = self.vehicle();
         let ms = self.mass() * s;
         [[v.m22, ms], [ms, v.m33 + ms * s]]
+    }
+}
+
+impl<R: Real> Model<R> {
+    /// Hull parameters.
+    #[inline(always)]
+    pub fn vehicle(&self) -> &VehicleParams<R> {
+        &self.params.vehicle
+    }
+
+    /// Point mass `m`, kg.
+    #[inline(always)]
+    pub fn mass(&self) -> R {
+        self.params.moving_mass.mass
+    }
+
+    /// Half the slot length, `l/2`, m.
+    #[inline(always)]
+    pub fn half_slot(&self) -> R {
+        self.half_slot
     }
 
     /// Heave and pitch accelerations `(v_dot, r_dot)` of eqs. (2) and (4), the same in the
@@ -245,17 +295,17 @@ impl Model {
     #[inline(always)]
     pub fn heave_pitch_accel(
         &self,
-        st: &State,
-        (sin_theta, cos_theta): (f64, f64),
-        v_rel: f64,
-        tau_v: f64,
-        tau_r: f64,
-    ) -> (f64, f64) {
+        st: &State<R>,
+        (sin_theta, cos_theta): (R, R),
+        v_rel: R,
+        tau_v: R,
+        tau_r: R,
+    ) -> (R, R) {
         let p = self.vehicle();
         let m = self.mass();
         let (u, r, s) = (st.u, st.r, st.s);
         let ms = m * s;
-        let two_m_sdot_r = 2.0 * m * st.s_dot * r;
+        let two_m_sdot_r = m * 2.0 * st.s_dot * r;
         let rhs_v = -p.m11 * u * r - (p.y_v + p.y_vv * v_rel.abs()) * v_rel - two_m_sdot_r + tau_v;
         let tau_r = tau_r - self.restoring * sin_theta;
         let rhs_r = self.munk * u * st.v
@@ -263,7 +313,8 @@ impl Model {
             - s * (self.mg * cos_theta + m * u * r + two_m_sdot_r)
             + tau_r;
         let a22 = p.m33 + ms * s;
-        let inv_det = 1.0 / (p.m22 * a22 - ms * ms);
+        let det = p.m22 * a22 - ms * ms;
+        let inv_det = det.c(1.0) / det;
         (
             (a22 * rhs_v - ms * rhs_r) * inv_det,
             (p.m22 * rhs_r - ms * rhs_v) * inv_det,
@@ -284,12 +335,12 @@ impl Model {
     #[inline(always)]
     pub fn surge_slot_accel(
         &self,
-        st: &State,
-        sin_theta: f64,
-        u_rel: f64,
-        thrust: f64,
-        tau_u: f64,
-    ) -> (f64, f64) {
+        st: &State<R>,
+        sin_theta: R,
+        u_rel: R,
+        thrust: R,
+        tau_u: R,
+    ) -> (R, R) {
         let (r1, r2) = self.surge_slot_rhs(st, sin_theta, u_rel, thrust, tau_u);
         let u_dot = (r1 - r2) * self.inv_m11_hull;
         (u_dot, r2 * self.inv_mass - u_dot)
@@ -299,12 +350,12 @@ impl Model {
     #[inline(always)]
     pub fn surge_slot_rhs(
         &self,
-        st: &State,
-        sin_theta: f64,
-        u_rel: f64,
-        thrust: f64,
-        tau_u: f64,
-    ) -> (f64, f64) {
+        st: &State<R>,
+        sin_theta: R,
+        u_rel: R,
+        thrust: R,
+        tau_u: R,
+    ) -> (R, R) {
         let p = self.vehicle();
         let m = self.mass();
         let common = m * st.s * st.r * st.r;
@@ -316,6 +367,7 @@ impl Model {
 }
 
 use crate::State;
+use crate::real::Real;
 
 #[cfg(test)]
 mod tests {

@@ -1,16 +1,19 @@
-//! The classic fourth-order Runge-Kutta step (the paper's Simulink solver, `docs/model.md` §7).
+//! The classic fourth-order Runge-Kutta step (the paper's Simulink solver, `docs/model.md` §7),
+//! in any [`Real`]: one run, or one per SIMD lane.
+
+use crate::real::Real;
 
 /// One classic RK4 step of `x' = f(t, x)` from `(t, x)` with step `h`.
 ///
 /// Stage times are `t`, `t + h/2`, `t + h/2`, `t + h`; the result is
 /// `x + h/6 (k1 + 2 k2 + 2 k3 + k4)`. `f` is called exactly four times, in stage order.
 #[inline(always)]
-pub fn rk4<const N: usize>(
-    mut f: impl FnMut(f64, &[f64; N]) -> [f64; N],
-    t: f64,
-    x: &[f64; N],
-    h: f64,
-) -> [f64; N] {
+pub fn rk4<R: Real, const N: usize>(
+    mut f: impl FnMut(R, &[R; N]) -> [R; N],
+    t: R,
+    x: &[R; N],
+    h: R,
+) -> [R; N] {
     let k1 = f(t, x);
     rk4_from(f, t, x, h, &k1)
 }
@@ -19,28 +22,28 @@ pub fn rk4<const N: usize>(
 /// from `(t, x)` (a search over `h` computes it once). `f` is called three times, for stages 2
 /// to 4; the arithmetic is [`rk4`]'s.
 #[inline(always)]
-pub fn rk4_from<const N: usize>(
-    mut f: impl FnMut(f64, &[f64; N]) -> [f64; N],
-    t: f64,
-    x: &[f64; N],
-    h: f64,
-    k1: &[f64; N],
-) -> [f64; N] {
-    let half = 0.5 * h;
+pub fn rk4_from<R: Real, const N: usize>(
+    mut f: impl FnMut(R, &[R; N]) -> [R; N],
+    t: R,
+    x: &[R; N],
+    h: R,
+    k1: &[R; N],
+) -> [R; N] {
+    let half = h * 0.5;
     let k2 = f(t + half, &axpy(x, half, k1));
     let k3 = f(t + half, &axpy(x, half, &k2));
     let k4 = f(t + h, &axpy(x, h, &k3));
     let sixth = h / 6.0;
     let mut out = *x;
     for i in 0..N {
-        out[i] += sixth * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
+        out[i] += sixth * (k1[i] + (k2[i] + k3[i]) * 2.0 + k4[i]);
     }
     out
 }
 
 /// `x + a y`.
 #[inline(always)]
-fn axpy<const N: usize>(x: &[f64; N], a: f64, y: &[f64; N]) -> [f64; N] {
+fn axpy<R: Real, const N: usize>(x: &[R; N], a: R, y: &[R; N]) -> [R; N] {
     let mut out = *x;
     for i in 0..N {
         out[i] += a * y[i];

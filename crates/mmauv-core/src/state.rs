@@ -1,30 +1,50 @@
 //! The plant state (`docs/model.md` §4).
 
+use crate::real::Real;
+
 /// The nine states of the vehicle and its moving mass, in the paper's notation.
 ///
 /// SNAME users know `x, y, theta, u, v, r` as `x`, `-z`, `theta`, `u`, `w`, `q`: `y` here is
 /// height (gravity along `-y`), so diving means `y` decreasing.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct State {
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct State<R = f64> {
     /// Inertial horizontal position of the centre of buoyancy, m.
-    pub x: f64,
+    pub x: R,
     /// Inertial height of the centre of buoyancy, m (up is positive).
-    pub y: f64,
+    pub y: R,
     /// Pitch angle, rad, counter-clockwise positive (nose up).
-    pub theta: f64,
+    pub theta: R,
     /// Surge velocity in the body frame, m/s.
-    pub u: f64,
+    pub u: R,
     /// Heave velocity in the body frame, m/s.
-    pub v: f64,
+    pub v: R,
     /// Pitch rate, rad/s.
-    pub r: f64,
+    pub r: R,
     /// Offset of the point mass from the centre of buoyancy along the body x axis, m.
-    pub s: f64,
+    pub s: R,
     /// Velocity of the point mass along the slot, m/s.
-    pub s_dot: f64,
+    pub s_dot: R,
     /// Servo force on the point mass, the interaction force of eq. (4), N (a state through the
     /// lag of eq. (21)).
-    pub w1: f64,
+    pub w1: R,
+}
+
+crate::soa!(State {
+    x,
+    y,
+    theta,
+    u,
+    v,
+    r,
+    s,
+    s_dot,
+    w1
+});
+
+impl Default for State {
+    fn default() -> Self {
+        State::from_array([0.0; 9])
+    }
 }
 
 impl State {
@@ -32,31 +52,6 @@ impl State {
     pub const LEN: usize = 9;
     /// State names as used in files and outputs, in the order of [`State::to_array`].
     pub const NAMES: [&'static str; 9] = ["x", "y", "theta", "u", "v", "r", "s", "s_dot", "w1"];
-
-    /// The states as an array in the order of [`State::NAMES`].
-    #[inline(always)]
-    pub fn to_array(&self) -> [f64; 9] {
-        [
-            self.x, self.y, self.theta, self.u, self.v, self.r, self.s, self.s_dot, self.w1,
-        ]
-    }
-
-    /// The inverse of [`State::to_array`].
-    #[inline(always)]
-    pub fn from_array(a: [f64; 9]) -> Self {
-        let [x, y, theta, u, v, r, s, s_dot, w1] = a;
-        State {
-            x,
-            y,
-            theta,
-            u,
-            v,
-            r,
-            s,
-            s_dot,
-            w1,
-        }
-    }
 
     /// True when every state is finite.
     pub fn is_finite(&self) -> bool {
@@ -74,7 +69,46 @@ impl State {
     /// holds them for this state's `theta`).
     #[inline]
     pub fn body_error_at(&self, trig: &PitchTrig, q_d: [f64; 2]) -> [f64; 2] {
-        let (sn, cs) = trig.at(self.theta);
+        self.body_error_with(trig.at(self.theta), q_d)
+    }
+}
+
+impl<R: Real> State<R> {
+    /// The states as an array in the order of [`State::NAMES`].
+    #[inline(always)]
+    pub fn to_array(&self) -> [R; 9] {
+        [
+            self.x, self.y, self.theta, self.u, self.v, self.r, self.s, self.s_dot, self.w1,
+        ]
+    }
+
+    /// The inverse of [`State::to_array`].
+    #[inline(always)]
+    pub fn from_array(a: [R; 9]) -> Self {
+        let [x, y, theta, u, v, r, s, s_dot, w1] = a;
+        State {
+            x,
+            y,
+            theta,
+            u,
+            v,
+            r,
+            s,
+            s_dot,
+            w1,
+        }
+    }
+
+    /// `x + a k`, state by state (an RK4 stage's `x + a k`).
+    #[inline(always)]
+    pub fn axpy(&self, a: R, k: &State<R>) -> State<R> {
+        let (x, k) = (self.to_array(), k.to_array());
+        State::from_array(core::array::from_fn(|i| x[i] + a * k[i]))
+    }
+
+    /// `e_q = R^T(theta) (q - q_d)` with `(sin(theta), cos(theta))` given.
+    #[inline(always)]
+    pub fn body_error_with(&self, (sn, cs): (R, R), q_d: [R; 2]) -> [R; 2] {
         let ex = self.x - q_d[0];
         let ey = self.y - q_d[1];
         [cs * ex + sn * ey, -sn * ex + cs * ey]

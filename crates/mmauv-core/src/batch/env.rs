@@ -1,54 +1,28 @@
-//! A disturbance of constant and sine terms ([`DisturbanceTerm`]) in the lanes, in still water.
+//! A disturbance of constant and sine terms ([`DisturbanceTerm`]) for the runs of a batch, in
+//! still water, written over [`Real`]: each lane its own values, the terms of the same kinds
+//! in the same places.
 
-use super::trig;
-use fearless_simd::prelude::*;
+use crate::real::{Mask, Real};
+use crate::{DisturbanceTerm, EnvSample};
 
-use super::{F, LANES, Simd, lanes};
-use crate::DisturbanceTerm;
-
-pub use crate::batch::MAX_TERMS;
-
-/// One term of a channel in every lane: all lanes have the same kind of term there.
-#[derive(Clone, Copy, Debug)]
-enum TermLanes<S: Simd> {
-    Constant(F<S>),
-    Sine {
-        amplitude: F<S>,
-        omega: F<S>,
-        phase: F<S>,
-    },
-}
-
-impl<S: Simd> TermLanes<S> {
-    /// [`DisturbanceTerm::value`] in every lane.
-    #[inline(always)]
-    fn value(&self, t: F<S>) -> F<S> {
-        match *self {
-            TermLanes::Constant(value) => value,
-            TermLanes::Sine {
-                amplitude,
-                omega,
-                phase,
-            } => amplitude * trig::sin(omega * t + phase),
-        }
-    }
-}
+/// Most disturbance terms per channel the lanes take; a run with more stays on the scalar path.
+pub const MAX_TERMS: usize = 4;
 
 /// One disturbance channel of the runs of a batch.
 #[derive(Clone, Copy, Debug)]
-struct ChannelLanes<S: Simd> {
+struct Channel<R> {
     /// The first `len` are the channel's terms.
-    terms: [TermLanes<S>; MAX_TERMS],
+    terms: [DisturbanceTerm<R>; MAX_TERMS],
     len: usize,
     /// What a sum of no terms is (`Iterator::sum` of `f64` starts from it).
-    empty: F<S>,
+    empty: R,
 }
 
-impl<S: Simd> ChannelLanes<S> {
+impl<R: Real> Channel<R> {
     /// The channel's value: its terms summed in order, as `Iterator::sum` does, plus the sum of
     /// the (here absent) random terms, exactly as the scalar environment adds them.
     #[inline(always)]
-    fn at(&self, t: F<S>) -> F<S> {
+    fn at(&self, t: R) -> R {
         let mut sum = self.empty;
         for term in &self.terms[..self.len] {
             sum += term.value(t);
@@ -57,69 +31,105 @@ impl<S: Simd> ChannelLanes<S> {
     }
 }
 
-/// The disturbance `tau_d` of the runs of a batch, each lane with its own terms (of the same kinds in the
-/// same places), and no water current.
+/// The disturbance `tau_d` of the runs of a batch, each lane with its own terms (of the same
+/// kinds in the same places), and no water current.
 #[derive(Clone, Copy, Debug)]
-pub struct EnvLanes<S: Simd> {
-    tau: [ChannelLanes<S>; 3],
+pub struct EnvLanes<R> {
+    tau: [Channel<R>; 3],
 }
 
-impl<S: Simd> EnvLanes<S> {
-    /// The disturbance of the runs of a batch, from each run's `[surge, heave, pitch]` terms; `None` when
-    /// the runs' terms are not of the same kinds in the same places, or a channel has more than
-    /// [`MAX_TERMS`].
-    pub fn new(simd: S, runs: &[[&[DisturbanceTerm]; 3]; LANES]) -> Option<Self> {
+impl<R: Real> EnvLanes<R> {
+    /// The disturbance of the runs of a batch, lane `j` from `runs(j)`'s `[surge, heave,
+    /// pitch]` terms; `None` when the runs' terms are not of the same kinds in the same places,
+    /// or a channel has more than [`MAX_TERMS`].
+    pub fn new<'a>(cx: R::Cx, runs: impl Fn(usize) -> [&'a [DisturbanceTerm]; 3]) -> Option<Self> {
         let empty: f64 = core::iter::empty::<f64>().sum();
-        let mut tau = [ChannelLanes {
-            terms: [TermLanes::Constant(F::splat(simd, 0.0)); MAX_TERMS],
+        let mut tau = [Channel {
+            terms: [DisturbanceTerm::Constant {
+                value: R::splat(cx, 0.0),
+            }; MAX_TERMS],
             len: 0,
-            empty: F::splat(simd, empty),
+            empty: R::splat(cx, empty),
         }; 3];
         for (c, channel) in tau.iter_mut().enumerate() {
-            let n = runs[0][c].len();
-            if n > MAX_TERMS || runs.iter().any(|r| r[c].len() != n) {
+            let n = runs(0)[c].len();
+            if n > MAX_TERMS || (0..R::LANES).any(|j| runs(j)[c].len() != n) {
                 return None;
             }
             channel.len = n;
             for k in 0..n {
-                let lane = |f: &dyn Fn(&DisturbanceTerm) -> Option<f64>| -> Option<F<S>> {
-                    let mut v = [0.0; LANES];
-                    for (j, r) in runs.iter().enumerate() {
-                        v[j] = f(&r[c][k])?;
-                    }
-                    Some(lanes(simd, v))
+                let term = |j: usize| runs(j)[c][k];
+                let same = |j: usize| {
+                    core::mem::discriminant(&term(j)) == core::mem::discriminant(&term(0))
                 };
-                channel.terms[k] = match runs[0][c][k] {
-                    DisturbanceTerm::Constant { .. } => TermLanes::Constant(lane(&|t| match t {
-                        DisturbanceTerm::Constant { value } => Some(*value),
-                        _ => None,
-                    })?),
-                    DisturbanceTerm::Sine { .. } => {
-                        let sine = |g: fn(f64, f64, f64) -> f64| {
-                            lane(&move |t| match *t {
-                                DisturbanceTerm::Sine {
-                                    amplitude,
-                                    omega,
-                                    phase,
-                                } => Some(g(amplitude, omega, phase)),
-                                _ => None,
-                            })
-                        };
-                        TermLanes::Sine {
-                            amplitude: sine(|a, _, _| a)?,
-                            omega: sine(|_, w, _| w)?,
-                            phase: sine(|_, _, p| p)?,
-                        }
-                    }
+                if !(0..R::LANES).all(same) {
+                    return None;
+                }
+                let field = |f: fn(DisturbanceTerm) -> f64| R::from_fn(cx, |j| f(term(j)));
+                channel.terms[k] = match term(0) {
+                    DisturbanceTerm::Constant { .. } => DisturbanceTerm::Constant {
+                        value: field(|t| match t {
+                            DisturbanceTerm::Constant { value } => value,
+                            DisturbanceTerm::Sine { .. } => f64::NAN,
+                        }),
+                    },
+                    DisturbanceTerm::Sine { .. } => DisturbanceTerm::Sine {
+                        amplitude: field(|t| sine_part(t, 0)),
+                        omega: field(|t| sine_part(t, 1)),
+                        phase: field(|t| sine_part(t, 2)),
+                    },
                 };
             }
         }
         Some(EnvLanes { tau })
     }
 
-    /// `tau_d` of every lane at its time `t`.
+    /// `tau_d` of every lane at its time `t`, in still water.
     #[inline(always)]
-    pub fn tau(&self, t: F<S>) -> [F<S>; 3] {
-        [self.tau[0].at(t), self.tau[1].at(t), self.tau[2].at(t)]
+    pub fn sample(&self, t: R) -> EnvSample<R> {
+        EnvSample::still([self.tau[0].at(t), self.tau[1].at(t), self.tau[2].at(t)])
+    }
+
+    /// [`EnvLanes::sample`], reusing `last` when every lane's `t` is its time (the last stage of
+    /// the previous step is the first of this one for most steps: `k h + h == (k + 1) h`), and
+    /// keeping this sample in it: a sample depends on the time alone.
+    #[inline(always)]
+    pub fn sample_cached(&self, t: R, last: &mut EnvCache<R>) -> EnvSample<R> {
+        if !t.eq(last.t).all() {
+            *last = EnvCache {
+                t,
+                sample: self.sample(t),
+            };
+        }
+        last.sample
+    }
+}
+
+/// Part `i` (amplitude, omega, phase) of a sine term.
+fn sine_part(t: DisturbanceTerm, i: usize) -> f64 {
+    match t {
+        DisturbanceTerm::Sine {
+            amplitude,
+            omega,
+            phase,
+        } => [amplitude, omega, phase][i],
+        DisturbanceTerm::Constant { .. } => f64::NAN,
+    }
+}
+
+/// The disturbance of every lane at the time it was last sampled ([`EnvLanes::sample_cached`]).
+#[derive(Clone, Copy, Debug)]
+pub struct EnvCache<R> {
+    t: R,
+    sample: EnvSample<R>,
+}
+
+impl<R: Real> EnvCache<R> {
+    /// Empty: no time equals NaN.
+    pub fn new(cx: R::Cx) -> Self {
+        EnvCache {
+            t: R::splat(cx, f64::NAN),
+            sample: EnvSample::still([R::splat(cx, 0.0); 3]),
+        }
     }
 }

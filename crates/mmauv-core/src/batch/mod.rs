@@ -41,28 +41,11 @@
 //! lane's state for divergence, samples any other trajectory and records the samples lane by
 //! lane.
 
-/// Runs the test function `$f::<S>(simd)` in every instruction set [`Isa`] offers on this CPU.
+mod env;
 #[cfg(test)]
-macro_rules! on_every_isa {
-    ($f:ident) => {{
-        struct Op;
-        impl $crate::batch::OnLanes for Op {
-            type Output = ();
-            fn run<S: $crate::batch::Simd>(self, simd: S) {
-                $f(simd)
-            }
-        }
-        $crate::batch::Isa::Best.run(Op);
-        $crate::batch::Isa::Avx2.run(Op);
-        $crate::batch::Isa::Baseline.run(Op);
-    }};
-}
-#[cfg(test)]
-pub(crate) use on_every_isa;
+mod tests;
 
-/// Most disturbance terms per channel the lanes take; a run with more stays on the scalar path.
-pub const MAX_TERMS: usize = 4;
-
+pub use env::{EnvCache, EnvLanes, MAX_TERMS};
 pub use fearless_simd::Simd;
 /// The traits of `fearless_simd`'s vectors (their methods), for code on lanes elsewhere.
 pub use fearless_simd::prelude;
@@ -86,19 +69,11 @@ macro_rules! width {
             /// The bits of each lane.
             type U<S> = fearless_simd::$u<S>;
 
-            mod backstepping;
-            mod env;
-            mod lanes;
-            mod paper;
-            mod reference;
+            mod real;
             pub mod trig;
 
             pub use super::{Isa, OnLanes, Simd, prelude};
-            pub use backstepping::{BacksteppingLanes, CommandLanes};
-            pub use env::{EnvLanes, MAX_TERMS};
-            pub use lanes::*;
-            pub use paper::{EnvCache, InputLanes, PaperLanes};
-            pub use reference::PaperDiveLanes;
+            pub use real::{is_set, lanes, mask, splat};
         }
     };
 }
@@ -256,14 +231,5 @@ impl Isa {
         {
             fearless_simd::dispatch!(fearless_simd::Level::baseline(), simd => op.run(simd))
         }
-    }
-}
-
-impl crate::Backstepping {
-    /// True when [`x4::BacksteppingLanes`] (and `x8`'s) computes what this controller does: the analytic
-    /// `alpha_dot` on the paper's point-mass law.
-    pub fn runs_in_lanes(&self) -> bool {
-        self.mode == crate::control::AlphaDotMode::Analytic
-            && self.servo.law == crate::control::ServoLaw::Paper
     }
 }

@@ -19,27 +19,36 @@ use crate::control::servo::ServoContext;
 use crate::control::{
     Command, Controller, Offset, PointMassServo, ServoGains, ServoLaw, Signal, saturate,
 };
+use crate::real::Real;
 use crate::{Model, PitchTrig, RefSample, State};
 
 /// Gains of the tracking controller of Section 2 (the paper's values of Section 4 in brackets:
 /// nominal / robustness); the point-mass loop's are [`ServoGains`].
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct BacksteppingGains {
+pub struct BacksteppingGains<R = f64> {
     /// `k_e`, kg/s: position error gain of the virtual velocity `nu^d = -k_e M^-1 e_q`; larger
     /// pulls the position in faster (30 / 100; typically 1-300).
-    pub k_e: f64,
+    pub k_e: R,
     /// `k_z`, kg^2/s: damping of the velocity error `z2` (30 / 100; typically 1-300).
-    pub k_z: f64,
+    pub k_z: R,
     /// `k_s`, kg m^2/s: damping of the pitch-rate error `z3` in eq. (14) (30 / 100; typically
     /// 1-300).
-    pub k_s: f64,
+    pub k_s: R,
     /// `delta = [delta1, delta2]`, m/s: the set error vector of `z2 = z1 - delta`; `delta1` must
     /// be non-zero (`B` invertible) and negative for the loop to work ([-0.01, 0]).
-    pub delta: [f64; 2],
+    pub delta: [R; 2],
     /// Least magnitude of `A` used in eq. (14), N: a smaller `|A|` is replaced by `a_min` with
     /// its sign (`A` is about `m g` in normal operation). mmauv's default is `0.1 m g`.
-    pub a_min: f64,
+    pub a_min: R,
 }
+
+crate::soa!(BacksteppingGains {
+    k_e,
+    k_z,
+    k_s,
+    delta,
+    a_min
+});
 
 impl BacksteppingGains {
     /// The gains of the paper's nominal experiment (Figs. 2-4), with `a_min = 0.1 m g` for a
@@ -93,32 +102,57 @@ impl core::fmt::Display for GainError {
 impl std::error::Error for GainError {}
 
 /// The internal signals of the tracking controller at one sample (Sections 2 and 3).
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct TrackingSignals {
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TrackingSignals<R: Real = f64> {
     /// Body-frame tracking error `e_q = R^T (q - q_d)`, m.
-    pub e_q: [f64; 2],
+    pub e_q: [R; 2],
     /// `z2 = nu + k_e M^-1 e_q - delta`, m/s.
-    pub z2: [f64; 2],
+    pub z2: [R; 2],
     /// `z3 = r - alpha`, rad/s.
-    pub z3: f64,
+    pub z3: R,
     /// Virtual pitch rate `alpha = [0, 1] sigma`, rad/s.
-    pub alpha: f64,
+    pub alpha: R,
     /// Its time derivative as used in eq. (14), rad/s^2.
-    pub alpha_dot: f64,
+    pub alpha_dot: R,
     /// Lyapunov function `V3`.
-    pub v3: f64,
+    pub v3: R,
     /// `A = m (g cos(theta) + v_dot + u r)` as used in eq. (14), after the guard, N.
-    pub a: f64,
+    pub a: R,
     /// True when the guard on `A` acted at this sample.
-    pub a_guarded: bool,
+    pub a_guarded: R::Mask,
     /// Thrust demand `F = [1, 0] sigma` of eq. (11), before saturation, N.
-    pub f_raw: f64,
+    pub f_raw: R,
     /// Point-mass offset demand of eq. (14), before saturation, m.
-    pub s_raw: f64,
+    pub s_raw: R,
     /// Commanded offset `s_c`, saturated to the slot, m.
-    pub s_c: f64,
+    pub s_c: R,
     /// Desired servo force `w1^d` of eq. (20), N.
-    pub w1d: f64,
+    pub w1d: R,
+    /// Servo command `w1c` of the point-mass law (Section 3), N.
+    pub w1c: R,
+    /// `(sin(theta), cos(theta))` of the measured pitch.
+    pub trig: (R, R),
+}
+
+impl Default for TrackingSignals {
+    fn default() -> Self {
+        TrackingSignals {
+            e_q: [0.0; 2],
+            z2: [0.0; 2],
+            z3: 0.0,
+            alpha: 0.0,
+            alpha_dot: 0.0,
+            v3: 0.0,
+            a: 0.0,
+            a_guarded: false,
+            f_raw: 0.0,
+            s_raw: 0.0,
+            s_c: 0.0,
+            w1d: 0.0,
+            w1c: 0.0,
+            trig: (0.0, 1.0),
+        }
+    }
 }
 
 /// The signals [`Backstepping`] publishes, in the order of its `timeseries.csv` columns.
@@ -182,36 +216,47 @@ pub(super) const COUNTERS: [Signal; 1] = [Signal {
     description: "samples at which the guard on |A| >= a_min of eq. (14) acted",
 }];
 
-/// The tracking controller of Section 2 on the point-mass servo of Section 3.
+/// The tracking controller of Section 2 on the point-mass servo of Section 3: the law
+/// ([`BacksteppingLaw`]) with the signals of its last command and its counters.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Backstepping {
-    pub(crate) model: Model,
-    pub(crate) gains: BacksteppingGains,
-    pub(crate) servo: PointMassServo,
-    pub(crate) mode: AlphaDotMode,
-    /// `-1 / (m11 delta1)`: the (2, 2) entry of `B^-1`.
-    pub(crate) b_inv_22: f64,
-    /// `m11 m22`, for `z2^T M S(1) M delta`.
-    pub(crate) m11_m22: f64,
-    /// `(t, alpha)` of the previous sample, for [`AlphaDotMode::FiniteDifference`].
-    previous: Option<(f64, f64)>,
+    pub(crate) law: BacksteppingLaw,
     /// The signals of the last command.
     last: TrackingSignals,
     /// Samples at which the guard on `A` acted.
     guarded: u64,
 }
 
+/// The law of [`Backstepping`] in any [`Real`] (one run, or one per SIMD lane): its copy of the
+/// model, its gains, and what it keeps from sample to sample.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BacksteppingLaw<R = f64> {
+    pub(crate) model: Model<R>,
+    pub(crate) gains: BacksteppingGains<R>,
+    pub(crate) servo: PointMassServo<R>,
+    /// `-1 / (m11 delta1)`: the (2, 2) entry of `B^-1`.
+    pub(crate) b_inv_22: R,
+    /// `m11 m22`, for `z2^T M S(1) M delta`.
+    pub(crate) m11_m22: R,
+    /// `(t, alpha)` of the previous sample, for [`AlphaDotMode::FiniteDifference`]; `t` is NaN
+    /// before the first.
+    pub(crate) previous: [R; 2],
+    pub(crate) mode: AlphaDotMode,
+}
+
+crate::soa!(BacksteppingLaw { model, gains, servo, b_inv_22, m11_m22, previous; mode });
+
 /// Tracking errors and their frame quantities at one sample.
 #[derive(Clone, Copy, Debug)]
-struct Errors {
-    sn: f64,
-    cs: f64,
+struct Errors<R> {
+    sn: R,
+    cs: R,
     /// `e_q = R^T (q - q_d)`.
-    e_q: [f64; 2],
+    e_q: [R; 2],
     /// `gamma = R^T q_d_dot` (eq. (16)).
-    gamma: [f64; 2],
+    gamma: [R; 2],
     /// `z2 = nu + k_e M^-1 e_q - delta`.
-    z2: [f64; 2],
+    z2: [R; 2],
 }
 
 impl Backstepping {
@@ -247,13 +292,15 @@ impl Backstepping {
         }
         let p = model.vehicle();
         Ok(Backstepping {
-            model,
-            gains,
-            servo: PointMassServo::new(model, servo, ServoLaw::Paper),
-            mode,
-            b_inv_22: -1.0 / (p.m11 * gains.delta[0]),
-            m11_m22: p.m11 * p.m22,
-            previous: None,
+            law: BacksteppingLaw {
+                model,
+                gains,
+                servo: PointMassServo::new(model, servo, ServoLaw::Paper),
+                b_inv_22: -1.0 / (p.m11 * gains.delta[0]),
+                m11_m22: p.m11 * p.m22,
+                previous: [f64::NAN, 0.0],
+                mode,
+            },
             last: TrackingSignals::default(),
             guarded: 0,
         })
@@ -265,18 +312,18 @@ impl Backstepping {
     /// mass that the servo passes on to the hull (`docs/model.md` §11; the hull-acceleration
     /// part of that force, a few millimetres of tracking error, is left out).
     pub fn with_servo_law(mut self, law: ServoLaw) -> Self {
-        self.servo = PointMassServo::new(self.model, *self.servo.gains(), law);
+        self.law.servo = PointMassServo::new(self.law.model, *self.law.servo.gains(), law);
         self
     }
 
     /// The tracking gains.
     pub fn gains(&self) -> &BacksteppingGains {
-        &self.gains
+        &self.law.gains
     }
 
     /// The point-mass servo.
     pub fn servo(&self) -> &PointMassServo {
-        &self.servo
+        &self.law.servo
     }
 
     /// The internal signals of the last command.
@@ -286,14 +333,65 @@ impl Backstepping {
 
     /// The controller's model.
     pub fn model(&self) -> &Model {
-        &self.model
+        &self.law.model
     }
 
-    fn errors(&self, st: &State, trig: &PitchTrig, rf: &RefSample) -> Errors {
-        let (sn, cs) = trig.at(st.theta);
-        let ex = st.x - rf.q[0];
-        let ey = st.y - rf.q[1];
-        let e_q = [cs * ex + sn * ey, -sn * ex + cs * ey];
+    /// How it obtains `alpha_dot`.
+    pub fn mode(&self) -> AlphaDotMode {
+        self.law.mode
+    }
+
+    /// The law, with what it keeps from sample to sample (for the SIMD lanes).
+    pub fn law(&self) -> &BacksteppingLaw {
+        &self.law
+    }
+
+    /// The controller with its law's memory replaced by `law`'s (after the lanes computed it).
+    pub fn set_law(&mut self, law: BacksteppingLaw) {
+        self.law = law;
+    }
+
+    /// Counts one sample's guard on `A` (the lanes compute the law, the run keeps the count).
+    pub fn count(&mut self, a_guarded: bool) {
+        self.guarded += u64::from(a_guarded);
+    }
+
+    /// `sigma = [F, alpha]` of `docs/model.md` §6 at `state` with the interaction forces
+    /// `w = [w1, w2]` (exposed for tests of its derivative).
+    pub fn sigma(&self, state: &State, reference: &RefSample, w: [f64; 2]) -> [f64; 2] {
+        let law = &self.law;
+        law.sigma_from(
+            state,
+            &law.errors(state, state.theta.sin_cos(), reference),
+            w,
+        )
+    }
+
+    /// The command and all internal signals at one sample.
+    pub fn compute(&mut self, t: f64, st: &State, rf: &RefSample) -> Command {
+        self.compute_at(t, st, rf, &PitchTrig::of(st.theta))
+    }
+
+    /// [`Backstepping::compute`] with `sin` and `cos` of the pitch angle from `trig`
+    /// ([`Controller::command_at`]).
+    pub fn compute_at(&mut self, t: f64, st: &State, rf: &RefSample, trig: &PitchTrig) -> Command {
+        let signals = self.law.signals(t, st, rf, trig.at(st.theta));
+        self.count(signals.a_guarded);
+        self.last = signals;
+        Command {
+            thrust: signals.f_raw,
+            w1c: signals.w1c,
+            offset: Some(Offset {
+                demand: signals.s_raw,
+                s_c: signals.s_c,
+            }),
+        }
+    }
+}
+
+impl<R: Real> BacksteppingLaw<R> {
+    fn errors(&self, st: &State<R>, (sn, cs): (R, R), rf: &RefSample<R>) -> Errors<R> {
+        let e_q = st.body_error_with((sn, cs), rf.q);
         let gamma = [
             cs * rf.q_dot[0] + sn * rf.q_dot[1],
             -sn * rf.q_dot[0] + cs * rf.q_dot[1],
@@ -312,7 +410,7 @@ impl Backstepping {
         }
     }
 
-    fn sigma_from(&self, st: &State, err: &Errors, w: [f64; 2]) -> [f64; 2] {
+    fn sigma_from(&self, st: &State<R>, err: &Errors<R>, w: [R; 2]) -> [R; 2] {
         let p = self.model.vehicle();
         let g = &self.gains;
         let (inv_m11, inv_m22) = (self.model.inv_m11, self.model.inv_m22);
@@ -331,18 +429,11 @@ impl Backstepping {
         [c[0] - p.m22 * g.delta[1] * alpha, alpha]
     }
 
-    /// `sigma = [F, alpha]` of `docs/model.md` §6 at `state` with the interaction forces
-    /// `w = [w1, w2]` (exposed for tests of its derivative).
-    pub fn sigma(&self, state: &State, reference: &RefSample, w: [f64; 2]) -> [f64; 2] {
-        let trig = PitchTrig::of(state.theta);
-        self.sigma_from(state, &self.errors(state, &trig, reference), w)
-    }
-
     /// `alpha_dot`: the time derivative of `alpha = [0, 1] sigma` by the chain rule through
     /// `e_q` (eq. (6)), `theta`, `v` and the reference, with `w` held constant and `v_dot` the
     /// model's heave acceleration (`docs/model.md` §6). `alpha` depends on `v` and not on `u`, so
     /// neither `F` nor `u_dot` enters.
-    fn alpha_dot_from(&self, st: &State, err: &Errors, rf: &RefSample, v_dot: f64) -> f64 {
+    fn alpha_dot_from(&self, st: &State<R>, err: &Errors<R>, rf: &RefSample<R>, v_dot: R) -> R {
         let p = self.model.vehicle();
         let g = &self.gains;
         let inv_m22 = self.model.inv_m22;
@@ -351,37 +442,41 @@ impl Backstepping {
         // gamma_dot = -S(1) gamma r + R^T q_d_ddot.
         let gamma2_dot = -err.gamma[0] * st.r + (-err.sn * rf.q_ddot[0] + err.cs * rf.q_ddot[1]);
         // d/dt (Y_v + Y_vv |v|) v = (Y_v + 2 Y_vv |v|) v_dot.
-        let h2_dot = -(p.y_v + 2.0 * p.y_vv * st.v.abs()) * v_dot + g.k_e * (v_dot - gamma2_dot);
+        let h2_dot = -(p.y_v + p.y_vv * 2.0 * st.v.abs()) * v_dot + g.k_e * (v_dot - gamma2_dot);
         let z2_2_dot = v_dot + g.k_e * e2_dot * inv_m22;
         let c2_dot = -h2_dot - (e2_dot + g.k_z * z2_2_dot) * inv_m22;
         self.b_inv_22 * c2_dot
     }
 
-    /// The command and all internal signals at one sample.
-    pub fn compute(&mut self, t: f64, st: &State, rf: &RefSample) -> Command {
-        self.compute_at(t, st, rf, &PitchTrig::of(st.theta))
-    }
-
-    /// [`Backstepping::compute`] with `sin` and `cos` of the pitch angle from `trig`
-    /// ([`Controller::command_at`]).
-    pub fn compute_at(&mut self, t: f64, st: &State, rf: &RefSample, trig: &PitchTrig) -> Command {
+    /// The law at one sample at time `t`, from the measured state `st`, with `(sin(theta),
+    /// cos(theta))` of it in `(sn, cs)`, and the reference `rf`: the command and every internal
+    /// signal (Sections 2 and 3). Keeps `(t, alpha)` for the next sample's finite difference.
+    #[inline(always)]
+    pub fn signals(
+        &mut self,
+        t: R,
+        st: &State<R>,
+        rf: &RefSample<R>,
+        (sn, cs): (R, R),
+    ) -> TrackingSignals<R> {
         let p = *self.model.vehicle();
         let g = self.gains;
         let m = self.model.mass();
-        let err = self.errors(st, trig, rf);
+        let zero = t.c(0.0);
+        let err = self.errors(st, (sn, cs), rf);
         // Remark 3 (`docs/model.md` §6): the controller's model, without tau_d.
         let (v_dot, r_dot) = self
             .model
-            .heave_pitch_accel(st, (err.sn, err.cs), st.v, 0.0, 0.0);
+            .heave_pitch_accel(st, (err.sn, err.cs), st.v, zero, zero);
         // Eq. (4) and Section 2: w2, and A of w3 = -s A + s w2.
-        let w2 = -m * (2.0 * st.s_dot * st.r + st.s * r_dot);
+        let w2 = -m * (st.s_dot * 2.0 * st.r + st.s * r_dot);
         let a_model = m * (p.g * err.cs + v_dot + st.u * st.r);
-        let a_guarded = a_model.abs() < g.a_min;
-        let a = if a_guarded {
-            if a_model < 0.0 { -g.a_min } else { g.a_min }
-        } else {
-            a_model
-        };
+        let a_guarded = a_model.abs().lt(g.a_min);
+        let a = R::select(
+            a_guarded,
+            R::select(a_model.lt(zero), -g.a_min, g.a_min),
+            a_model,
+        );
         let w_surge = match self.servo.law() {
             ServoLaw::Paper => st.w1,
             ServoLaw::Full => st.w1 + self.model.mg * err.sn,
@@ -390,12 +485,13 @@ impl Backstepping {
         let z3 = st.r - alpha;
         let alpha_dot = match self.mode {
             AlphaDotMode::Analytic => self.alpha_dot_from(st, &err, rf, v_dot),
-            AlphaDotMode::FiniteDifference => match self.previous {
-                Some((t0, alpha0)) if t > t0 => (alpha - alpha0) / (t - t0),
-                _ => 0.0,
-            },
+            AlphaDotMode::FiniteDifference => {
+                // No previous sample: its time is NaN, and `t > NaN` is false.
+                let [t0, alpha0] = self.previous;
+                R::select(t.gt(t0), (alpha - alpha0) / (t - t0), zero)
+            }
         };
-        self.previous = Some((t, alpha));
+        self.previous = [t, alpha];
         // Eq. (14), with h1 = (m11 - m22) u v - N_r r - N_rr |r| r + w3' and w3' = s w2, and
         // z2^T M S(1) M delta = m11 m22 (delta1 z2_2 - delta2 z2_1).
         let h1 = self.model.munk * st.u * st.v - (p.n_r + p.n_rr * st.r.abs()) * st.r + st.s * w2;
@@ -412,11 +508,10 @@ impl Backstepping {
                 thrust: f_raw,
             },
         );
-        let v3 = 0.5 * (err.e_q[0] * err.e_q[0] + err.e_q[1] * err.e_q[1])
-            + 0.5 * (sq(p.m11 * err.z2[0]) + sq(p.m22 * err.z2[1]))
-            + 0.5 * p.m33 * z3 * z3;
-        self.guarded += u64::from(a_guarded);
-        self.last = TrackingSignals {
+        let v3 = (err.e_q[0] * err.e_q[0] + err.e_q[1] * err.e_q[1]) * 0.5
+            + (sq(p.m11 * err.z2[0]) + sq(p.m22 * err.z2[1])) * 0.5
+            + p.m33 * 0.5 * z3 * z3;
+        TrackingSignals {
             e_q: err.e_q,
             z2: err.z2,
             z3,
@@ -429,11 +524,8 @@ impl Backstepping {
             s_raw,
             s_c,
             w1d: servo.w1d,
-        };
-        Command {
-            thrust: f_raw,
             w1c: servo.w1c,
-            offset: Some(Offset { demand: s_raw, s_c }),
+            trig: (err.sn, err.cs),
         }
     }
 }
@@ -486,7 +578,7 @@ impl Controller for Backstepping {
 }
 
 #[inline(always)]
-fn sq(x: f64) -> f64 {
+fn sq<R: Real>(x: R) -> R {
     x * x
 }
 

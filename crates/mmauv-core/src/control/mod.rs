@@ -29,7 +29,9 @@ mod pid;
 pub mod riccati;
 pub mod servo;
 
-pub use backstepping::{AlphaDotMode, Backstepping, BacksteppingGains, GainError, TrackingSignals};
+pub use backstepping::{
+    AlphaDotMode, Backstepping, BacksteppingGains, BacksteppingLaw, GainError, TrackingSignals,
+};
 pub use lqr::{Lqr, NU as LQR_INPUTS, NX as LQR_STATES};
 pub use lqr::{
     LqrDesign, LqrWeights, Schedule as LqrSchedule, design as lqr_design, discretise, linear_model,
@@ -154,18 +156,7 @@ impl<C: Controller + ?Sized> Controller for &mut C {
     }
 }
 
-/// `sat(a)` of Remark 1: `a` clamped to `[lo, hi]`. A NaN stays NaN, so that a diverging
-/// simulation is detected rather than hidden.
-#[inline(always)]
-pub fn saturate(a: f64, lo: f64, hi: f64) -> f64 {
-    if a < lo {
-        lo
-    } else if a > hi {
-        hi
-    } else {
-        a
-    }
-}
+pub use crate::real::saturate;
 
 #[cfg(test)]
 mod tests {

@@ -33,21 +33,23 @@
 //!
 //! Any controller that commands an offset owns a [`PointMassServo`] and asks it for `w1c`.
 
-use crate::math::sin_cos;
+use crate::real::Real;
 use crate::{Model, State};
 
 /// Gains of the point-mass loop (the paper's values in brackets: nominal / robustness).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct ServoGains {
+pub struct ServoGains<R = f64> {
     /// `k_d`, 1/s: derivative gain of eq. (20) (1; typically 0.5-5).
-    pub k_d: f64,
+    pub k_d: R,
     /// `k_p`, 1/s^2: proportional gain of eq. (20) (0.8; typically 0.1-5). With `k_d`, the mass
     /// follows `s_c` as `z_s'' + k_d z_s' + k_p z_s = 0`.
-    pub k_p: f64,
+    pub k_p: R,
     /// `k_w`, 1/s: rate at which the servo force error decays, eq. (23) (10 / 15; typically
     /// 1-100).
-    pub k_w: f64,
+    pub k_w: R,
 }
+
+crate::soa!(ServoGains { k_d, k_p, k_w });
 
 impl ServoGains {
     /// The gains of the paper's nominal experiment (Figs. 2-4).
@@ -73,32 +75,44 @@ pub enum ServoLaw {
 
 /// What the servo law asks for at one sample.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct ServoCommand {
+pub struct ServoCommand<R = f64> {
     /// Desired servo force `w1d`, N.
-    pub w1d: f64,
+    pub w1d: R,
     /// Servo command `w1c` (Section 3), N.
-    pub w1c: f64,
+    pub w1c: R,
 }
 
 /// What the controller's model says at the sample, for the servo law: the pitch acceleration
 /// and, for [`ServoLaw::Full`], the thrust the controller asks for this period.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct ServoContext {
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ServoContext<R = f64> {
     /// `(sin(theta), cos(theta))` of the measured pitch.
-    pub trig: (f64, f64),
+    pub trig: (R, R),
     /// `r_dot` of the controller's model at the measured state, rad/s^2.
-    pub r_dot: f64,
+    pub r_dot: R,
     /// The controller's thrust demand for the period, N.
-    pub thrust: f64,
+    pub thrust: R,
+}
+
+impl Default for ServoContext {
+    fn default() -> Self {
+        ServoContext {
+            trig: (0.0, 0.0),
+            r_dot: 0.0,
+            thrust: 0.0,
+        }
+    }
 }
 
 /// The point-mass positioning law of Section 3, on a controller's copy of the model.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct PointMassServo {
-    pub(crate) model: Model,
-    pub(crate) gains: ServoGains,
+pub struct PointMassServo<R = f64> {
+    pub(crate) model: Model<R>,
+    pub(crate) gains: ServoGains<R>,
     pub(crate) law: ServoLaw,
 }
+
+crate::soa!(PointMassServo { model, gains; law });
 
 impl PointMassServo {
     /// The law with `gains` on the controller's `model` (its own copy of the parameters: `m`,
@@ -106,9 +120,11 @@ impl PointMassServo {
     pub fn new(model: Model, gains: ServoGains, law: ServoLaw) -> Self {
         PointMassServo { model, gains, law }
     }
+}
 
+impl<R: Real> PointMassServo<R> {
     /// The gains.
-    pub fn gains(&self) -> &ServoGains {
+    pub fn gains(&self) -> &ServoGains<R> {
         &self.gains
     }
 
@@ -120,10 +136,10 @@ impl PointMassServo {
     /// The hull's acceleration along the slot, `a_hull = u_dot - v r`, of the controller's
     /// first-principles model at `st` (no disturbance, no current).
     #[inline]
-    pub fn hull_acceleration(&self, st: &State, sin_theta: f64, thrust: f64) -> f64 {
+    pub fn hull_acceleration(&self, st: &State<R>, sin_theta: R, thrust: R) -> R {
         let (u_dot, _) = self
             .model
-            .surge_slot_accel(st, sin_theta, st.u, thrust, 0.0);
+            .surge_slot_accel(st, sin_theta, st.u, thrust, thrust.c(0.0));
         u_dot - st.v * st.r
     }
 
@@ -131,17 +147,17 @@ impl PointMassServo {
     /// derivative of eq. (20) with `s_ddot` of eq. (19) at the measured `w1`, `s_c` held
     /// (`s_c_dot = 0`) and `r_dot` of the controller's model (`docs/model.md` §5).
     #[inline]
-    pub fn w1d_dot(&self, st: &State, r_dot: f64) -> f64 {
+    pub fn w1d_dot(&self, st: &State<R>, r_dot: R) -> R {
         let g = &self.gains;
         let r2 = st.r * st.r;
         let s_ddot = st.s * r2 - st.w1 * self.model.inv_mass;
         self.model.mass()
-            * (g.k_d * s_ddot + st.s_dot * r2 + 2.0 * st.s * st.r * r_dot + g.k_p * st.s_dot)
+            * (g.k_d * s_ddot + st.s_dot * r2 + st.s * 2.0 * st.r * r_dot + g.k_p * st.s_dot)
     }
 
     /// The command for an offset `s_c` held over the sample.
     #[inline]
-    pub fn command_with(&self, st: &State, s_c: f64, cx: &ServoContext) -> ServoCommand {
+    pub fn command_with(&self, st: &State<R>, s_c: R, cx: &ServoContext<R>) -> ServoCommand<R> {
         let g = &self.gains;
         let m = self.model.mass();
         let lag = self.model.params.moving_mass.lag;
@@ -162,7 +178,7 @@ impl PointMassServo {
                         - gravity * sn),
                     m * (g.k_d * s_ddot
                         + st.s_dot * r2
-                        + 2.0 * st.s * st.r * cx.r_dot
+                        + st.s * 2.0 * st.r * cx.r_dot
                         + g.k_p * st.s_dot
                         - gravity * cs * st.r),
                 )
@@ -175,9 +191,10 @@ impl PointMassServo {
     /// The command for an offset `s_c` with the controller's thrust demand `thrust`, taking
     /// `r_dot` from the model's heave/pitch solve at `st` (no disturbance: the controller does
     /// not know it).
-    pub fn command(&self, st: &State, s_c: f64, thrust: f64) -> ServoCommand {
-        let trig = sin_cos(st.theta);
-        let (_, r_dot) = self.model.heave_pitch_accel(st, trig, st.v, 0.0, 0.0);
+    pub fn command(&self, st: &State<R>, s_c: R, thrust: R) -> ServoCommand<R> {
+        let trig = st.theta.sin_cos();
+        let zero = thrust.c(0.0);
+        let (_, r_dot) = self.model.heave_pitch_accel(st, trig, st.v, zero, zero);
         self.command_with(
             st,
             s_c,
@@ -193,6 +210,7 @@ impl PointMassServo {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::math::sin_cos;
     use crate::plant::{Dynamics, PaperModel, PlantInput, RigidBody, SlotContact};
     use crate::{EnvSample, ModelParams};
     use proptest::prelude::*;

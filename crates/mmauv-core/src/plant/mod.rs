@@ -35,17 +35,29 @@ pub use paper::PaperModel;
 pub use rigid_body::RigidBody;
 
 use crate::control::Command;
+use crate::real::Real;
 use crate::rk4::rk4_from;
 use crate::{EnvSample, Environment, PitchTrig, State, ThrusterLimits};
 
 /// The inputs held over a step (zero-order hold, `docs/model.md` §7).
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct PlantInput {
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PlantInput<R = f64> {
     /// Thrust `F` applied by the thruster, N (already within the thruster's limits; see
     /// [`Plant::apply`]).
-    pub thrust: f64,
+    pub thrust: R,
     /// Servo command `w1c` of eq. (21) as the servo receives it, N.
-    pub w1c: f64,
+    pub w1c: R,
+}
+
+crate::soa!(PlantInput { thrust, w1c });
+
+impl Default for PlantInput {
+    fn default() -> Self {
+        PlantInput {
+            thrust: 0.0,
+            w1c: 0.0,
+        }
+    }
 }
 
 /// Where the point mass is with respect to the ends of its slot.
@@ -61,6 +73,13 @@ pub enum SlotContact {
 }
 
 impl SlotContact {
+    /// `[upper, lower]`: whether the mass touches the upper and the lower end, the slot mode
+    /// as the models written over [`crate::Real`] take it.
+    #[inline(always)]
+    pub fn masks(self) -> [bool; 2] {
+        [self == SlotContact::Upper, self == SlotContact::Lower]
+    }
+
     /// `+1` at the upper end, `-1` at the lower end, `0` when free (the `at_stop` column).
     pub fn sign(self) -> f64 {
         match self {
@@ -115,6 +134,52 @@ pub trait Dynamics {
     fn impact(&self, st: &mut State, s_dot_after: f64) {
         st.s_dot = s_dot_after;
     }
+}
+
+/// A vehicle model written once over [`Real`]: its derivative for one run (`f64`, which its
+/// [`Dynamics`] calls) or for a batch of runs in SIMD lanes, each lane in its own slot mode.
+pub trait DynamicsIn<R: Real> {
+    /// [`Dynamics::derivative_with_trig`] in `R`: `trig` is `(sin(theta), cos(theta))` of `st`,
+    /// `[upper, lower]` the lanes whose mass touches that end ([`SlotContact::masks`]).
+    fn derivative_in(
+        &self,
+        st: &State<R>,
+        trig: (R, R),
+        input: &PlantInput<R>,
+        env: &EnvSample<R>,
+        slot: [R::Mask; 2],
+    ) -> State<R>;
+}
+
+/// One classic RK4 step of length `h` from `t` of `model` ([`crate::rk4`]), each lane in its
+/// slot mode `slot`, ignoring the stops: what [`Plant::step`] takes first, for one run or in
+/// lanes. `trig` is `(sin(theta), cos(theta))` of `st`; `env` samples the environment at a
+/// stage's time (three times: the middle stages share theirs).
+#[inline(always)]
+#[allow(clippy::too_many_arguments)] // the step's full context, as `Plant::step` has it
+pub fn rk4_in<R: Real>(
+    model: &impl DynamicsIn<R>,
+    st: &State<R>,
+    trig: (R, R),
+    input: &PlantInput<R>,
+    mut env: impl FnMut(R) -> EnvSample<R>,
+    slot: [R::Mask; 2],
+    t: R,
+    h: R,
+) -> State<R> {
+    let k1 = model
+        .derivative_in(st, trig, input, &env(t), slot)
+        .to_array();
+    let f = core::convert::identity(
+        #[inline(always)]
+        |ts: R, x: &[R; 9]| {
+            let x = State::from_array(*x);
+            model
+                .derivative_in(&x, x.theta.sin_cos(), input, &env(ts), slot)
+                .to_array()
+        },
+    );
+    State::from_array(rk4_from(f, t, &st.to_array(), h, &k1))
 }
 
 /// The physical ends of the slot.

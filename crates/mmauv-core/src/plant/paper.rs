@@ -2,7 +2,8 @@
 //! point mass (19) and the servo lag (21) (`docs/model.md` §2-§5).
 
 use crate::math::sin_cos;
-use crate::plant::{Dynamics, PlantInput, SlotContact};
+use crate::plant::{Dynamics, DynamicsIn, PlantInput, SlotContact};
+use crate::real::Real;
 use crate::{EnvSample, Model, State};
 
 /// The paper's model of Section 1, with the readings of `docs/model.md` §3-§4.
@@ -11,10 +12,12 @@ use crate::{EnvSample, Model, State};
 /// outward: `s_ddot = 0`, and the stop's reaction closes the force path, so that the hull feels
 /// `-m(s_ddot - s r^2) = m s r^2` in surge instead of `w1` (`docs/model.md` §10).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct PaperModel {
+pub struct PaperModel<R = f64> {
     /// The true parameters.
-    pub model: Model,
+    pub model: Model<R>,
 }
+
+crate::soa!(PaperModel { model });
 
 impl PaperModel {
     /// The model with parameters `model`.
@@ -23,27 +26,19 @@ impl PaperModel {
     }
 }
 
-impl Dynamics for PaperModel {
+impl<R: Real> DynamicsIn<R> for PaperModel<R> {
+    /// The derivative of the state, with `(sin(theta), cos(theta))` of `st` given, for each lane
+    /// in its slot mode: `upper` and `lower` are the lanes whose mass touches that end (a stop
+    /// holds it while `s r^2 - w1/m` pushes it outward).
     #[inline(always)]
-    fn derivative(
+    fn derivative_in(
         &self,
-        st: &State,
-        input: &PlantInput,
-        env: &EnvSample,
-        contact: SlotContact,
-    ) -> State {
-        self.derivative_with_trig(st, sin_cos(st.theta), input, env, contact)
-    }
-
-    #[inline(always)]
-    fn derivative_with_trig(
-        &self,
-        st: &State,
-        (sn, cs): (f64, f64),
-        input: &PlantInput,
-        env: &EnvSample,
-        contact: SlotContact,
-    ) -> State {
+        st: &State<R>,
+        (sn, cs): (R, R),
+        input: &PlantInput<R>,
+        env: &EnvSample<R>,
+        [upper, lower]: [R::Mask; 2],
+    ) -> State<R> {
         let model = &self.model;
         let p = model.vehicle();
         let m = model.mass();
@@ -52,11 +47,10 @@ impl Dynamics for PaperModel {
         // Eq. (19): s_ddot = s r^2 - w1/m, unless a stop holds the mass.
         let sr2 = st.s * st.r * st.r;
         let s_ddot_free = sr2 - st.w1 * model.inv_mass;
-        let (s_ddot, surge_interaction) = match contact {
-            SlotContact::Upper if s_ddot_free > 0.0 => (0.0, m * sr2),
-            SlotContact::Lower if s_ddot_free < 0.0 => (0.0, m * sr2),
-            _ => (s_ddot_free, st.w1),
-        };
+        let zero = sr2.c(0.0);
+        let held = (upper & s_ddot_free.gt(zero)) | (lower & s_ddot_free.lt(zero));
+        let s_ddot = R::select(held, zero, s_ddot_free);
+        let surge_interaction = R::select(held, m * sr2, st.w1);
         // Eq. (2), surge row.
         let u_dot = (p.m22 * st.v * st.r - (p.x_u + p.x_uu * u_rel.abs()) * u_rel
             + input.thrust
@@ -76,6 +70,31 @@ impl Dynamics for PaperModel {
             // Eq. (21): T w1_dot + w1 = w1c.
             w1: (input.w1c - st.w1) * model.inv_lag,
         }
+    }
+}
+
+impl Dynamics for PaperModel {
+    #[inline(always)]
+    fn derivative(
+        &self,
+        st: &State,
+        input: &PlantInput,
+        env: &EnvSample,
+        contact: SlotContact,
+    ) -> State {
+        self.derivative_with_trig(st, sin_cos(st.theta), input, env, contact)
+    }
+
+    #[inline(always)]
+    fn derivative_with_trig(
+        &self,
+        st: &State,
+        trig: (f64, f64),
+        input: &PlantInput,
+        env: &EnvSample,
+        contact: SlotContact,
+    ) -> State {
+        self.derivative_in(st, trig, input, env, contact.masks())
     }
 
     #[inline(always)]

@@ -14,14 +14,26 @@ pub use paper_dive::PaperDive;
 pub use waypoints::{Waypoints, natural_spline_second_derivatives};
 
 /// The reference at one instant, in the inertial frame.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct RefSample {
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RefSample<R = f64> {
     /// `q_d = [x_d, y_d]`, m.
-    pub q: [f64; 2],
+    pub q: [R; 2],
     /// `q_d_dot`, m/s.
-    pub q_dot: [f64; 2],
+    pub q_dot: [R; 2],
     /// `q_d_ddot`, m/s^2.
-    pub q_ddot: [f64; 2],
+    pub q_ddot: [R; 2],
+}
+
+crate::soa!(RefSample { q, q_dot, q_ddot });
+
+impl Default for RefSample {
+    fn default() -> Self {
+        RefSample {
+            q: [0.0; 2],
+            q_dot: [0.0; 2],
+            q_ddot: [0.0; 2],
+        }
+    }
 }
 
 impl RefSample {

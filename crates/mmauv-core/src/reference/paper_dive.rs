@@ -1,7 +1,7 @@
 //! The desired trajectory of Section 4.
 
 use super::{RefSample, Reference};
-use crate::math::sin_cos;
+use crate::real::{Mask, Real};
 
 /// Section 4's path in the general form of `docs/model.md` §8: a constant-speed advance in `x`
 /// with a smooth dive of depth `2 a` in `y`:
@@ -17,19 +17,19 @@ use crate::math::sin_cos;
 /// ends; the shifted cosine is continuous with zero slope at the joints (`docs/model.md` §8). Its
 /// second derivative jumps by `a omega^2` at the joints.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct PaperDive {
+pub struct PaperDive<R = f64> {
     /// `x_d(0)`, m (paper: 0.1).
-    pub x0: f64,
+    pub x0: R,
     /// `x_d_dot`, m/s (paper: 0.01).
-    pub speed: f64,
+    pub speed: R,
     /// Height before the dive, m (paper: -0.2).
-    pub y0: f64,
+    pub y0: R,
     /// Half the dive depth `a`, m (paper: 2).
-    pub amplitude: f64,
+    pub amplitude: R,
     /// Angular frequency of the dive, rad/s (paper: 0.01).
-    pub omega: f64,
+    pub omega: R,
     /// Start of the dive `t1`, s (paper: 300).
-    pub t_start: f64,
+    pub t_start: R,
 }
 
 impl Default for PaperDive {
@@ -46,22 +46,50 @@ impl Default for PaperDive {
     }
 }
 
-impl Reference for PaperDive {
-    fn sample(&self, t: f64) -> RefSample {
-        let x = [self.x0 + self.speed * t, self.speed, 0.0];
+crate::soa!(PaperDive {
+    x0,
+    speed,
+    y0,
+    amplitude,
+    omega,
+    t_start
+});
+
+impl<R: Real> PaperDive<R> {
+    /// The sample at time `t`, each lane at its own: the pieces selected per lane, `sin_cos`
+    /// computed only when a lane is in the dive (lanes outside it take an argument of the fast
+    /// path, and their values are dropped).
+    #[inline(always)]
+    pub fn sample_in(&self, t: R) -> RefSample<R> {
+        let zero = t.c(0.0);
         let tau = t - self.t_start;
-        let y = if tau <= 0.0 {
-            [self.y0, 0.0, 0.0]
-        } else if tau <= core::f64::consts::PI / self.omega {
-            let (a, w) = (self.amplitude, self.omega);
+        let before = tau.le(zero);
+        let dive = !before & tau.le(t.c(core::f64::consts::PI) / self.omega);
+        let (a, w) = (self.amplitude, self.omega);
+        let level = R::select(before, self.y0, self.y0 - a * 2.0);
+        let y = if dive.any() {
             // `libm::sincos` returns exactly `libm::sin` and `libm::cos` (the same kernels; below
             // 2^-26 `sin` returns `x`, which `k_sin` rounds to as well), with one reduction.
-            let (sn, cs) = sin_cos(w * tau);
-            [self.y0 - a * (1.0 - cs), -a * w * sn, -a * w * w * cs]
+            let (sn, cs) = R::select(dive, w * tau, t.c(0.5)).sin_cos();
+            [
+                R::select(dive, self.y0 - a * (t.c(1.0) - cs), level),
+                R::select(dive, -a * w * sn, zero),
+                R::select(dive, -a * w * w * cs, zero),
+            ]
         } else {
-            [self.y0 - 2.0 * self.amplitude, 0.0, 0.0]
+            [level, zero, zero]
         };
-        RefSample::from_axes(x, y)
+        RefSample {
+            q: [self.x0 + self.speed * t, y[0]],
+            q_dot: [self.speed, y[1]],
+            q_ddot: [zero, y[2]],
+        }
+    }
+}
+
+impl Reference for PaperDive {
+    fn sample(&self, t: f64) -> RefSample {
+        self.sample_in(t)
     }
 }
 

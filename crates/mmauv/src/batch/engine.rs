@@ -2,13 +2,15 @@
 //! [`LANES`] slots and its tick. Compiled once per width ([`crate::batch::x4`],
 //! [`crate::batch::x8`]); the design is in [`crate::batch`].
 
-use super::width::prelude::*;
-use super::width::{
-    BacksteppingLanes, CommandLanes, EnvCache, EnvLanes, F, InputLanes, LANES, M, PaperDiveLanes,
-    PaperLanes, RefLanes, Simd, StateLanes, is_set, lanes, mask, saturate, splat,
-};
+use super::width::prelude::{SimdFloat, SimdMask};
+use super::width::{F, LANES, M, Simd, is_set, lanes, mask, splat};
 use super::{MetricsLanes, SampleLanes};
-use mmauv_core::{DisturbanceTerm, Dynamics, PaperModel, Plant, PlantInput, RefSample, SlotContact};
+use mmauv_core::batch::{EnvCache, EnvLanes};
+use mmauv_core::reference::PaperDive;
+use mmauv_core::{
+    BacksteppingLaw, DisturbanceTerm, Dynamics, PaperModel, Plant, PlantInput, Real, RefSample,
+    SlotContact, Soa, State, rk4_in, saturate,
+};
 
 use crate::batch::{Counts, Lane, Worker, same_shape};
 use crate::campaign::RunRecord;
@@ -24,12 +26,16 @@ fn stamp_lanes<S: Simd>(stamps: &TimeStamps, t: F<S>) -> F<S> {
             let n = t * scale;
             let whole = n.trunc();
             let frac = n - whole;
-            let rounded = frac
-                .simd_ge(0.5)
-                .select(whole + 1.0, frac.simd_le(-0.5).select(whole - 1.0, whole));
-            n.abs()
-                .simd_lt(9.0e15)
-                .select(rounded.copysign(n) / scale, t)
+            let rounded = F::select(
+                frac.ge(frac.c(0.5)),
+                whole + 1.0,
+                F::select(frac.le(frac.c(-0.5)), whole - 1.0, whole),
+            );
+            F::select(
+                Real::abs(n).lt(n.c(9.0e15)),
+                rounded.copysign(n) / scale,
+                t,
+            )
         }
         None => t,
     }
@@ -41,18 +47,18 @@ fn stamp_lanes<S: Simd>(stamps: &TimeStamps, t: F<S>) -> F<S> {
 /// own: each run's are loaded into them when the slots are filled and stored back before the
 /// slots change ([`Vectors::store`]).
 struct Vectors<S: Simd> {
-    plant: PaperLanes<S>,
-    controller: BacksteppingLanes<S>,
-    env: EnvLanes<S>,
+    plant: PaperModel<F<S>>,
+    controller: BacksteppingLaw<F<S>>,
+    env: EnvLanes<F<S>>,
     limits: LimitLanes<S>,
     actuators: ActuatorLanes<S>,
     slot: SlotLanes<S>,
     metrics: MetricsLanes<S>,
     /// The lanes' trajectory, when every lane's is the paper's (else sampled lane by lane).
-    reference: Option<PaperDiveLanes<S>>,
-    state: StateLanes<S>,
+    reference: Option<PaperDive<F<S>>>,
+    state: State<F<S>>,
     /// The reference samples of the current control sample.
-    current: RefLanes<S>,
+    current: RefSample<F<S>>,
     /// Each lane's step index `k * substeps + sub`, as [`step_index`] gives it.
     steps: F<S>,
     /// The lanes whose mass rests at the upper and at the lower end (a bit per lane).
@@ -60,14 +66,15 @@ struct Vectors<S: Simd> {
 }
 
 impl<S: Simd> Vectors<S> {
-    /// Each run's metrics, state and reference sample from the lanes back into its own.
+    /// Each run's metrics, state, reference sample and what its controller keeps from the
+    /// lanes back into its own.
     fn store(&self, slots: &mut [Option<Lane<'_>>; LANES]) {
-        let (states, current) = (self.state.to_states(), self.current.to_samples());
         for (j, slot) in slots.iter_mut().enumerate() {
             if let Some(lane) = slot {
                 self.metrics.store(j, &mut lane.recorders.0);
-                lane.state = states[j];
-                lane.current = current[j];
+                lane.state = State::lane(&self.state, j);
+                lane.current = RefSample::lane(&self.current, j);
+                lane.controller.set_law(BacksteppingLaw::lane(&self.controller, j));
             }
         }
     }
@@ -109,10 +116,10 @@ impl<S: Simd> ActuatorLanes<S> {
 
     /// The input every lane's actuators apply for its command: the same saturations.
     #[inline(always)]
-    fn apply(&self, cmd: &CommandLanes<S>) -> InputLanes<S> {
-        InputLanes {
-            thrust: saturate(cmd.thrust, self.f_min, self.f_max),
-            w1c: saturate(cmd.w1c, self.w1_min, self.w1_max),
+    fn apply(&self, thrust: F<S>, w1c: F<S>) -> PlantInput<F<S>> {
+        PlantInput {
+            thrust: saturate(thrust, self.f_min, self.f_max),
+            w1c: saturate(w1c, self.w1_min, self.w1_max),
         }
     }
 }
@@ -140,8 +147,8 @@ impl<S: Simd> SlotLanes<S> {
     /// The lanes whose step ends at `next` itself in [`Plant::step_from`]: without end stops,
     /// or free (`resting` clear) and not carried past an end (its `crossing` is `None`).
     #[inline(always)]
-    fn unhindered(&self, next: &StateLanes<S>, resting: M<S>) -> M<S> {
-        let crossing = next.s.simd_gt(self.upper) | next.s.simd_lt(self.lower);
+    fn unhindered(&self, next: &State<F<S>>, resting: M<S>) -> M<S> {
+        let crossing = next.s.gt(self.upper) | next.s.lt(self.lower);
         !self.stops | !(resting | crossing)
     }
 }
@@ -174,9 +181,9 @@ impl<S: Simd> LimitLanes<S> {
 
     /// [`Limits::admits`] in every lane: the same comparisons.
     #[inline(always)]
-    fn admits(&self, st: &StateLanes<S>) -> M<S> {
-        let finite = |v: F<S>| v.abs().simd_lt(f64::INFINITY);
-        let within = |v: F<S>, limit: F<S>| v.abs().simd_le(limit) & finite(v);
+    fn admits(&self, st: &State<F<S>>) -> M<S> {
+        let finite = |v: F<S>| Real::abs(v).lt(v.c(f64::INFINITY));
+        let within = |v: F<S>, limit: F<S>| Real::abs(v).le(limit) & finite(v);
         within(st.x, self.position)
             & within(st.y, self.position)
             & finite(st.theta)
@@ -195,8 +202,8 @@ pub struct Batch<'t, S: Simd> {
     slots: [Option<Lane<'t>>; LANES],
     /// The vectors of the slots' runs; `None` after a slot changed.
     vectors: Option<Box<Vectors<S>>>,
-    /// The lanes' disturbance at the end of the last step.
-    last: EnvCache<S>,
+    /// The lanes' disturbance at the last stage of the last step.
+    last: EnvCache<F<S>>,
     /// A slot emptied during the current tick.
     changed: bool,
 }
@@ -227,7 +234,7 @@ impl<'t, S: Simd> Batch<'t, S> {
     /// shape from its own (it then runs on the scalar path).
     pub fn insert(&mut self, lane: Lane<'t>) -> Result<(), Box<Lane<'t>>> {
         if let Some(other) = self.slots.iter().flatten().next()
-            && !same_shape(&other.terms, &lane.terms)
+            && !same_shape(other, &lane)
         {
             return Err(Box::new(lane));
         }
@@ -258,22 +265,20 @@ impl<'t, S: Simd> Batch<'t, S> {
                 lanes.map(|l| [&l.terms[0][..], &l.terms[1][..], &l.terms[2][..]]);
             let plants = lanes.map(|l| &l.plant);
             let vectors = Vectors {
-                plant: PaperLanes::new(simd, &lanes.map(|l| l.model)),
-                controller: BacksteppingLanes::new(simd, &lanes.map(|l| l.controller))
-                    .expect("every lane's controller runs in lanes"),
-                env: EnvLanes::new(simd, &terms).expect("lanes of the same shape"),
+                plant: PaperModel::gather::<F<S>>(simd, |j| lanes[j].plant.dynamics),
+                controller: BacksteppingLaw::gather::<F<S>>(simd, |j| *lanes[j].controller.law()),
+                env: EnvLanes::new(simd, |j| terms[j]).expect("lanes of the same shape"),
                 limits: LimitLanes::new(simd, lanes.map(|l| (l.limits, l.slot_length))),
                 actuators: ActuatorLanes::new(simd, plants),
                 slot: SlotLanes::new(simd, plants),
                 metrics: MetricsLanes::new(simd, lanes.map(|l| &l.recorders.0)),
                 reference: lanes
                     .iter()
-                    .map(|l| l.dive)
-                    .collect::<Option<Vec<_>>>()
-                    .map(|d| PaperDiveLanes::new(simd, &std::array::from_fn(|j| d[j]))),
-                state: StateLanes::from_states(simd, lanes.map(|l| &l.state)),
-                current: RefLanes::from_samples(simd, lanes.map(|l| &l.current)),
-                steps: F::simd_from(simd, lanes.map(|l| step_index(l.k * l.substeps))),
+                    .all(|l| l.dive.is_some())
+                    .then(|| PaperDive::gather::<F<S>>(simd, |j| lanes[j].dive.expect("a dive"))),
+                state: State::gather::<F<S>>(simd, |j| lanes[j].state),
+                current: RefSample::gather::<F<S>>(simd, |j| lanes[j].current),
+                steps: super::width::lanes(simd, lanes.map(|l| step_index(l.k * l.substeps))),
                 resting: resting_bits(&self.slots),
             };
             self.vectors = Some(Box::new(vectors));
@@ -320,8 +325,8 @@ impl<'t, S: Simd> Batch<'t, S> {
         let live = self.slots.iter().flatten().next().expect("a live lane");
         let (substeps, h, stamps) = (live.substeps, splat(simd, live.h), live.stamps);
         let stamps = stamp_lanes(&stamps, *steps * h);
-        let cmd = controller.command(state, current);
-        let input = actuators.apply(&cmd);
+        let cmd = controller.signals(*steps * h, state, current, state.theta.sin_cos());
+        let input = actuators.apply(cmd.f_raw, cmd.w1c);
         let error = [state.x - current.q[0], state.y - current.q[1]];
         metrics.record(&SampleLanes {
             t: stamps,
@@ -329,7 +334,7 @@ impl<'t, S: Simd> Batch<'t, S> {
             e_q: cmd.e_q,
             s: state.s,
             w1: state.w1,
-            thrust: cmd.thrust,
+            thrust: cmd.f_raw,
             applied_thrust: input.thrust,
             w1c: cmd.w1c,
             applied_w1c: input.w1c,
@@ -338,10 +343,10 @@ impl<'t, S: Simd> Batch<'t, S> {
         });
         let stamps = <[f64; LANES]>::from(stamps);
         let error = error.map(<[f64; LANES]>::from);
-        let guarded = cmd.guarded.to_bitmask();
+        let guarded = cmd.a_guarded.to_bitmask();
         for (j, slot) in self.slots.iter_mut().enumerate() {
             let Some(lane) = slot else { continue };
-            lane.guarded += (guarded >> j) & 1;
+            lane.controller.count((guarded >> j) & 1 == 1);
             lane.record(stamps[j], || [error[0][j], error[1][j]]);
             if lane.k >= lane.periods {
                 metrics.store(j, &mut lane.recorders.0);
@@ -359,14 +364,14 @@ impl<'t, S: Simd> Batch<'t, S> {
             let [upper, lower] = resting.map(|bits| M::from_bitmask(simd, bits));
             // The first step starts from the states the controller saw (and their trig).
             let trig = (sub == 0).then_some(cmd.trig);
-            let next = plant.rk4(
+            let last = &mut self.last;
+            let next = rk4_in(
+                plant,
                 state,
-                trig,
+                trig.unwrap_or_else(|| state.theta.sin_cos()),
                 &input,
-                env,
-                &mut self.last,
-                upper,
-                lower,
+                |t| env.sample_cached(t, last),
+                [upper, lower],
                 *steps * h,
                 h,
             );
@@ -376,7 +381,7 @@ impl<'t, S: Simd> Batch<'t, S> {
             let ends_at_next = admitted & slot.unhindered(&next, upper | lower);
             let by_lane = running & !ends_at_next.to_bitmask();
             if by_lane == 0 {
-                *state = StateLanes::select(ends_at_next, &next, state);
+                *state = select_state(ends_at_next, &next, state);
             } else {
                 self.step_by_lane(
                     (by_lane, ends_at_next),
@@ -408,8 +413,8 @@ impl<'t, S: Simd> Batch<'t, S> {
         }
         if !self.is_empty() {
             *current = match reference {
-                Some(reference) => reference.sample(*steps * h),
-                None => RefLanes::from_samples(simd, self.references()),
+                Some(reference) => reference.sample_in(*steps * h),
+                None => RefSample::gather::<F<S>>(simd, |j| *self.references()[j]),
             };
         }
     }
@@ -423,16 +428,17 @@ impl<'t, S: Simd> Batch<'t, S> {
     fn step_by_lane(
         &mut self,
         (by_lane, ends_at_next): (u64, M<S>),
-        (next, admitted): (&StateLanes<S>, M<S>),
-        input: &InputLanes<S>,
+        (next, admitted): (&State<F<S>>, M<S>),
+        input: &PlantInput<F<S>>,
         sub: usize,
         period: &mut [StopStats; LANES],
         running: &mut u64,
-        state: &mut StateLanes<S>,
+        state: &mut State<F<S>>,
     ) {
-        let before = state.to_states();
-        let mut states = StateLanes::select(ends_at_next, next, state).to_states();
-        let next = next.to_states();
+        let before: [State; LANES] = std::array::from_fn(|j| State::lane(state, j));
+        let chosen = select_state(ends_at_next, next, state);
+        let mut states: [State; LANES] = std::array::from_fn(|j| State::lane(&chosen, j));
+        let next: [State; LANES] = std::array::from_fn(|j| State::lane(next, j));
         let [thrust, w1c] = [input.thrust, input.w1c].map(<[f64; LANES]>::from);
         for (j, slot) in self.slots.iter_mut().enumerate() {
             let Some(lane) = slot.as_mut().filter(|_| by_lane & (1 << j) != 0) else {
@@ -449,7 +455,7 @@ impl<'t, S: Simd> Batch<'t, S> {
             }
             states[j] = lane.state;
         }
-        *state = StateLanes::from_states(self.simd, states.each_ref());
+        *state = State::gather::<F<S>>(self.simd, |j| states[j]);
     }
 
     /// The lanes in the slots (a live one in an empty slot); at least one slot holds a run.
@@ -464,6 +470,13 @@ impl<'t, S: Simd> Batch<'t, S> {
     fn references(&self) -> [&RefSample; LANES] {
         self.live_lanes().map(|l| &l.current)
     }
+}
+
+/// Per lane: `a`'s state where `mask` is set, `b`'s elsewhere.
+#[inline(always)]
+fn select_state<S: Simd>(mask: M<S>, a: &State<F<S>>, b: &State<F<S>>) -> State<F<S>> {
+    let (a, b) = (a.to_array(), b.to_array());
+    State::from_array(std::array::from_fn(|i| F::select(mask, a[i], b[i])))
 }
 
 /// [`crate::batch::work`] in instruction set `S`, on this width's lanes.
@@ -585,24 +598,16 @@ mod tests {
         for v in [500.0_f64, 10.0, 3.0, 5.0, 1e-3, 250.0] {
             values.extend([v, -v, v.next_up(), v.next_down(), -v.next_up(), 0.5 * v]);
         }
-        let zero = splat(simd, 0.0);
         for (i, &thrust) in values.iter().enumerate() {
             // Each lane's commands differ: the values shifted by lane.
             let pick = |j: usize| values[(i + 3 * j) % values.len()];
-            let cmd = CommandLanes {
-                thrust: lanes(
-                    simd,
-                    std::array::from_fn(|j| if j == 0 { thrust } else { pick(j) }),
-                ),
-                w1c: lanes(simd, std::array::from_fn(|j| pick(j + 1))),
-                s_raw: zero,
-                s_c: zero,
-                e_q: [zero; 2],
-                guarded: mask(simd, [false; LANES]),
-                trig: (zero, zero),
-            };
-            let got = actuators.apply(&cmd);
-            let [thrust, w1c] = [cmd.thrust, cmd.w1c].map(<[f64; LANES]>::from);
+            let thrust = lanes(
+                simd,
+                std::array::from_fn(|j| if j == 0 { thrust } else { pick(j) }),
+            );
+            let w1c = lanes(simd, std::array::from_fn(|j| pick(j + 1)));
+            let got = actuators.apply(thrust, w1c);
+            let [thrust, w1c] = [thrust, w1c].map(<[f64; LANES]>::from);
             let [got_thrust, got_w1c] = [got.thrust, got.w1c].map(<[f64; LANES]>::from);
             for (j, p) in plants.iter().enumerate() {
                 let want = p.apply(&mmauv_core::Command {
@@ -686,7 +691,7 @@ mod tests {
                     ..start
                 });
                 let resting = mask(simd, [contact != SlotContact::Free; LANES]);
-                let got = slot.unhindered(&StateLanes::from_states(simd, next.each_ref()), resting);
+                let got = slot.unhindered(&State::gather::<F<S>>(simd, |j| next[j]), resting);
                 for (j, p) in plants.iter().enumerate() {
                     let reaches_no_end = !(next[j].s > half || next[j].s < -half);
                     let expected =
@@ -773,7 +778,7 @@ mod tests {
         }
         for chunk in states.chunks(LANES) {
             let four: [State; LANES] = std::array::from_fn(|j| chunk[j % chunk.len()]);
-            let got = limits.admits(&StateLanes::from_states(simd, four.each_ref()));
+            let got = limits.admits(&State::gather::<F<S>>(simd, |j| four[j]));
             for j in 0..LANES {
                 let (l, slot) = of[j];
                 assert_eq!(

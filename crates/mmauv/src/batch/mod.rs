@@ -51,7 +51,7 @@ use std::sync::Mutex;
 use mmauv_core::batch::{Isa, MAX_TERMS, OnWidths, Simd};
 use mmauv_core::reference::PaperDive;
 use mmauv_core::{
-    Backstepping, DisturbanceTerm, Model, PaperModel, Plant, PlantInput, RefSample, Reference,
+    Backstepping, Controller, DisturbanceTerm, PaperModel, Plant, PlantInput, RefSample, Reference,
     SlotContact, State,
 };
 
@@ -116,7 +116,6 @@ impl Timing {
 pub struct Lane<'t> {
     i: u64,
     values: Vec<serde_json::Value>,
-    model: Model,
     controller: Backstepping,
     terms: [Vec<DisturbanceTerm>; 3],
     plant: Plant<PaperModel>,
@@ -140,7 +139,6 @@ pub struct Lane<'t> {
     samples: usize,
     t_end: f64,
     stamps: TimeStamps,
-    guarded: u64,
     divergence: Option<Divergence>,
 }
 
@@ -167,7 +165,6 @@ impl<'t> Lane<'t> {
         Ok(Lane {
             i,
             values,
-            model: dynamics.model,
             controller,
             terms,
             plant: plants::plant(s, dynamics),
@@ -188,7 +185,6 @@ impl<'t> Lane<'t> {
             samples: 0,
             t_end: 0.0,
             stamps: TimeStamps::new(s.simulation.step),
-            guarded: 0,
             divergence: None,
         })
     }
@@ -265,11 +261,15 @@ impl<'t> Lane<'t> {
             t_end: self.t_end,
             samples: self.samples,
             stops: self.stops,
-            counters: Backstepping::COUNTERS
-                .iter()
-                .map(|c| c.name)
-                .zip([self.guarded])
-                .collect(),
+            counters: {
+                let mut counts = [0; Backstepping::COUNTERS.len()];
+                self.controller.read_counters(&mut counts);
+                Backstepping::COUNTERS
+                    .iter()
+                    .map(|c| c.name)
+                    .zip(counts)
+                    .collect()
+            },
         };
         let (metrics, envelope) = self.recorders;
         RunRecord::of_run(self.i, self.values, &metrics, &outcome, envelope.bins)
@@ -296,14 +296,18 @@ fn lane_terms(s: &Scenario) -> Option<[Vec<DisturbanceTerm>; 3]> {
     Some([fixed(&d.surge)?, fixed(&d.heave)?, fixed(&d.pitch)?])
 }
 
-/// True when the terms of two runs are of the same kinds in the same places.
-fn same_shape(a: &[Vec<DisturbanceTerm>; 3], b: &[Vec<DisturbanceTerm>; 3]) -> bool {
-    a.iter().zip(b).all(|(a, b)| {
-        a.len() == b.len()
-            && a.iter()
-                .zip(b)
-                .all(|(x, y)| std::mem::discriminant(x) == std::mem::discriminant(y))
-    })
+/// True when two runs can share a batch: their controllers' laws of the same variant (the
+/// `alpha_dot` mode, the servo law), their disturbance terms of the same kinds in the same
+/// places.
+fn same_shape(a: &Lane<'_>, b: &Lane<'_>) -> bool {
+    let law = |l: &Lane<'_>| (l.controller.mode(), l.controller.servo().law());
+    law(a) == law(b)
+        && a.terms.iter().zip(&b.terms).all(|(a, b)| {
+            a.len() == b.len()
+                && a.iter()
+                    .zip(b)
+                    .all(|(x, y)| std::mem::discriminant(x) == std::mem::discriminant(y))
+        })
 }
 /// What one worker did.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]

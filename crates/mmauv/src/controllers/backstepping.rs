@@ -178,7 +178,7 @@ impl ControllerSpec for BacksteppingSpec {
         let c = Backstepping::new(model, self.gains, self.servo.gains, self.alpha_dot)
             .ok()?
             .with_servo_law(self.servo.law);
-        c.runs_in_lanes().then_some(c)
+        Some(c)
     }
 
     fn as_any(&self) -> &dyn Any {
