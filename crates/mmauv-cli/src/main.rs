@@ -546,17 +546,34 @@ fn stop_flag() -> &'static AtomicBool {
     &STOP
 }
 
-/// Which path computed a campaign's runs: "1000 in SIMD lanes", "12 in SIMD lanes, 3 scalar",
-/// "scalar".
-fn engine_note(ran: u64, in_lanes: u64, engine: campaign::Engine) -> String {
+/// Which path computed a campaign's runs, and why the lanes left any to the scalar path:
+/// "1000 in SIMD lanes of 4, AVX2", "12 in SIMD lanes of 4, AVX2; 3 scalar: 3 with a water
+/// current", "scalar".
+fn engine_note(
+    ran: u64,
+    in_lanes: u64,
+    fallback: &std::collections::BTreeMap<String, u64>,
+    engine: campaign::Engine,
+) -> String {
     let (lanes, isa) = match engine {
         campaign::Engine::Lanes(isa) => (isa.lanes(), isa.name()),
         campaign::Engine::Scalar => (0, ""),
     };
+    let why = fallback
+        .iter()
+        .map(|(reason, n)| format!("{n} with {reason}"))
+        .collect::<Vec<_>>()
+        .join(", ");
+    let why = if why.is_empty() {
+        why
+    } else {
+        format!(": {why}")
+    };
     match (in_lanes, ran - in_lanes.min(ran)) {
+        (0, m) if !why.is_empty() => format!("{m} scalar{why}"),
         (0, _) => "scalar".into(),
         (n, 0) => format!("{n} in SIMD lanes of {lanes}, {isa}"),
-        (n, m) => format!("{n} in SIMD lanes of {lanes}, {isa}; {m} scalar"),
+        (n, m) => format!("{n} in SIMD lanes of {lanes}, {isa}; {m} scalar{why}"),
     }
 }
 
@@ -627,13 +644,14 @@ fn run_campaign(args: CampaignArgs) -> Result<u8, Failure> {
         Ended::Complete {
             ran,
             in_lanes,
+            fallback,
             aggregate: None,
         } => {
             outln!(
                 "shard {}/{}: {ran} runs in {secs:.1} s ({}) written to {}; combine the shards with: mmauv merge DIR...",
                 shard[0],
                 shard[1],
-                engine_note(ran, in_lanes, opts.engine),
+                engine_note(ran, in_lanes, &fallback, opts.engine),
                 dir.display()
             );
             Ok(0)
@@ -641,11 +659,12 @@ fn run_campaign(args: CampaignArgs) -> Result<u8, Failure> {
         Ended::Complete {
             ran,
             in_lanes,
+            fallback,
             aggregate: Some(a),
         } => {
             outln!(
                 "{ran} runs in {secs:.1} s ({})",
-                engine_note(ran, in_lanes, opts.engine)
+                engine_note(ran, in_lanes, &fallback, opts.engine)
             );
             print_aggregate(c, &a);
             let plots = if opts.plots { " plots" } else { "" };

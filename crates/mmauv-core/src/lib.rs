@@ -57,6 +57,7 @@
 pub mod batch;
 pub mod control;
 pub mod disturbance;
+pub mod kinds;
 mod math;
 pub mod params;
 pub mod plant;
@@ -71,6 +72,7 @@ pub use control::{
     saturate,
 };
 pub use disturbance::{Disturbance, DisturbanceTerm, EnvSample, Environment};
+pub use kinds::{AnyLaw, AnyModel, AnyPath, InLanes};
 pub use params::{Model, ModelError, ModelParams, MovingMassParams, ThrusterLimits, VehicleParams};
 pub use plant::{
     Dynamics, DynamicsIn, EndStops, PaperModel, Plant, PlantInput, RigidBody, SlotContact,

@@ -15,6 +15,10 @@
 //! its instruction set. Products with a constant are written with the constant on the right:
 //! IEEE multiplication is commutative, so `x * 2.0` is `2.0 * x` bit for bit.
 //!
+//! On a concrete `f64` (outside code generic over `R`), `x.sin()` and `x.sin_cos()` are std's
+//! inherent methods, not these: call `crate::math`'s (or `Real::sin_cos(x)`) there, so that
+//! every path computes `libm`'s values.
+//!
 //! A struct of numbers is written generic (`State<R = f64>`), and the `f64` form gathers into
 //! and scatters from lanes with [`Soa`] (implemented with [`soa!`](crate::soa)).
 

@@ -362,7 +362,7 @@ impl Backstepping {
         let law = &self.law;
         law.sigma_from(
             state,
-            &law.errors(state, state.theta.sin_cos(), reference),
+            &law.errors(state, crate::math::sin_cos(state.theta), reference),
             w,
         )
     }

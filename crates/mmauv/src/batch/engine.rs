@@ -6,13 +6,13 @@ use super::width::prelude::{SimdFloat, SimdMask};
 use super::width::{F, LANES, M, Simd, is_set, lanes, mask, splat};
 use super::{MetricsLanes, SampleLanes};
 use mmauv_core::batch::{EnvCache, EnvLanes};
-use mmauv_core::reference::PaperDive;
+use mmauv_core::kinds::MAX_COUNTERS;
 use mmauv_core::{
-    BacksteppingLaw, DisturbanceTerm, Dynamics, PaperModel, Plant, PlantInput, Real, RefSample,
-    SlotContact, Soa, State, rk4_in, saturate,
+    AnyLaw, AnyModel, AnyPath, DisturbanceTerm, Dynamics, Plant, PlantInput, Real, RefSample, SlotContact,
+    Soa, State, rk4_in, saturate,
 };
 
-use crate::batch::{Counts, Lane, Worker, same_shape};
+use crate::batch::{Counts, Lane, LaneShape, Worker};
 use crate::campaign::RunRecord;
 use crate::sim::{Limits, StopStats, TimeStamps, step_index};
 
@@ -47,15 +47,16 @@ fn stamp_lanes<S: Simd>(stamps: &TimeStamps, t: F<S>) -> F<S> {
 /// own: each run's are loaded into them when the slots are filled and stored back before the
 /// slots change ([`Vectors::store`]).
 struct Vectors<S: Simd> {
-    plant: PaperModel<F<S>>,
-    controller: BacksteppingLaw<F<S>>,
+    plant: AnyModel<F<S>>,
+    controller: AnyLaw<F<S>>,
     env: EnvLanes<F<S>>,
     limits: LimitLanes<S>,
     actuators: ActuatorLanes<S>,
     slot: SlotLanes<S>,
     metrics: MetricsLanes<S>,
-    /// The lanes' trajectory, when every lane's is the paper's (else sampled lane by lane).
-    reference: Option<PaperDive<F<S>>>,
+    /// The lanes' reference, when every lane's has the same closed form (else sampled lane by
+    /// lane).
+    reference: Option<AnyPath<F<S>>>,
     state: State<F<S>>,
     /// The reference samples of the current control sample.
     current: RefSample<F<S>>,
@@ -74,7 +75,7 @@ impl<S: Simd> Vectors<S> {
                 self.metrics.store(j, &mut lane.recorders.0);
                 lane.state = State::lane(&self.state, j);
                 lane.current = RefSample::lane(&self.current, j);
-                lane.controller.set_law(BacksteppingLaw::lane(&self.controller, j));
+                lane.controller.set_law(&AnyLaw::lane(&self.controller, j));
             }
         }
     }
@@ -103,8 +104,8 @@ struct ActuatorLanes<S: Simd> {
 }
 
 impl<S: Simd> ActuatorLanes<S> {
-    fn new(simd: S, plants: [&Plant<PaperModel>; LANES]) -> Self {
-        let f = |g: fn(&Plant<PaperModel>) -> f64| lanes(simd, plants.map(g));
+    fn new(simd: S, plants: [&Plant<AnyModel>; LANES]) -> Self {
+        let f = |g: fn(&Plant<AnyModel>) -> f64| lanes(simd, plants.map(g));
         ActuatorLanes {
             f_min: f(|p| p.thruster.f_min),
             f_max: f(|p| p.thruster.f_max),
@@ -135,7 +136,7 @@ struct SlotLanes<S: Simd> {
 }
 
 impl<S: Simd> SlotLanes<S> {
-    fn new(simd: S, plants: [&Plant<PaperModel>; LANES]) -> Self {
+    fn new(simd: S, plants: [&Plant<AnyModel>; LANES]) -> Self {
         let half = plants.map(|p| p.dynamics.half_slot());
         SlotLanes {
             stops: mask(simd, plants.map(|p| p.end_stops.is_some())),
@@ -230,12 +231,15 @@ impl<'t, S: Simd> Batch<'t, S> {
         self.slots.iter().any(Option::is_none)
     }
 
-    /// Puts `lane` into a free slot; gives it back when the lanes' disturbance terms differ in
-    /// shape from its own (it then runs on the scalar path).
+    /// The shape of the runs in the slots (`None` when empty): only runs of this shape join.
+    pub fn shape(&self) -> Option<&LaneShape> {
+        self.slots.iter().flatten().next().map(|l| &l.shape)
+    }
+
+    /// Puts `lane` into a free slot; gives it back when the batch is full or holds runs of
+    /// another shape ([`LaneShape`]).
     pub fn insert(&mut self, lane: Lane<'t>) -> Result<(), Box<Lane<'t>>> {
-        if let Some(other) = self.slots.iter().flatten().next()
-            && !same_shape(other, &lane)
-        {
+        if self.shape().is_some_and(|s| *s != lane.shape) {
             return Err(Box::new(lane));
         }
         let Some(free) = self.slots.iter().position(Option::is_none) else {
@@ -264,18 +268,23 @@ impl<'t, S: Simd> Batch<'t, S> {
             let terms: [[&[DisturbanceTerm]; 3]; LANES] =
                 lanes.map(|l| [&l.terms[0][..], &l.terms[1][..], &l.terms[2][..]]);
             let plants = lanes.map(|l| &l.plant);
+            let laws = lanes.map(|l| l.controller.law());
+            let path = lanes[0].path.filter(|p| {
+                lanes
+                    .iter()
+                    .all(|l| l.path.is_some_and(|q| q.shape() == p.shape()))
+            });
             let vectors = Vectors {
-                plant: PaperModel::gather::<F<S>>(simd, |j| lanes[j].plant.dynamics),
-                controller: BacksteppingLaw::gather::<F<S>>(simd, |j| *lanes[j].controller.law()),
+                plant: AnyModel::gather::<F<S>>(simd, |j| lanes[j].plant.dynamics),
+                controller: AnyLaw::gather::<F<S>>(simd, |j| laws[j]),
                 env: EnvLanes::new(simd, |j| terms[j]).expect("lanes of the same shape"),
                 limits: LimitLanes::new(simd, lanes.map(|l| (l.limits, l.slot_length))),
                 actuators: ActuatorLanes::new(simd, plants),
                 slot: SlotLanes::new(simd, plants),
                 metrics: MetricsLanes::new(simd, lanes.map(|l| &l.recorders.0)),
-                reference: lanes
-                    .iter()
-                    .all(|l| l.dive.is_some())
-                    .then(|| PaperDive::gather::<F<S>>(simd, |j| lanes[j].dive.expect("a dive"))),
+                reference: path.map(|_| {
+                    AnyPath::gather::<F<S>>(simd, |j| lanes[j].path.expect("a closed form"))
+                }),
                 state: State::gather::<F<S>>(simd, |j| lanes[j].state),
                 current: RefSample::gather::<F<S>>(simd, |j| lanes[j].current),
                 steps: super::width::lanes(simd, lanes.map(|l| step_index(l.k * l.substeps))),
@@ -325,28 +334,29 @@ impl<'t, S: Simd> Batch<'t, S> {
         let live = self.slots.iter().flatten().next().expect("a live lane");
         let (substeps, h, stamps) = (live.substeps, splat(simd, live.h), live.stamps);
         let stamps = stamp_lanes(&stamps, *steps * h);
-        let cmd = controller.signals(*steps * h, state, current, state.theta.sin_cos());
-        let input = actuators.apply(cmd.f_raw, cmd.w1c);
+        let trig = state.theta.sin_cos();
+        let cmd = controller.command(*steps * h, state, current, trig);
+        let input = actuators.apply(cmd.thrust, cmd.w1c);
         let error = [state.x - current.q[0], state.y - current.q[1]];
         metrics.record(&SampleLanes {
             t: stamps,
             error,
-            e_q: cmd.e_q,
+            e_q: state.body_error_with(trig, current.q),
             s: state.s,
             w1: state.w1,
-            thrust: cmd.f_raw,
+            thrust: cmd.thrust,
             applied_thrust: input.thrust,
             w1c: cmd.w1c,
             applied_w1c: input.w1c,
-            demand: cmd.s_raw,
+            demand: cmd.demand,
             s_c: cmd.s_c,
         });
         let stamps = <[f64; LANES]>::from(stamps);
         let error = error.map(<[f64; LANES]>::from);
-        let guarded = cmd.a_guarded.to_bitmask();
+        let counted: [u64; MAX_COUNTERS] = cmd.counted.map(|m| m.to_bitmask());
         for (j, slot) in self.slots.iter_mut().enumerate() {
             let Some(lane) = slot else { continue };
-            lane.controller.count((guarded >> j) & 1 == 1);
+            lane.controller.count(counted.map(|bits| (bits >> j) & 1 == 1));
             lane.record(stamps[j], || [error[0][j], error[1][j]]);
             if lane.k >= lane.periods {
                 metrics.store(j, &mut lane.recorders.0);
@@ -363,7 +373,7 @@ impl<'t, S: Simd> Batch<'t, S> {
         for sub in 0..substeps {
             let [upper, lower] = resting.map(|bits| M::from_bitmask(simd, bits));
             // The first step starts from the states the controller saw (and their trig).
-            let trig = (sub == 0).then_some(cmd.trig);
+            let trig = (sub == 0).then_some(trig);
             let last = &mut self.last;
             let next = rk4_in(
                 plant,
@@ -479,6 +489,10 @@ fn select_state<S: Simd>(mask: M<S>, a: &State<F<S>>, b: &State<F<S>>) -> State<
     State::from_array(std::array::from_fn(|i| F::select(mask, a[i], b[i])))
 }
 
+/// Batches a worker keeps at once, one per shape of its runs ([`LaneShape`]): a campaign that
+/// varies a law's mode (or its disturbance's kinds) fills one batch per mode.
+const BATCHES: usize = 4;
+
 /// [`crate::batch::work`] in instruction set `S`, on this width's lanes.
 pub fn work<S: Simd>(simd: S, worker: Worker<'_>) -> Counts {
     let Worker {
@@ -490,35 +504,68 @@ pub fn work<S: Simd>(simd: S, worker: Worker<'_>) -> Counts {
         done,
     } = worker;
     let mut counts = Counts::default();
-    let mut batch = Batch::new(simd);
+    let mut batches: Vec<Batch<'_, S>> = Vec::new();
+    // A run whose shape's batch is full: it waits for the next tick.
+    let mut waiting: Option<Lane<'_>> = None;
     let mut queue_open = true;
     loop {
-        while queue_open && batch.has_room() {
-            let Some(i) = next() else {
-                queue_open = false;
-                break;
-            };
-            let (values, scenario) = prepare(i);
-            let lane = match &scenario {
-                Ok(s) => Lane::new(i, values, s, timing, times),
-                Err(_) => Err(values),
-            };
-            match lane.map(|lane| batch.insert(lane)) {
-                Ok(Ok(())) => counts.lanes += 1,
-                Ok(Err(lane)) => {
-                    counts.scalar += 1;
-                    done(scalar(i, lane.values, scenario));
+        loop {
+            let lane = match waiting.take() {
+                Some(lane) => lane,
+                None => {
+                    if !queue_open {
+                        break;
+                    }
+                    let Some(i) = next() else {
+                        queue_open = false;
+                        break;
+                    };
+                    let (values, scenario) = prepare(i);
+                    let lane = match &scenario {
+                        Ok(s) => Lane::new(i, values, s, timing, times),
+                        Err(_) => Err((values, "a scenario that does not load".into())),
+                    };
+                    match lane {
+                        Ok(lane) => lane,
+                        Err((values, why)) => {
+                            counts.fell_back(why);
+                            done(scalar(i, values, scenario));
+                            continue;
+                        }
+                    }
                 }
-                Err(values) => {
-                    counts.scalar += 1;
-                    done(scalar(i, values, scenario));
+            };
+            // Its shape's batch, else an empty one, else a new one.
+            let same = batches.iter().position(|b| b.shape() == Some(&lane.shape));
+            let target = same
+                .or_else(|| batches.iter().position(Batch::is_empty))
+                .or_else(|| {
+                    (batches.len() < BATCHES).then(|| {
+                        batches.push(Batch::new(simd));
+                        batches.len() - 1
+                    })
+                });
+            let Some(target) = target else {
+                counts.fell_back(format!("more than {BATCHES} shapes of law at once"));
+                let Lane { i, values, .. } = lane;
+                done(scalar(i, values, prepare(i).1));
+                continue;
+            };
+            match batches[target].insert(lane) {
+                Ok(()) => counts.lanes += 1,
+                Err(lane) => {
+                    // Its batch is full.
+                    waiting = Some(*lane);
+                    break;
                 }
             }
         }
-        if batch.is_empty() {
+        if batches.iter().all(Batch::is_empty) {
             return counts;
         }
-        batch.tick(done);
+        for batch in &mut batches {
+            batch.tick(done);
+        }
     }
 }
 
@@ -579,7 +626,9 @@ mod tests {
 
     fn check_apply<S: Simd>(simd: S) {
         let plant = |f_min, f_max, w1_max| Plant {
-            dynamics: PaperModel::new(mmauv_core::Model::new(mmauv_core::ModelParams::default())),
+            dynamics: AnyModel::Paper(mmauv_core::PaperModel::new(mmauv_core::Model::new(
+                mmauv_core::ModelParams::default(),
+            ))),
             thruster: mmauv_core::ThrusterLimits { f_min, f_max },
             w1_max,
             end_stops: None,

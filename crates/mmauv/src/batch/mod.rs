@@ -49,10 +49,10 @@
 use std::sync::Mutex;
 
 use mmauv_core::batch::{Isa, MAX_TERMS, OnWidths, Simd};
-use mmauv_core::reference::PaperDive;
+use mmauv_core::kinds::Shape;
 use mmauv_core::{
-    Backstepping, Controller, DisturbanceTerm, PaperModel, Plant, PlantInput, RefSample, Reference,
-    SlotContact, State,
+    AnyLaw, AnyModel, AnyPath, DisturbanceTerm, Dynamics, InLanes, Plant, PlantInput, RefSample,
+    Reference, SlotContact, State,
 };
 
 use crate::campaign::RunRecord;
@@ -116,13 +116,14 @@ impl Timing {
 pub struct Lane<'t> {
     i: u64,
     values: Vec<serde_json::Value>,
-    controller: Backstepping,
+    shape: LaneShape,
+    controller: Box<dyn InLanes>,
     terms: [Vec<DisturbanceTerm>; 3],
-    plant: Plant<PaperModel>,
+    plant: Plant<AnyModel>,
     env: ScenarioEnvironment,
     reference: Box<dyn Reference + Send>,
     /// The reference, when the lanes can sample it.
-    dive: Option<PaperDive>,
+    path: Option<AnyPath>,
     recorders: (Metrics, EnvelopeRecorder<'t>),
     limits: Limits,
     slot_length: f64,
@@ -143,37 +144,48 @@ pub struct Lane<'t> {
 }
 
 impl<'t> Lane<'t> {
-    /// Run `i` of scenario `s` in lanes of `timing`, or `None` when the lanes cannot compute it
-    /// (it then runs on the scalar path).
+    /// Run `i` of scenario `s` in lanes of `timing`, or why the lanes cannot compute it (it
+    /// then runs on the scalar path), with its values back.
     pub fn new(
         i: u64,
         values: Vec<serde_json::Value>,
         s: &Scenario,
         timing: Timing,
         times: &'t [f64],
-    ) -> Result<Self, Vec<serde_json::Value>> {
-        let dynamics = s.plant.lanes_model(s);
-        let controller = s.controller.lanes_controller(s);
-        let terms = lane_terms(s);
-        let (Some(dynamics), Some(controller), Some(terms), true) =
-            (dynamics, controller, terms, Timing::of(s) == timing)
-        else {
-            return Err(values);
+    ) -> Result<Self, (Vec<serde_json::Value>, String)> {
+        let Some(dynamics) = s.plant.lanes(s) else {
+            let kind = s.plant.kind();
+            return Err((values, format!("the plant `{kind}` has no model in lanes")));
         };
+        let Some(controller) = s.controller.lanes(s) else {
+            let kind = s.controller.kind();
+            return Err((
+                values,
+                format!("the controller `{kind}` has no law in lanes"),
+            ));
+        };
+        let terms = match lane_terms(s) {
+            Ok(terms) => terms,
+            Err(reason) => return Err((values, reason.into())),
+        };
+        if Timing::of(s) != timing {
+            return Err((values, "a step or control period of its own".into()));
+        }
         let reference = s.trajectory.build();
         let current = reference.sample(0.0);
         Ok(Lane {
             i,
             values,
+            shape: LaneShape::of(&dynamics, &controller.law(), &terms),
             controller,
             terms,
             plant: plants::plant(s, dynamics),
             env: ScenarioEnvironment::new(s),
             reference,
-            dive: s.trajectory.lanes_reference(),
+            path: s.trajectory.lanes(),
             recorders: (Metrics::new(s), EnvelopeRecorder::new(times)),
             limits: Limits::default(),
-            slot_length: 2.0 * dynamics.model.half_slot(),
+            slot_length: 2.0 * dynamics.half_slot(),
             h: s.simulation.step,
             substeps: s.simulation.substeps(),
             periods: s.simulation.periods(),
@@ -262,13 +274,10 @@ impl<'t> Lane<'t> {
             samples: self.samples,
             stops: self.stops,
             counters: {
-                let mut counts = [0; Backstepping::COUNTERS.len()];
+                let names = self.controller.counters();
+                let mut counts = vec![0; names.len()];
                 self.controller.read_counters(&mut counts);
-                Backstepping::COUNTERS
-                    .iter()
-                    .map(|c| c.name)
-                    .zip(counts)
-                    .collect()
+                names.iter().map(|c| c.name).zip(counts).collect()
             },
         };
         let (metrics, envelope) = self.recorders;
@@ -277,45 +286,68 @@ impl<'t> Lane<'t> {
 }
 
 /// The scenario's disturbance as the lanes take it: constant and sine terms only, at most
-/// [`MAX_TERMS`] per channel, and no current.
-fn lane_terms(s: &Scenario) -> Option<[Vec<DisturbanceTerm>; 3]> {
+/// [`MAX_TERMS`] per channel, and no current; else why not.
+fn lane_terms(s: &Scenario) -> Result<[Vec<DisturbanceTerm>; 3], &'static str> {
     let (d, c) = (&s.disturbance, &s.current);
     if !c.x.is_empty() || !c.y.is_empty() {
-        return None;
+        return Err("a water current");
     }
-    let fixed = |terms: &[Term]| -> Option<Vec<DisturbanceTerm>> {
-        (terms.len() <= MAX_TERMS).then_some(())?;
+    let fixed = |terms: &[Term]| -> Result<Vec<DisturbanceTerm>, &'static str> {
+        if terms.len() > MAX_TERMS {
+            return Err("more than 4 terms in a disturbance channel");
+        }
         terms
             .iter()
             .map(|t| match t {
-                Term::Fixed(f) => Some(*f),
-                Term::GaussMarkov(_) => None,
+                Term::Fixed(f) => Ok(*f),
+                Term::GaussMarkov(_) => Err("a Gauss-Markov disturbance term"),
             })
             .collect()
     };
-    Some([fixed(&d.surge)?, fixed(&d.heave)?, fixed(&d.pitch)?])
+    Ok([fixed(&d.surge)?, fixed(&d.heave)?, fixed(&d.pitch)?])
 }
 
-/// True when two runs can share a batch: their controllers' laws of the same variant (the
-/// `alpha_dot` mode, the servo law), their disturbance terms of the same kinds in the same
-/// places.
-fn same_shape(a: &Lane<'_>, b: &Lane<'_>) -> bool {
-    let law = |l: &Lane<'_>| (l.controller.mode(), l.controller.servo().law());
-    law(a) == law(b)
-        && a.terms.iter().zip(&b.terms).all(|(a, b)| {
-            a.len() == b.len()
-                && a.iter()
-                    .zip(b)
-                    .all(|(x, y)| std::mem::discriminant(x) == std::mem::discriminant(y))
-        })
+/// What runs must share to share a batch: their plant's and their controller's law's variant
+/// and mode (the `alpha_dot` mode, the servo law), and the kinds of their disturbance terms in
+/// their places.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct LaneShape {
+    plant: Shape,
+    law: Shape,
+    terms: [Vec<u8>; 3],
+}
+
+impl LaneShape {
+    fn of(plant: &AnyModel, law: &AnyLaw, terms: &[Vec<DisturbanceTerm>; 3]) -> Self {
+        let kind = |t: &DisturbanceTerm| match t {
+            DisturbanceTerm::Constant { .. } => 0,
+            DisturbanceTerm::Sine { .. } => 1,
+        };
+        LaneShape {
+            plant: plant.shape(),
+            law: law.shape(),
+            terms: terms.each_ref().map(|c| c.iter().map(kind).collect()),
+        }
+    }
 }
 /// What one worker did.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
 pub struct Counts {
     /// Runs done in SIMD lanes.
     pub lanes: u64,
     /// Runs done on the scalar path.
     pub scalar: u64,
+    /// Why runs were done on the scalar path, and how many for each reason (none for the
+    /// scalar engine, which was asked for).
+    pub why: std::collections::BTreeMap<String, u64>,
+}
+
+impl Counts {
+    /// One more run on the scalar path, for `reason`.
+    pub fn fell_back(&mut self, reason: String) {
+        self.scalar += 1;
+        *self.why.entry(reason).or_default() += 1;
+    }
 }
 
 /// One worker's part of a campaign, for [`work`].
@@ -363,11 +395,14 @@ impl Tally {
         let mut t = self.0.lock().unwrap_or_else(|e| e.into_inner());
         t.lanes += c.lanes;
         t.scalar += c.scalar;
+        for (reason, n) in c.why {
+            *t.why.entry(reason).or_default() += n;
+        }
     }
 
     /// The sum.
     pub fn total(&self) -> Counts {
-        *self.0.lock().unwrap_or_else(|e| e.into_inner())
+        self.0.lock().unwrap_or_else(|e| e.into_inner()).clone()
     }
 }
 

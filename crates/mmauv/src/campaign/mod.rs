@@ -185,6 +185,9 @@ pub enum Ended {
         /// How many of them were done in SIMD lanes ([`Engine::Lanes`]); the others on the
         /// scalar path.
         in_lanes: u64,
+        /// Why the lanes left runs to the scalar path, with how many for each reason (empty
+        /// for [`Engine::Scalar`], which was asked for).
+        fallback: std::collections::BTreeMap<String, u64>,
         /// The aggregate (for a whole campaign).
         aggregate: Option<Aggregate>,
     },
@@ -300,6 +303,7 @@ pub fn run(
         return Ok(Ended::Complete {
             ran,
             in_lanes: counts.lanes,
+            fallback: counts.why,
             aggregate: None,
         });
     };
@@ -318,6 +322,7 @@ pub fn run(
     Ok(Ended::Complete {
         ran,
         in_lanes: counts.lanes,
+        fallback: counts.why,
         aggregate: Some(aggregate),
     })
 }

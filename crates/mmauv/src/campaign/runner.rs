@@ -191,8 +191,8 @@ pub(crate) fn for_each_run(
                 ran.fetch_add(1, Ordering::Relaxed);
             });
             tally.add(batch::Counts {
-                lanes: 0,
                 scalar: ran.into_inner(),
+                ..batch::Counts::default()
             });
         }
         Engine::Lanes(isa) => {

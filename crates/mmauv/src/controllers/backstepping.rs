@@ -7,7 +7,8 @@ use std::sync::Arc;
 
 use mmauv_core::control::AlphaDotMode;
 use mmauv_core::{
-    Backstepping, BacksteppingGains, Controller, Model, ModelError, ModelParams, ServoGains, Signal,
+    Backstepping, BacksteppingGains, Controller, InLanes, Model, ModelError, ModelParams,
+    ServoGains, Signal,
 };
 use toml::{Table, Value};
 
@@ -173,12 +174,12 @@ impl ControllerSpec for BacksteppingSpec {
         Some(s.model.perturbed(&self.model_error))
     }
 
-    fn lanes_controller(&self, s: &Scenario) -> Option<Backstepping> {
+    fn lanes(&self, s: &Scenario) -> Option<Box<dyn InLanes>> {
         let model = Model::new(s.model.perturbed(&self.model_error));
         let c = Backstepping::new(model, self.gains, self.servo.gains, self.alpha_dot)
             .ok()?
             .with_servo_law(self.servo.law);
-        Some(c)
+        Some(Box::new(c))
     }
 
     fn as_any(&self) -> &dyn Any {

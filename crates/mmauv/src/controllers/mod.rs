@@ -26,7 +26,7 @@ use std::any::Any;
 use std::fmt::Debug;
 use std::sync::Arc;
 
-use mmauv_core::{Backstepping, Controller, ModelParams, Signal};
+use mmauv_core::{Controller, InLanes, ModelParams, Signal};
 use toml::Table;
 
 use crate::scenario::reader::{Diagnostics, Section};
@@ -75,10 +75,10 @@ pub trait ControllerSpec: Debug + Send + Sync + 'static {
     fn write(&self, table: &mut Table);
     /// The controller, ready to run.
     fn build(&self, scenario: &Scenario) -> Result<Box<dyn Controller + Send>, SetupError>;
-    /// The controller as the batched campaign engine ([`crate::batch`]) runs it in SIMD lanes:
-    /// a [`Backstepping`] of which [`Backstepping::runs_in_lanes`]. Other kinds and settings
-    /// (`None`, the default) run on the scalar path.
-    fn lanes_controller(&self, _scenario: &Scenario) -> Option<Backstepping> {
+    /// The controller as the batched campaign engine ([`crate::batch`]) runs it: one whose law
+    /// the SIMD lanes compute ([`mmauv_core::kinds`]). Kinds without one (`None`, the default)
+    /// run on the scalar path.
+    fn lanes(&self, _scenario: &Scenario) -> Option<Box<dyn InLanes>> {
         None
     }
     /// The controller's own copy of the vehicle's parameters, for kinds that have one.

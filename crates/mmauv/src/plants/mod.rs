@@ -18,7 +18,7 @@ use std::fmt::Debug;
 use std::sync::Arc;
 
 use mmauv_core::{
-    Command, Dynamics, EndStops, PaperModel, PitchTrig, Plant, PlantInput, SlotContact, State,
+    AnyModel, Command, Dynamics, EndStops, PitchTrig, Plant, PlantInput, SlotContact, State,
 };
 use toml::Table;
 
@@ -47,10 +47,9 @@ pub trait PlantSpec: Debug + Send + Sync + 'static {
     fn write(&self, _table: &mut Table) {}
     /// The plant, ready to run.
     fn build(&self, scenario: &Scenario) -> Box<dyn Stepper>;
-    /// The paper's model of the scenario, when this kind is it: the batched campaign engine
-    /// ([`crate::batch`]) runs only that model in SIMD lanes; other kinds (`None`, the
-    /// default) run on the scalar path.
-    fn lanes_model(&self, _scenario: &Scenario) -> Option<PaperModel> {
+    /// The model as the batched campaign engine ([`crate::batch`]) computes it in SIMD lanes
+    /// ([`mmauv_core::kinds`]). Kinds without one (`None`, the default) run on the scalar path.
+    fn lanes(&self, _scenario: &Scenario) -> Option<AnyModel> {
         None
     }
     /// The spec as `Any`, to reach the kind's own type.

@@ -4,7 +4,7 @@
 use std::any::Any;
 use std::sync::Arc;
 
-use mmauv_core::{Model, PaperModel};
+use mmauv_core::{AnyModel, Model, PaperModel};
 
 use super::{PlantKind, PlantSpec, Stepper, plant};
 use crate::scenario::Scenario;
@@ -43,8 +43,8 @@ impl PlantSpec for PaperSpec {
         Box::new(plant(s, PaperModel::new(Model::new(s.model))))
     }
 
-    fn lanes_model(&self, s: &Scenario) -> Option<PaperModel> {
-        Some(PaperModel::new(Model::new(s.model)))
+    fn lanes(&self, s: &Scenario) -> Option<AnyModel> {
+        Some(AnyModel::Paper(PaperModel::new(Model::new(s.model))))
     }
 
     fn as_any(&self) -> &dyn Any {

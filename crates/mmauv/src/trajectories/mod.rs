@@ -14,8 +14,8 @@ use std::any::Any;
 use std::fmt::Debug;
 use std::sync::Arc;
 
+use mmauv_core::AnyPath;
 use mmauv_core::Reference;
-use mmauv_core::reference::PaperDive;
 use toml::Table;
 
 use crate::scenario::reader::{Diagnostics, Section};
@@ -46,10 +46,10 @@ pub trait TrajectorySpec: Debug + Send + Sync + 'static {
     fn write(&self, table: &mut Table);
     /// The reference, ready to sample.
     fn build(&self) -> Box<dyn Reference + Send>;
-    /// The paper's trajectory, when this kind is it: the batched campaign engine
-    /// ([`crate::batch`]) samples it in SIMD lanes; other kinds (`None`, the default) are sampled
-    /// lane by lane.
-    fn lanes_reference(&self) -> Option<PaperDive> {
+    /// The reference as the batched campaign engine ([`crate::batch`]) samples it in SIMD
+    /// lanes, when it has a closed form there ([`mmauv_core::kinds`]); others (`None`, the
+    /// default) are sampled lane by lane.
+    fn lanes(&self) -> Option<AnyPath> {
         None
     }
     /// The spec as `Any`, to reach the kind's own type.

@@ -4,8 +4,8 @@
 use std::any::Any;
 use std::sync::Arc;
 
-use mmauv_core::Reference;
 use mmauv_core::reference::PaperDive;
+use mmauv_core::{AnyPath, Reference};
 use toml::Table;
 
 use super::{TrajectoryKind, TrajectorySpec};
@@ -87,8 +87,8 @@ impl TrajectorySpec for PaperDive {
         Box::new(*self)
     }
 
-    fn lanes_reference(&self) -> Option<PaperDive> {
-        Some(*self)
+    fn lanes(&self) -> Option<AnyPath> {
+        Some(AnyPath::Dive(*self))
     }
 
     fn as_any(&self) -> &dyn Any {

@@ -10,8 +10,9 @@ use mmauv::campaign::{self, Ended, Engine, Isa, Options, RunRecord, RunStatus};
 /// Runs of different lengths (the lanes refill), runs that diverge at once or after a while,
 /// impacts on the end stops with and without restitution, two RK4 steps per control period,
 /// controller gains that differ per lane, dives that start, and end, at different times in
-/// different lanes, and runs the lanes cannot compute: the rigid-body plant, and the
-/// finite-difference `alpha_dot`.
+/// different lanes, both `alpha_dot` modes and both servo laws (laws of different modes share
+/// no batch: a run of another mode than its batch's goes to the scalar path), and runs the
+/// lanes cannot compute: the rigid-body plant.
 const MIXED: &str = r#"
 name = "lanes-mixed"
 base = "paper-robustness"
@@ -52,6 +53,9 @@ choice = ["paper", "paper", "paper", "paper", "rigid-body"]
 [[vary]]
 key = "controller.alpha_dot"
 choice = ["analytic", "analytic", "analytic", "analytic", "analytic", "finite-difference"]
+[[vary]]
+key = "controller.servo"
+choice = ["paper", "paper", "paper", "full"]
 "#;
 
 fn load(text: &str) -> campaign::Loaded {
@@ -121,7 +125,8 @@ fn every_run_in_lanes_has_exactly_the_scalar_paths_record() {
         let dir = tmp.path().join(format!("lanes{threads}-{isa:?}"));
         let (lanes, in_lanes) = run(&c, &dir, threads, Engine::Lanes(isa));
         assert_eq!(lanes.len(), 40);
-        // Most runs in lanes, the rigid-body and finite-difference ones not.
+        // Most runs in lanes, the rigid-body ones not, nor those of another law's mode than
+        // their batch's.
         assert!((20..40).contains(&in_lanes), "{in_lanes} runs in lanes");
         for (i, s) in &scalar {
             let l = &lanes[i];
