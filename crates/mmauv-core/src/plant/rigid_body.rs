@@ -20,22 +20,66 @@
 //! `s_ddot = 0` and the surge row alone gives `u_dot`. An impact is an impulse between hull and
 //! mass along the slot: the surge momentum `m11 u + m s_dot` is kept, so the hull's `u` jumps by
 //! `-m / m11` times the change of `s_dot`.
+//!
+//! The derivative is written once over [`Real`] ([`DynamicsIn`]): the `f64` instance is the
+//! scalar path's [`Dynamics`], the SIMD vectors' the lanes'. The impact stays in `f64`
+//! ([`Dynamics::impact`]): the lanes hand a step that reaches an end to the scalar code
+//! ([`crate::Plant::step_from`]).
 
 use crate::math::sin_cos;
-use crate::plant::{Dynamics, PlantInput, SlotContact};
+use crate::plant::{Dynamics, DynamicsIn, PlantInput, SlotContact};
+use crate::real::Real;
 use crate::{EnvSample, Model, State};
 
 /// The first-principles model, with the true parameters `model`.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct RigidBody {
+pub struct RigidBody<R = f64> {
     /// The true parameters.
-    pub model: Model,
+    pub model: Model<R>,
 }
+
+crate::soa!(RigidBody { model });
 
 impl RigidBody {
     /// The model with parameters `model` (which needs `m11 > m` and `m22 > m`).
     pub fn new(model: Model) -> Self {
         RigidBody { model }
+    }
+}
+
+impl<R: Real> DynamicsIn<R> for RigidBody<R> {
+    /// The derivative of the state, with `(sin(theta), cos(theta))` of `st` given, for each lane
+    /// in its slot mode: `upper` and `lower` are the lanes whose mass touches that end (a stop
+    /// holds it while the free slot acceleration pushes it outward; then `s_ddot = 0` and the
+    /// surge row alone gives `u_dot`).
+    #[inline(always)]
+    fn derivative_in(
+        &self,
+        st: &State<R>,
+        (sn, cs): (R, R),
+        input: &PlantInput<R>,
+        env: &EnvSample<R>,
+        [upper, lower]: [R::Mask; 2],
+    ) -> State<R> {
+        let model = &self.model;
+        let (u_rel, v_rel) = env.relative_velocity(st, (sn, cs));
+        let (v_dot, r_dot) = model.heave_pitch_accel(st, (sn, cs), v_rel, env.tau[1], env.tau[2]);
+        let (r1, r2) = model.surge_slot_rhs(st, sn, u_rel, input.thrust, env.tau[0]);
+        let u_free = (r1 - r2) * model.inv_m11_hull;
+        let s_free = r2 * model.inv_mass - u_free;
+        let zero = s_free.c(0.0);
+        let held = (upper & s_free.gt(zero)) | (lower & s_free.lt(zero));
+        State {
+            x: cs * st.u - sn * st.v,
+            y: sn * st.u + cs * st.v,
+            theta: st.r,
+            u: R::select(held, r1 * model.inv_m11, u_free),
+            v: v_dot,
+            r: r_dot,
+            s: st.s_dot,
+            s_dot: R::select(held, zero, s_free),
+            w1: (input.w1c - st.w1) * model.inv_lag,
+        }
     }
 }
 
@@ -55,33 +99,12 @@ impl Dynamics for RigidBody {
     fn derivative_with_trig(
         &self,
         st: &State,
-        (sn, cs): (f64, f64),
+        trig: (f64, f64),
         input: &PlantInput,
         env: &EnvSample,
         contact: SlotContact,
     ) -> State {
-        let model = &self.model;
-        let (u_rel, v_rel) = env.relative_velocity(st, (sn, cs));
-        let (v_dot, r_dot) = model.heave_pitch_accel(st, (sn, cs), v_rel, env.tau[1], env.tau[2]);
-        let (r1, r2) = model.surge_slot_rhs(st, sn, u_rel, input.thrust, env.tau[0]);
-        let u_free = (r1 - r2) * model.inv_m11_hull;
-        let s_free = r2 * model.inv_mass - u_free;
-        let (u_dot, s_ddot) = match contact {
-            SlotContact::Upper if s_free > 0.0 => (r1 * model.inv_m11, 0.0),
-            SlotContact::Lower if s_free < 0.0 => (r1 * model.inv_m11, 0.0),
-            _ => (u_free, s_free),
-        };
-        State {
-            x: cs * st.u - sn * st.v,
-            y: sn * st.u + cs * st.v,
-            theta: st.r,
-            u: u_dot,
-            v: v_dot,
-            r: r_dot,
-            s: st.s_dot,
-            s_dot: s_ddot,
-            w1: (input.w1c - st.w1) * model.inv_lag,
-        }
+        self.derivative_in(st, trig, input, env, contact.masks())
     }
 
     #[inline(always)]

@@ -1,53 +1,80 @@
 //! Straight lines, and depth oscillations around them.
 
 use super::{RefSample, Reference};
-use crate::math::sin_cos;
+use crate::real::Real;
 
 /// `q_d = [x0 + vx t, y0 + vy t]`.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct Line {
+pub struct Line<R = f64> {
     /// `x_d(0)`, m.
-    pub x0: f64,
+    pub x0: R,
     /// `y_d(0)`, m.
-    pub y0: f64,
+    pub y0: R,
     /// Horizontal velocity, m/s.
-    pub vx: f64,
+    pub vx: R,
     /// Vertical velocity, m/s (negative dives).
-    pub vy: f64,
+    pub vy: R,
+}
+
+crate::soa!(Line { x0, y0, vx, vy });
+
+impl<R: Real> Line<R> {
+    /// The sample at time `t`, each lane at its own.
+    #[inline(always)]
+    pub fn sample_in(&self, t: R) -> RefSample<R> {
+        let zero = t.c(0.0);
+        RefSample {
+            q: [self.x0 + self.vx * t, self.y0 + self.vy * t],
+            q_dot: [self.vx, self.vy],
+            q_ddot: [zero, zero],
+        }
+    }
 }
 
 impl Reference for Line {
     fn sample(&self, t: f64) -> RefSample {
-        RefSample {
-            q: [self.x0 + self.vx * t, self.y0 + self.vy * t],
-            q_dot: [self.vx, self.vy],
-            q_ddot: [0.0, 0.0],
-        }
+        self.sample_in(t)
     }
 }
 
 /// A [`Line`] with a depth oscillation `amplitude * sin(omega t + phase)` added to `y_d`.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct Sine {
+pub struct Sine<R = f64> {
     /// The line oscillated around.
-    pub line: Line,
+    pub line: Line<R>,
     /// Amplitude, m.
-    pub amplitude: f64,
+    pub amplitude: R,
     /// Angular frequency, rad/s.
-    pub omega: f64,
+    pub omega: R,
     /// Phase, rad.
-    pub phase: f64,
+    pub phase: R,
+}
+
+crate::soa!(Sine {
+    line,
+    amplitude,
+    omega,
+    phase
+});
+
+impl<R: Real> Sine<R> {
+    /// The sample at time `t`, each lane at its own (`sin_cos` by `libm`'s algorithm in every
+    /// lane).
+    #[inline(always)]
+    pub fn sample_in(&self, t: R) -> RefSample<R> {
+        let mut out = self.line.sample_in(t);
+        let (sn, cs) = (self.omega * t + self.phase).sin_cos();
+        let (a, w) = (self.amplitude, self.omega);
+        out.q[1] += a * sn;
+        out.q_dot[1] += a * w * cs;
+        out.q_ddot[1] = out.q_ddot[1] - a * w * w * sn;
+        out
+    }
 }
 
 impl Reference for Sine {
     fn sample(&self, t: f64) -> RefSample {
-        let mut out = self.line.sample(t);
-        let (sn, cs) = sin_cos(self.omega * t + self.phase);
-        let (a, w) = (self.amplitude, self.omega);
-        out.q[1] += a * sn;
-        out.q_dot[1] += a * w * cs;
-        out.q_ddot[1] -= a * w * w * sn;
-        out
+        self.sample_in(t)
     }
 }
 
