@@ -110,7 +110,7 @@ impl Environment for Flow<'_> {
 /// Lane `j`'s current: still water in every third lane, so that lanes of both kinds share a
 /// vector.
 fn current(j: usize) -> [f64; 2] {
-    if j % 3 == 0 {
+    if j.is_multiple_of(3) {
         [0.0, 0.0]
     } else {
         [0.05 * j as f64 - 0.2, 0.01 * j as f64]
@@ -138,7 +138,7 @@ fn check_rigid_body<R: Real>(cx: R::Cx) {
         cx,
         "still water",
         |ts| env.sample_cached(ts, &mut last),
-        |j| dist(j),
+        &dist,
     );
     // A current in some lanes: the environment sampled per lane, the plant in lanes.
     let flow = |j: usize| Flow {
@@ -188,9 +188,10 @@ fn check_rigid_body_in<R: Real, E: Environment>(
         };
         let tj = t.lane(j);
         let contact = slot(j).0;
-        let want = scalar
-            .dynamics
-            .derivative(&state(j), &input(j), &scalar_env(j).sample(tj), contact);
+        let want =
+            scalar
+                .dynamics
+                .derivative(&state(j), &input(j), &scalar_env(j).sample(tj), contact);
         assert_eq!(
             bits(&State::lane(&d, j)),
             bits(&want),
@@ -230,7 +231,7 @@ fn line(j: usize) -> Line {
         x0: 0.1 * f - 0.2,
         y0: -1.0 - 0.3 * f,
         vx: 0.02 + 0.001 * f,
-        vy: if j % 3 == 0 { 0.0 } else { -0.01 * f },
+        vy: if j.is_multiple_of(3) { 0.0 } else { -0.01 * f },
     }
 }
 
@@ -278,8 +279,7 @@ fn check_sine<R: Real>(cx: R::Cx) {
 }
 
 #[test]
-fn rigid_body_line_and_sine_lanes_compute_what_the_scalar_code_computes_in_every_instruction_set()
-{
+fn rigid_body_line_and_sine_lanes_compute_what_the_scalar_code_computes_in_every_instruction_set() {
     struct Op;
     impl OnLanes for Op {
         type Output = ();
@@ -312,7 +312,12 @@ fn the_test_lanes_hold_and_release_the_mass_as_described() {
             contact,
         );
         let held = d.s_dot == 0.0 && contact != SlotContact::Free;
-        assert_eq!(held, [1, 2, 6, 7].contains(&j), "lane {j}: s_ddot {}", d.s_dot);
+        assert_eq!(
+            held,
+            [1, 2, 6, 7].contains(&j),
+            "lane {j}: s_ddot {}",
+            d.s_dot
+        );
         if contact != SlotContact::Free {
             assert_eq!(s0.abs(), 0.1);
         }
