@@ -66,9 +66,9 @@ pub mod rk4;
 pub mod state;
 
 pub use control::{
-    Backstepping, BacksteppingGains, BacksteppingLaw, Command, Controller, Lqr, Offset, OpenLoop,
-    PathErrors, Pid, PidGains, PointMassServo, ServoGains, ServoLaw, Signal, TrackingSignals,
-    saturate,
+    Backstepping, BacksteppingGains, BacksteppingLaw, Command, Controller, Lqr, LqrLaw, LqrSignals,
+    Offset, OpenLoop, PathErrors, Pid, PidGains, PidLaw, PidSignals, PointMassServo, ServoGains,
+    ServoLaw, Signal, TrackingSignals, saturate,
 };
 pub use disturbance::{Disturbance, DisturbanceTerm, EnvSample, Environment};
 pub use params::{Model, ModelError, ModelParams, MovingMassParams, ThrusterLimits, VehicleParams};

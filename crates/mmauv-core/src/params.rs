@@ -102,12 +102,14 @@ impl Default for MovingMassParams {
 
 /// Thrust limits `F in [f_min, f_max]`, N (Remark 1; paper: `[0, 500]`).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct ThrusterLimits {
+pub struct ThrusterLimits<R = f64> {
     /// Least thrust, N.
-    pub f_min: f64,
+    pub f_min: R,
     /// Greatest thrust, N.
-    pub f_max: f64,
+    pub f_max: R,
 }
+
+crate::soa!(ThrusterLimits { f_min, f_max });
 
 impl Default for ThrusterLimits {
     fn default() -> Self {

@@ -44,6 +44,8 @@
 mod env;
 #[cfg(test)]
 mod tests;
+#[cfg(test)]
+mod tests_baselines;
 
 pub use env::{EnvCache, EnvLanes, MAX_TERMS};
 pub use fearless_simd::Simd;

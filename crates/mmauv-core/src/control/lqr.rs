@@ -44,7 +44,8 @@ use crate::control::{
     Command, Controller, GainError, Offset, PointMassServo, ServoGains, ServoLaw, Signal, saturate,
 };
 use crate::math::cos;
-use crate::{Model, RefSample, State};
+use crate::real::{Mask, Real, Soa};
+use crate::{Model, PitchTrig, RefSample, State};
 
 /// States of the linear model.
 pub const NX: usize = 8;
@@ -53,14 +54,16 @@ pub const NU: usize = 2;
 
 /// Diagonal weights of the quadratic cost `sum x^T Q x + u^T R u` over the samples.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct LqrWeights {
+pub struct LqrWeights<R = f64> {
     /// Diagonal of `Q` for `[e_at, e_ct, e_th, e_u, v, e_r, s, s_dot]`, in 1/m^2, 1/m^2,
     /// 1/rad^2, s^2/m^2, s^2/m^2, s^2/rad^2, 1/m^2, s^2/m^2 (Bryson's rule: one over the
     /// square of the largest acceptable value). Each `>= 0`.
-    pub q: [f64; NX],
+    pub q: [R; NX],
     /// Diagonal of `R` for `[F - F0, s_c]`, in 1/N^2 and 1/m^2. Each `> 0`.
-    pub r: [f64; NU],
+    pub r: [R; NU],
 }
+
+crate::soa!(LqrWeights { q, r });
 
 impl LqrWeights {
     /// mmauv's default weights (README, *Controllers compared*): errors of 0.1 m along and
@@ -248,20 +251,106 @@ const COUNTERS: [Signal; 2] = [
     },
 ];
 
-/// The LQR on the point-mass servo.
+/// The internal signals of the last command of [`Lqr`] ([`LqrLaw::signals`], in any [`Real`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LqrSignals<R: Real = f64> {
+    /// Along-track error `e_at`, m.
+    pub e_at: R,
+    /// Cross-track error `e_ct`, m.
+    pub e_ct: R,
+    /// Pitch error `e_th = theta - chi_d`, rad.
+    pub e_th: R,
+    /// Path angle of the gain in use (its last design), rad.
+    pub chi_k: R,
+    /// Cost-to-go `x^T P x` of the gain in use.
+    pub cost: R,
+    /// Thrust demand `F0 - K_1 x`, N, before the thruster's limits.
+    pub thrust: R,
+    /// Offset demand `-K_2 x`, m, before the slot's limits.
+    pub s_raw: R,
+    /// Commanded offset `s_c`, m.
+    pub s_c: R,
+    /// Desired servo force `w1^d` of eq. (20), N.
+    pub w1d: R,
+    /// Servo command `w1c` of the point-mass law (Section 3), N.
+    pub w1c: R,
+    /// True where the gain was (re)designed at this sample (counted in `lqr_designs`).
+    pub designed: R::Mask,
+    /// True where that design failed and the previous gain was kept (`lqr_failures`).
+    pub failed: R::Mask,
+}
+
+impl LqrSignals {
+    /// The signals before the first command: NaN.
+    const NONE: LqrSignals = LqrSignals {
+        e_at: f64::NAN,
+        e_ct: f64::NAN,
+        e_th: f64::NAN,
+        chi_k: f64::NAN,
+        cost: f64::NAN,
+        thrust: f64::NAN,
+        s_raw: f64::NAN,
+        s_c: f64::NAN,
+        w1d: f64::NAN,
+        w1c: f64::NAN,
+        designed: false,
+        failed: false,
+    };
+}
+
+/// The LQR on the point-mass servo: the law ([`LqrLaw`]) with the signals of its last command
+/// and its counters.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Lqr {
-    model: Model,
-    servo_gains: ServoGains,
-    servo: PointMassServo,
-    weights: LqrWeights,
-    schedule: Schedule,
-    period: f64,
-    gain: Option<(f64, f64, Mat<NU, NX>, Mat<NX, NX>)>,
+    law: LqrLaw,
     designs: u64,
     failures: u64,
-    last: [f64; 8],
+    last: LqrSignals,
 }
+
+/// The law of [`Lqr`] in any [`Real`] (one run, or one per SIMD lane): what the design needs
+/// (the controller's model, the servo, the weights, the control period), the schedule's
+/// tolerance, and the gain in use with the operating point it was designed at.
+///
+/// The gain is scheduled on each run's own path: every lane keeps its own gain and redesigns
+/// it when its own path angle or speed has moved (a campaign varies the model, the weights or
+/// the path, so lanes seldom share a design, and they redesign at different samples). The
+/// design itself ([`design`], the Riccati equation) is `f64` code run for the lanes that need
+/// it, lane by lane, on each lane's values.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LqrLaw<R = f64> {
+    pub(crate) model: Model<R>,
+    pub(crate) servo: PointMassServo<R>,
+    pub(crate) weights: LqrWeights<R>,
+    /// The control period the design discretises over, s.
+    pub(crate) period: R,
+    /// The path angle (rad) or the fraction of speed the path must move by since the last
+    /// design for a new one ([`Schedule::Recompute`]); infinite for [`Schedule::Fixed`], which
+    /// no move exceeds.
+    pub(crate) tolerance: R,
+    /// 1 once a gain is in use (from the first sample on), 0 before.
+    pub(crate) in_use: R,
+    /// Path angle (rad) and speed (m/s) of the gain in use.
+    pub(crate) chi_k: R,
+    pub(crate) speed_k: R,
+    /// The gain in use `K`, zero when no design succeeded yet.
+    pub(crate) k: [[R; NX]; NU],
+    /// Its Riccati solution `P`, for the cost-to-go.
+    pub(crate) p: [[R; NX]; NX],
+}
+
+crate::soa!(LqrLaw {
+    model,
+    servo,
+    weights,
+    period,
+    tolerance,
+    in_use,
+    chi_k,
+    speed_k,
+    k,
+    p
+});
 
 impl Lqr {
     /// The signals it publishes.
@@ -291,60 +380,147 @@ impl Lqr {
             return Err(GainError::NotFinite(name));
         }
         Ok(Lqr {
-            model,
-            servo_gains: servo,
-            servo: PointMassServo::new(model, servo, law),
-            weights,
-            schedule,
-            period,
-            gain: None,
+            law: LqrLaw {
+                model,
+                servo: PointMassServo::new(model, servo, law),
+                weights,
+                period,
+                tolerance: match schedule {
+                    Schedule::Recompute(tol) => tol,
+                    Schedule::Fixed => f64::INFINITY,
+                },
+                in_use: 0.0,
+                chi_k: 0.0,
+                speed_k: 0.0,
+                k: [[0.0; NX]; NU],
+                p: [[0.0; NX]; NX],
+            },
             designs: 0,
             failures: 0,
-            last: [f64::NAN; 8],
+            last: LqrSignals::NONE,
         })
     }
 
     /// The design at a path angle and speed, with this controller's model, weights and period.
     pub fn design_at(&self, chi: f64, speed: f64) -> Result<LqrDesign, DareError> {
+        self.law.design_at(chi, speed)
+    }
+
+    /// The law, with the gain in use (for the SIMD lanes).
+    pub fn law(&self) -> &LqrLaw {
+        &self.law
+    }
+
+    /// The controller with its law's gain replaced by `law`'s (after the lanes computed it).
+    pub fn set_law(&mut self, law: LqrLaw) {
+        self.law = law;
+    }
+
+    /// Counts one sample's design and its failure (the lanes compute the law, the run keeps
+    /// the counts).
+    pub fn count(&mut self, designed: bool, failed: bool) {
+        self.designs += u64::from(designed);
+        self.failures += u64::from(failed);
+    }
+
+    /// The internal signals of the last command.
+    pub fn last(&self) -> &LqrSignals {
+        &self.last
+    }
+}
+
+impl LqrLaw {
+    /// The design at a path angle and speed, with this law's model, weights and period.
+    pub fn design_at(&self, chi: f64, speed: f64) -> Result<LqrDesign, DareError> {
         design(
             &self.model,
-            &self.servo_gains,
+            &self.servo.gains,
             &self.weights,
             chi,
             speed,
             self.period,
         )
     }
-
-    fn needs_design(&self, chi: f64, speed: f64) -> bool {
-        match (self.gain, self.schedule) {
-            (None, _) => true,
-            (Some(_), Schedule::Fixed) => false,
-            (Some((chi0, v0, _, _)), Schedule::Recompute(tol)) => {
-                (chi - chi0).abs() > tol || (speed - v0).abs() > tol * v0.abs().max(1e-6)
-            }
-        }
-    }
 }
 
-impl Controller for Lqr {
-    fn command(&mut self, _t: f64, st: &State, rf: &RefSample) -> Command {
-        let pe = PathErrors::new(st, rf);
-        if self.needs_design(pe.chi, pe.speed) {
-            self.designs += 1;
-            match self.design_at(pe.chi, pe.speed) {
-                Ok(d) => self.gain = Some((pe.chi, pe.speed, d.k, d.p)),
-                Err(_) => {
-                    self.failures += 1;
-                    if self.gain.is_none() {
-                        self.gain = Some((pe.chi, pe.speed, [[0.0; NX]; NU], [[0.0; NX]; NX]));
-                    }
+/// `x` with lane `j` replaced by `v`.
+#[inline(always)]
+fn with_lane<R: Real>(x: R, j: usize, v: f64) -> R {
+    R::from_fn(x.cx(), |i| if i == j { v } else { x.lane(i) })
+}
+
+/// `a[0] b[0] + a[1] b[1] + ...`, added in that order (as `Iterator::sum`, whose `-0.0` start
+/// adds nothing).
+#[inline(always)]
+fn dot<R: Real, const N: usize>(a: &[R; N], b: &[R; N]) -> R {
+    let mut acc = a[0] * b[0];
+    for i in 1..N {
+        acc += a[i] * b[i];
+    }
+    acc
+}
+
+impl<R: Real> LqrLaw<R> {
+    /// Where the gain must be (re)designed for the path `pe`: before the first design, and
+    /// where the path angle has moved by more than the tolerance or the speed by more than
+    /// that fraction of it (at least 1e-6 m/s of it) since the last design.
+    #[inline(always)]
+    pub fn needs_design(&self, pe: &PathErrors<R>) -> R::Mask {
+        let tol = self.tolerance;
+        let v0 = self.speed_k.abs();
+        // f64::max(|v0|, 1e-6), which gives 1e-6 for a NaN |v0| as well.
+        let v0 = R::select(v0.gt(v0.c(1e-6)), v0, v0.c(1e-6));
+        self.in_use.eq(tol.c(0.0))
+            | (pe.chi - self.chi_k).abs().gt(tol)
+            | (pe.speed - self.speed_k).abs().gt(tol * v0)
+    }
+
+    /// Designs lane `j`'s gain at path angle `chi` and speed `speed` on its own model, weights
+    /// and period; on failure keeps its gain (zero, at this operating point, if it had none).
+    /// True when the design succeeded.
+    #[cold]
+    #[inline(never)]
+    fn redesign(&mut self, j: usize, chi: f64, speed: f64) -> bool {
+        let lane = LqrLaw::lane::<R>(self, j);
+        let (ok, k, p) = match lane.design_at(chi, speed) {
+            Ok(d) => (true, d.k, d.p),
+            Err(_) if lane.in_use != 0.0 => return false,
+            Err(_) => (false, [[0.0; NX]; NU], [[0.0; NX]; NX]),
+        };
+        self.in_use = with_lane(self.in_use, j, 1.0);
+        self.chi_k = with_lane(self.chi_k, j, chi);
+        self.speed_k = with_lane(self.speed_k, j, speed);
+        for (row, new) in self.k.iter_mut().zip(&k) {
+            for (x, &v) in row.iter_mut().zip(new) {
+                *x = with_lane(*x, j, v);
+            }
+        }
+        for (row, new) in self.p.iter_mut().zip(&p) {
+            for (x, &v) in row.iter_mut().zip(new) {
+                *x = with_lane(*x, j, v);
+            }
+        }
+        ok
+    }
+
+    /// The law at one sample, from the measured state `st` with `(sin(theta), cos(theta))` of
+    /// it in `trig`, and the reference `rf`: the gain (re)designed where the schedule asks for
+    /// it, then the command `[F - F0, s_c] = -K x` and every internal signal.
+    #[inline(always)]
+    pub fn signals(&mut self, st: &State<R>, rf: &RefSample<R>, trig: (R, R)) -> LqrSignals<R> {
+        let pe = PathErrors::with_trig(st, trig, rf);
+        let designed = self.needs_design(&pe);
+        let mut failed = 0u64;
+        if designed.any() {
+            for j in 0..R::LANES {
+                if R::mask_lane(designed, j) && !self.redesign(j, pe.chi.lane(j), pe.speed.lane(j))
+                {
+                    failed |= 1 << j;
                 }
             }
         }
-        let (chi_k, _, k, p) = self
-            .gain
-            .unwrap_or((0.0, 0.0, [[0.0; NX]; NU], [[0.0; NX]; NX]));
+        let cx = st.theta.cx();
+        let failed = R::mask_from_fn(cx, |j| failed & (1 << j) != 0);
         let e_th = wrap(st.theta - pe.chi);
         let x = [
             pe.along,
@@ -356,22 +532,47 @@ impl Controller for Lqr {
             st.s,
             st.s_dot,
         ];
-        let u: [f64; NU] = core::array::from_fn(|i| -(0..NX).map(|j| k[i][j] * x[j]).sum::<f64>());
+        let u: [R; NU] = core::array::from_fn(|i| -dot(&self.k[i], &x));
         let v = self.model.vehicle();
         let trim = (v.x_u + v.x_uu * pe.speed.abs()) * pe.speed;
         let thrust = trim + u[0];
         let half = self.model.half_slot;
         let s_c = saturate(u[1], -half, half);
-        let servo = self.servo.command(st, s_c, thrust);
-        let px: [f64; NX] = core::array::from_fn(|i| (0..NX).map(|j| p[i][j] * x[j]).sum());
-        let cost = (0..NX).map(|i| x[i] * px[i]).sum();
-        self.last = [
-            pe.along, pe.cross, e_th, chi_k, cost, thrust, u[1], servo.w1d,
-        ];
-        Command {
+        let servo = self.servo.command_at(st, trig, s_c, thrust);
+        let px: [R; NX] = core::array::from_fn(|i| dot(&self.p[i], &x));
+        LqrSignals {
+            e_at: pe.along,
+            e_ct: pe.cross,
+            e_th,
+            chi_k: self.chi_k,
+            cost: dot(&x, &px),
             thrust,
+            s_raw: u[1],
+            s_c,
+            w1d: servo.w1d,
             w1c: servo.w1c,
-            offset: Some(Offset { demand: u[1], s_c }),
+            designed,
+            failed,
+        }
+    }
+}
+
+impl Controller for Lqr {
+    fn command(&mut self, t: f64, st: &State, rf: &RefSample) -> Command {
+        self.command_at(t, st, rf, &PitchTrig::of(st.theta))
+    }
+
+    fn command_at(&mut self, _t: f64, st: &State, rf: &RefSample, trig: &PitchTrig) -> Command {
+        let s = self.law.signals(st, rf, trig.at(st.theta));
+        self.count(s.designed, s.failed);
+        self.last = s;
+        Command {
+            thrust: s.thrust,
+            w1c: s.w1c,
+            offset: Some(Offset {
+                demand: s.s_raw,
+                s_c: s.s_c,
+            }),
         }
     }
 
@@ -380,7 +581,10 @@ impl Controller for Lqr {
     }
 
     fn read_signals(&self, out: &mut [f64]) {
-        out.copy_from_slice(&self.last);
+        let l = &self.last;
+        out.copy_from_slice(&[
+            l.e_at, l.e_ct, l.e_th, l.chi_k, l.cost, l.thrust, l.s_raw, l.w1d,
+        ]);
     }
 
     fn counters(&self) -> &'static [Signal] {

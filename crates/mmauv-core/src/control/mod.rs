@@ -32,13 +32,13 @@ pub mod servo;
 pub use backstepping::{
     AlphaDotMode, Backstepping, BacksteppingGains, BacksteppingLaw, GainError, TrackingSignals,
 };
-pub use lqr::{Lqr, NU as LQR_INPUTS, NX as LQR_STATES};
+pub use lqr::{Lqr, LqrLaw, LqrSignals, NU as LQR_INPUTS, NX as LQR_STATES};
 pub use lqr::{
     LqrDesign, LqrWeights, Schedule as LqrSchedule, design as lqr_design, discretise, linear_model,
 };
 pub use open_loop::{InputSchedule, OpenLoop};
 pub use path::PathErrors;
-pub use pid::{Pid, PidGains, PidIntegrators, PidSignals};
+pub use pid::{Pid, PidGains, PidIntegrators, PidLaw, PidSignals};
 pub use servo::{PointMassServo, ServoCommand, ServoContext, ServoGains, ServoLaw};
 
 use crate::{PitchTrig, RefSample, State};

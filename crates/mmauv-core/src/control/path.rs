@@ -9,50 +9,59 @@
 //! `e_ct = n . (q - q_d)` (positive above the path; `y - y_d` on a level path).
 //! The path angle turns at `chi_d_dot = (x_d' y_d'' - y_d' x_d'') / V^2`.
 
-use crate::math::sin_cos;
+use crate::real::Real;
 use crate::{RefSample, State};
 
 /// Below this speed, m/s, the reference is taken as standing still: level path, no turn.
 pub const STILL: f64 = 1e-9;
 
-/// The reference in its path frame and the vehicle's errors in it.
+/// The reference in its path frame and the vehicle's errors in it, in any [`Real`] (one run,
+/// or one per SIMD lane).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct PathErrors {
+pub struct PathErrors<R = f64> {
     /// Path angle `chi_d = atan2(y_d', x_d')`, rad (0 for a reference standing still).
-    pub chi: f64,
+    pub chi: R,
     /// `(sin(chi_d), cos(chi_d))`.
-    pub trig: (f64, f64),
+    pub trig: (R, R),
     /// Speed along the path `V = |q_d_dot|`, m/s.
-    pub speed: f64,
+    pub speed: R,
     /// Turn rate of the path `chi_d_dot`, rad/s.
-    pub chi_dot: f64,
+    pub chi_dot: R,
     /// Along-track error `e_at`, m (positive ahead).
-    pub along: f64,
+    pub along: R,
     /// Cross-track error `e_ct`, m (positive above the path).
-    pub cross: f64,
+    pub cross: R,
     /// Its rate `n . (q_dot - q_d_dot)` from the measured velocity (eq. (1)), m/s.
-    pub cross_dot: f64,
+    pub cross_dot: R,
     /// Along-track speed of the vehicle `t . q_dot`, m/s.
-    pub along_speed: f64,
+    pub along_speed: R,
 }
 
-impl PathErrors {
+impl<R: Real> PathErrors<R> {
     /// The errors of `st` against the reference `rf`.
-    pub fn new(st: &State, rf: &RefSample) -> Self {
+    #[inline(always)]
+    pub fn new(st: &State<R>, rf: &RefSample<R>) -> Self {
+        Self::with_trig(st, st.theta.sin_cos(), rf)
+    }
+
+    /// [`PathErrors::new`] with `(sin(theta), cos(theta))` of the measured pitch given.
+    #[inline(always)]
+    pub fn with_trig(st: &State<R>, (sn, cs): (R, R), rf: &RefSample<R>) -> Self {
         let [xd, yd] = rf.q_dot;
-        let speed = libm::hypot(xd, yd);
-        let (chi, chi_dot) = if speed > STILL {
-            (
-                libm::atan2(yd, xd),
-                (xd * rf.q_ddot[1] - yd * rf.q_ddot[0]) / (speed * speed),
-            )
-        } else {
-            (0.0, 0.0)
-        };
-        let (sc, cc) = sin_cos(chi);
+        let speed = per_lane2(xd, yd, libm::hypot);
+        // Both arms, each lane taking its own: for a reference standing still the angle's
+        // arm is unused (and may divide by zero).
+        let moving = speed.gt(speed.c(STILL));
+        let zero = speed.c(0.0);
+        let chi = R::select(moving, per_lane2(yd, xd, libm::atan2), zero);
+        let chi_dot = R::select(
+            moving,
+            (xd * rf.q_ddot[1] - yd * rf.q_ddot[0]) / (speed * speed),
+            zero,
+        );
+        let (sc, cc) = chi.sin_cos();
         let (ex, ey) = (st.x - rf.q[0], st.y - rf.q[1]);
         // Eq. (1): q_dot = R(theta) nu.
-        let (sn, cs) = sin_cos(st.theta);
         let qx = cs * st.u - sn * st.v;
         let qy = sn * st.u + cs * st.v;
         PathErrors {
@@ -69,15 +78,25 @@ impl PathErrors {
 }
 
 /// `a` wrapped into `(-pi, pi]`, rad.
-#[inline]
-pub fn wrap(a: f64) -> f64 {
-    let two_pi = 2.0 * core::f64::consts::PI;
-    let w = a - two_pi * libm::floor((a + core::f64::consts::PI) / two_pi);
-    if w <= -core::f64::consts::PI {
-        w + two_pi
-    } else {
-        w
-    }
+#[inline(always)]
+pub fn wrap<R: Real>(a: R) -> R {
+    use core::f64::consts::PI;
+    let two_pi = 2.0 * PI;
+    let w = a - per_lane((a + PI) / two_pi, libm::floor) * two_pi;
+    R::select(w.le(w.c(-PI)), w + two_pi, w)
+}
+
+/// `f` of each lane of `x`: the scalar function lane by lane (`libm`'s, as the `f64` code
+/// calls it; for `f64` it is the call itself). For the functions [`Real`] does not vectorise.
+#[inline(always)]
+pub(crate) fn per_lane<R: Real>(x: R, f: impl Fn(f64) -> f64) -> R {
+    R::from_fn(x.cx(), |j| f(x.lane(j)))
+}
+
+/// `f` of each lane of `x` and `y` ([`per_lane`] for two arguments).
+#[inline(always)]
+pub(crate) fn per_lane2<R: Real>(x: R, y: R, f: impl Fn(f64, f64) -> f64) -> R {
+    R::from_fn(x.cx(), |j| f(x.lane(j), y.lane(j)))
 }
 
 #[cfg(test)]

@@ -31,37 +31,50 @@ use crate::control::path::{PathErrors, wrap};
 use crate::control::{
     Command, Controller, GainError, Offset, PointMassServo, ServoGains, ServoLaw, Signal, saturate,
 };
-use crate::math::sin_cos;
-use crate::{Model, RefSample, State, ThrusterLimits};
+use crate::real::Real;
+use crate::{Model, PitchTrig, RefSample, State, ThrusterLimits};
 
 /// Gains of the cascaded PID ([`Pid`]); the point-mass loop's are [`ServoGains`]. The defaults
 /// ([`PidGains::baseline`]) track the paper's nominal experiment within 0.3 m.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct PidGains {
+pub struct PidGains<R = f64> {
     /// `k_x`, 1/s: speed reference per metre of along-track error, `u_ref = V - k_x e_at`
     /// (0.05; typically 0.01-0.5).
-    pub k_x: f64,
+    pub k_x: R,
     /// `k_pu`, N s/m: proportional thrust per m/s of speed error (200; typically 50-2000).
-    pub k_pu: f64,
+    pub k_pu: R,
     /// `k_iu`, N/m: integral thrust per metre of integrated speed error (50; typically 0-500).
-    pub k_iu: f64,
+    pub k_iu: R,
     /// `k_py`, rad/m: pitch offset per metre of cross-track error (4; typically 1-50).
-    pub k_py: f64,
+    pub k_py: R,
     /// `k_iy`, rad/(m s): integral pitch offset (0.02; typically 0-1).
-    pub k_iy: f64,
+    pub k_iy: R,
     /// `k_dy`, rad s/m: pitch offset per m/s of cross-track rate (0; typically 0-500).
-    pub k_dy: f64,
+    pub k_dy: R,
     /// `theta_max`, rad: the largest pitch offset from the path angle the depth loop asks for
     /// (0.5; in (0, pi/2)).
-    pub theta_max: f64,
+    pub theta_max: R,
     /// `k_pth`, N m/rad: pitch moment per radian of pitch error (4; typically 0.5-50).
-    pub k_pth: f64,
+    pub k_pth: R,
     /// `k_ith`, N m/(rad s): integral pitch moment (0.05; typically 0-5).
-    pub k_ith: f64,
+    pub k_ith: R,
     /// `k_dth`, N m s/rad: pitch moment per rad/s of pitch-rate error (40; typically 0-200;
     /// the hull's own damping `N_r` is 50).
-    pub k_dth: f64,
+    pub k_dth: R,
 }
+
+crate::soa!(PidGains {
+    k_x,
+    k_pu,
+    k_iu,
+    k_py,
+    k_iy,
+    k_dy,
+    theta_max,
+    k_pth,
+    k_ith,
+    k_dth
+});
 
 impl PidGains {
     /// mmauv's default gains, set by hand on the nominal experiment (a few runs of
@@ -162,73 +175,103 @@ const SIGNALS: [Signal; 11] = [
     },
 ];
 
-/// The internal signals of the last command of [`Pid`].
+/// The internal signals of the last command of [`Pid`] ([`PidLaw::signals`], in any [`Real`]).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct PidSignals {
+pub struct PidSignals<R = f64> {
     /// `u_ref`, m/s.
-    pub u_ref: f64,
+    pub u_ref: R,
     /// `e_u`, m/s.
-    pub e_u: f64,
+    pub e_u: R,
     /// `e_y`, m.
-    pub e_y: f64,
+    pub e_y: R,
     /// `theta_ref`, rad.
-    pub theta_ref: f64,
+    pub theta_ref: R,
     /// `e_th`, rad.
-    pub e_th: f64,
+    pub e_th: R,
     /// `M_c`, N m.
-    pub moment: f64,
+    pub moment: R,
     /// Thrust demand, N, before the thruster's limits.
-    pub thrust: f64,
+    pub thrust: R,
     /// Offset demand, m, before the slot's limits.
-    pub s_raw: f64,
+    pub s_raw: R,
     /// Commanded offset, m.
-    pub s_c: f64,
+    pub s_c: R,
     /// `w1d`, N.
-    pub w1d: f64,
+    pub w1d: R,
+    /// Servo command `w1c` of the point-mass law (Section 3), N.
+    pub w1c: R,
 }
+
+crate::soa!(PidSignals {
+    u_ref,
+    e_u,
+    e_y,
+    theta_ref,
+    e_th,
+    moment,
+    thrust,
+    s_raw,
+    s_c,
+    w1d,
+    w1c
+});
 
 /// The three integrators.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct PidIntegrators {
+pub struct PidIntegrators<R = f64> {
     /// `i_u`, m.
-    pub i_u: f64,
+    pub i_u: R,
     /// `i_y`, m s.
-    pub i_y: f64,
+    pub i_y: R,
     /// `i_th`, rad s.
-    pub i_th: f64,
+    pub i_th: R,
 }
 
-/// The cascaded PID on the point-mass servo.
+crate::soa!(PidIntegrators { i_u, i_y, i_th });
+
+/// The cascaded PID on the point-mass servo: the law ([`PidLaw`]) with the signals of its
+/// last command.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Pid {
-    model: Model,
-    gains: PidGains,
-    servo: PointMassServo,
-    thruster: ThrusterLimits,
-    integ: PidIntegrators,
-    previous: Option<f64>,
+    law: PidLaw,
     last: PidSignals,
 }
 
-/// Where a loop's output sits against its limit: -1 below, +1 above, 0 inside.
-fn side(raw: f64, lo: f64, hi: f64) -> i8 {
-    if raw > hi {
-        1
-    } else if raw < lo {
-        -1
-    } else {
-        0
-    }
+/// The law of [`Pid`] in any [`Real`] (one run, or one per SIMD lane): its copy of the model,
+/// its gains, the servo, the thruster's limits (for the speed loop's anti-windup), and what it
+/// keeps from sample to sample: the integrators and the previous sample's time.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PidLaw<R = f64> {
+    pub(crate) model: Model<R>,
+    pub(crate) gains: PidGains<R>,
+    pub(crate) servo: PointMassServo<R>,
+    pub(crate) thruster: ThrusterLimits<R>,
+    pub(crate) integ: PidIntegrators<R>,
+    /// Time of the previous sample; NaN before the first (and `t > NaN` is false: the first
+    /// sample does not integrate).
+    pub(crate) previous: R,
 }
 
-fn sign(x: f64) -> i8 {
-    if x > 0.0 {
-        1
-    } else if x < 0.0 {
-        -1
-    } else {
-        0
-    }
+crate::soa!(PidLaw {
+    model,
+    gains,
+    servo,
+    thruster,
+    integ,
+    previous
+});
+
+/// True where a loop's output `raw` is past a limit of `[lo, hi]` on the side its error `push`
+/// drives it towards: above `hi` with `push > 0`, or below `lo` (and not above `hi`) with
+/// `push < 0`. The conditional integration's test, `side != 0 && side == sign(push)` with
+/// `side` of `raw` against the limits (+1 above `hi`, else -1 below `lo`, else 0) and `sign`
+/// +1, -1 or 0 (for zero and NaN), as masks.
+#[inline(always)]
+fn pushes_past<R: Real>(raw: R, lo: R, hi: R, push: R) -> R::Mask {
+    let zero = push.c(0.0);
+    let above = raw.gt(hi);
+    let below = !above & raw.lt(lo);
+    (above & push.gt(zero)) | (below & push.lt(zero))
 }
 
 impl Pid {
@@ -255,24 +298,26 @@ impl Pid {
             return Err(GainError::NotFinite(name));
         }
         Ok(Pid {
-            model,
-            gains,
-            servo: PointMassServo::new(model, servo, law),
-            thruster,
-            integ: PidIntegrators::default(),
-            previous: None,
+            law: PidLaw {
+                model,
+                gains,
+                servo: PointMassServo::new(model, servo, law),
+                thruster,
+                integ: PidIntegrators::default(),
+                previous: f64::NAN,
+            },
             last: PidSignals::default(),
         })
     }
 
     /// The gains.
     pub fn gains(&self) -> &PidGains {
-        &self.gains
+        &self.law.gains
     }
 
     /// The integrators' values after the last command.
     pub fn integrators(&self) -> &PidIntegrators {
-        &self.integ
+        &self.law.integ
     }
 
     /// The internal signals of the last command.
@@ -280,98 +325,151 @@ impl Pid {
         &self.last
     }
 
-    /// The three loops' outputs at this sample for integrator values `i`.
-    fn law(&self, st: &State, pe: &PathErrors, i: &PidIntegrators) -> Outputs {
+    /// The law, with what it keeps from sample to sample (for the SIMD lanes).
+    pub fn law(&self) -> &PidLaw {
+        &self.law
+    }
+
+    /// The controller with its law's memory replaced by `law`'s (after the lanes computed it).
+    pub fn set_law(&mut self, law: PidLaw) {
+        self.law = law;
+    }
+}
+
+/// What the three loops' outputs owe to this sample's errors and not to the integrators.
+#[derive(Clone, Copy, Debug)]
+struct Loops<R> {
+    u_ref: R,
+    e_u: R,
+    /// The thrust but its integral term, `trim + k_pu e_u`.
+    thrust_pd: R,
+    /// `k_py e_y`.
+    depth_p: R,
+    /// `k_dy e_y'`.
+    depth_d: R,
+    /// `k_dth (chi_d' - r)`.
+    pitch_d: R,
+    /// `cos(theta)`, at least `COS_MIN` in magnitude, with its sign.
+    c: R,
+    /// `m g c`.
+    mg_c: R,
+}
+
+/// The loops' outputs for one set of integrator values.
+#[derive(Clone, Copy, Debug)]
+struct Outputs<R> {
+    thrust: R,
+    offset_raw: R,
+    theta_ref: R,
+    e_th: R,
+    moment: R,
+    s_raw: R,
+}
+
+impl<R: Real> PidLaw<R> {
+    fn loops(&self, st: &State<R>, pe: &PathErrors<R>, cs: R) -> Loops<R> {
         let g = &self.gains;
         let p = self.model.vehicle();
         let u_ref = pe.speed - g.k_x * pe.along;
         let e_u = u_ref - st.u;
         let trim = (p.x_u + p.x_uu * u_ref.abs()) * u_ref;
-        let thrust = trim + g.k_pu * e_u + g.k_iu * i.i_u;
-        let offset_raw = -(g.k_py * pe.cross + g.k_iy * i.i_y + g.k_dy * pe.cross_dot);
+        let c = R::select(
+            cs.abs().lt(cs.c(COS_MIN)),
+            R::select(cs.lt(cs.c(0.0)), cs.c(-COS_MIN), cs.c(COS_MIN)),
+            cs,
+        );
+        Loops {
+            u_ref,
+            e_u,
+            thrust_pd: trim + g.k_pu * e_u,
+            depth_p: g.k_py * pe.cross,
+            depth_d: g.k_dy * pe.cross_dot,
+            pitch_d: g.k_dth * (pe.chi_dot - st.r),
+            c,
+            mg_c: self.model.mg * c,
+        }
+    }
+
+    /// The three loops' outputs at this sample for integrator values `i`.
+    fn outputs(
+        &self,
+        st: &State<R>,
+        pe: &PathErrors<R>,
+        l: &Loops<R>,
+        i: &PidIntegrators<R>,
+    ) -> Outputs<R> {
+        let g = &self.gains;
+        let thrust = l.thrust_pd + g.k_iu * i.i_u;
+        let offset_raw = -(l.depth_p + g.k_iy * i.i_y + l.depth_d);
         let offset = saturate(offset_raw, -g.theta_max, g.theta_max);
         let theta_ref = pe.chi + offset;
         let e_th = wrap(theta_ref - st.theta);
-        let moment = g.k_pth * e_th + g.k_ith * i.i_th + g.k_dth * (pe.chi_dot - st.r);
-        let (_, cs) = sin_cos(st.theta);
-        let c = if cs.abs() < COS_MIN {
-            if cs < 0.0 { -COS_MIN } else { COS_MIN }
-        } else {
-            cs
-        };
-        let s_raw = -moment / (self.model.mg * c);
+        let moment = g.k_pth * e_th + g.k_ith * i.i_th + l.pitch_d;
         Outputs {
             thrust,
             offset_raw,
             theta_ref,
             e_th,
             moment,
-            s_raw,
-            c,
-            u_ref,
-            e_u,
+            s_raw: -moment / l.mg_c,
         }
     }
-}
 
-#[derive(Clone, Copy, Debug)]
-struct Outputs {
-    thrust: f64,
-    offset_raw: f64,
-    theta_ref: f64,
-    e_th: f64,
-    moment: f64,
-    s_raw: f64,
-    c: f64,
-    u_ref: f64,
-    e_u: f64,
-}
-
-impl Controller for Pid {
-    fn command(&mut self, t: f64, st: &State, rf: &RefSample) -> Command {
-        let pe = PathErrors::new(st, rf);
-        let dt = match self.previous {
-            Some(t0) if t > t0 => t - t0,
-            _ => 0.0,
-        };
-        self.previous = Some(t);
+    /// The law at one sample at time `t`, from the measured state `st` with `(sin(theta),
+    /// cos(theta))` of it in `trig`, and the reference `rf`: the command and every internal
+    /// signal. Advances the integrators (with the anti-windup of the module's documentation)
+    /// and keeps `t` for the next sample's time step.
+    #[inline(always)]
+    pub fn signals(
+        &mut self,
+        t: R,
+        st: &State<R>,
+        rf: &RefSample<R>,
+        trig: (R, R),
+    ) -> PidSignals<R> {
+        let pe = PathErrors::with_trig(st, trig, rf);
+        // No time step at the first sample (the previous time is NaN) nor when time did not
+        // advance.
+        let dt = R::select(t.gt(self.previous), t - self.previous, t.c(0.0));
+        self.previous = t;
         let half = self.model.half_slot;
         let g = self.gains;
+        let l = self.loops(st, &pe, trig.1);
         // Tentative integration with this sample's errors, then each integrator kept back
         // where its loop is saturated in the direction its error pushes.
         let old = self.integ;
-        let now = self.law(st, &pe, &old);
-        let mut next = PidIntegrators {
-            i_u: old.i_u + now.e_u * dt,
+        let now = self.outputs(st, &pe, &l, &old);
+        let next = PidIntegrators {
+            i_u: old.i_u + l.e_u * dt,
             i_y: old.i_y + pe.cross * dt,
             i_th: old.i_th + now.e_th * dt,
         };
-        let tentative = self.law(st, &pe, &next);
+        let tentative = self.outputs(st, &pe, &l, &next);
         // Speed: F rises with e_u.
-        let f_side = side(tentative.thrust, self.thruster.f_min, self.thruster.f_max);
-        if f_side != 0 && f_side == sign(now.e_u) {
-            next.i_u = old.i_u;
-        }
+        let hold_u = pushes_past(
+            tentative.thrust,
+            self.thruster.f_min,
+            self.thruster.f_max,
+            l.e_u,
+        );
         // Pitch: s_raw moves as -e_th / cos(theta).
-        let s_side = side(tentative.s_raw, -half, half);
-        let th_push = sign(-now.e_th / tentative.c);
-        if s_side != 0 && s_side == th_push {
-            next.i_th = old.i_th;
-        }
+        let slot = |push: R| pushes_past(tentative.s_raw, -half, half, push);
+        let hold_th = slot(-now.e_th / l.c);
         // Depth: the offset moves as -e_y, and the offset demand as +e_y / cos(theta).
-        let off_side = side(tentative.offset_raw, -g.theta_max, g.theta_max);
-        let y_push_offset = sign(-pe.cross);
-        let y_push_slot = sign(pe.cross / tentative.c);
-        if (off_side != 0 && off_side == y_push_offset) || (s_side != 0 && s_side == y_push_slot) {
-            next.i_y = old.i_y;
-        }
+        let hold_y = pushes_past(tentative.offset_raw, -g.theta_max, g.theta_max, -pe.cross)
+            | slot(pe.cross / l.c);
+        let next = PidIntegrators {
+            i_u: R::select(hold_u, old.i_u, next.i_u),
+            i_y: R::select(hold_y, old.i_y, next.i_y),
+            i_th: R::select(hold_th, old.i_th, next.i_th),
+        };
         self.integ = next;
-        let out = self.law(st, &pe, &next);
+        let out = self.outputs(st, &pe, &l, &next);
         let s_c = saturate(out.s_raw, -half, half);
-        let servo = self.servo.command(st, s_c, out.thrust);
-        self.last = PidSignals {
-            u_ref: out.u_ref,
-            e_u: out.e_u,
+        let servo = self.servo.command_at(st, trig, s_c, out.thrust);
+        PidSignals {
+            u_ref: l.u_ref,
+            e_u: l.e_u,
             e_y: pe.cross,
             theta_ref: out.theta_ref,
             e_th: out.e_th,
@@ -380,13 +478,25 @@ impl Controller for Pid {
             s_raw: out.s_raw,
             s_c,
             w1d: servo.w1d,
-        };
-        Command {
-            thrust: out.thrust,
             w1c: servo.w1c,
+        }
+    }
+}
+
+impl Controller for Pid {
+    fn command(&mut self, t: f64, st: &State, rf: &RefSample) -> Command {
+        self.command_at(t, st, rf, &PitchTrig::of(st.theta))
+    }
+
+    fn command_at(&mut self, t: f64, st: &State, rf: &RefSample, trig: &PitchTrig) -> Command {
+        let s = self.law.signals(t, st, rf, trig.at(st.theta));
+        self.last = s;
+        Command {
+            thrust: s.thrust,
+            w1c: s.w1c,
             offset: Some(Offset {
-                demand: out.s_raw,
-                s_c,
+                demand: s.s_raw,
+                s_c: s.s_c,
             }),
         }
     }
@@ -397,7 +507,7 @@ impl Controller for Pid {
 
     fn read_signals(&self, out: &mut [f64]) {
         let l = &self.last;
-        let i = &self.integ;
+        let i = &self.law.integ;
         out.copy_from_slice(&[
             l.u_ref,
             l.e_u,
@@ -419,6 +529,62 @@ mod tests {
     use super::*;
     use crate::plant::{Dynamics, PaperModel, PlantInput, SlotContact};
     use crate::{EnvSample, ModelParams};
+
+    /// Where a loop's output sits against its limit: -1 below, +1 above, 0 inside (the
+    /// anti-windup's test as first written, on integers).
+    fn side(raw: f64, lo: f64, hi: f64) -> i8 {
+        if raw > hi {
+            1
+        } else if raw < lo {
+            -1
+        } else {
+            0
+        }
+    }
+
+    fn sign(x: f64) -> i8 {
+        if x > 0.0 {
+            1
+        } else if x < 0.0 {
+            -1
+        } else {
+            0
+        }
+    }
+
+    /// The mask of the conditional integration is the test on sides and signs it replaces,
+    /// at and around the limits, at both zeros, the infinities and NaN, and with the limits
+    /// crossed (`lo > hi`).
+    #[test]
+    fn pushes_past_is_side_equal_to_sign() {
+        let values = [
+            f64::NEG_INFINITY,
+            -2.0,
+            -1.0,
+            -0.5,
+            -0.0,
+            0.0,
+            0.5,
+            1.0,
+            2.0,
+            f64::INFINITY,
+            f64::NAN,
+        ];
+        for raw in values {
+            for lo in values {
+                for hi in values {
+                    for push in values {
+                        let s = side(raw, lo, hi);
+                        assert_eq!(
+                            pushes_past(raw, lo, hi, push),
+                            s != 0 && s == sign(push),
+                            "raw {raw} in [{lo}, {hi}], push {push}"
+                        );
+                    }
+                }
+            }
+        }
+    }
 
     fn pid() -> Pid {
         Pid::new(

@@ -192,7 +192,12 @@ impl<R: Real> PointMassServo<R> {
     /// `r_dot` from the model's heave/pitch solve at `st` (no disturbance: the controller does
     /// not know it).
     pub fn command(&self, st: &State<R>, s_c: R, thrust: R) -> ServoCommand<R> {
-        let trig = st.theta.sin_cos();
+        self.command_at(st, st.theta.sin_cos(), s_c, thrust)
+    }
+
+    /// [`PointMassServo::command`] with `(sin(theta), cos(theta))` of the measured pitch given.
+    #[inline]
+    pub fn command_at(&self, st: &State<R>, trig: (R, R), s_c: R, thrust: R) -> ServoCommand<R> {
         let zero = thrust.c(0.0);
         let (_, r_dot) = self.model.heave_pitch_accel(st, trig, st.v, zero, zero);
         self.command_with(
