@@ -45,6 +45,8 @@ mod env;
 #[cfg(test)]
 mod tests;
 #[cfg(test)]
+mod tests_baselines;
+#[cfg(test)]
 mod tests_more;
 
 pub use env::{EnvCache, EnvLanes, MAX_TERMS};
