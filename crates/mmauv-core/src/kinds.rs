@@ -3,41 +3,87 @@
 //! crate's) names none of them. A new kind joins the lanes with a variant here and its arms in
 //! these `match`es; the engine does not change.
 //!
-//! - [`AnyModel`]: the plant's model ([`PaperModel`]);
+//! - [`AnyModel`]: the plant's model ([`PaperModel`], [`RigidBody`]);
 //! - [`AnyLaw`]: a controller's law with what it keeps from sample to sample
-//!   ([`BacksteppingLaw`]), and [`InLanes`], the scalar controller that owns it;
-//! - [`AnyPath`]: a reference with a closed form ([`PaperDive`]); any other is sampled lane by
-//!   lane by its `f64` code.
+//!   ([`BacksteppingLaw`], [`PidLaw`], [`LqrLaw`]), and [`InLanes`], the scalar controller that
+//!   owns it;
+//! - [`AnyPath`]: a reference with a closed form ([`PaperDive`], [`Line`], [`Sine`]); any other
+//!   (the [`crate::reference::Waypoints`]' spline, whose segment each lane finds by a search of
+//!   its own) is sampled lane by lane by its `f64` code.
 //!
 //! Every lane of a batch holds the same variant (and the same mode of it: the `alpha_dot` mode,
 //! the servo law): [`AnyModel::shape`], [`AnyLaw::shape`] and [`AnyPath::shape`] say which,
 //! and the engine puts together only runs of the same shapes. Gathering lanes of different
 //! shapes is a bug of the caller, and panics.
 
-use crate::control::{AlphaDotMode, BacksteppingLaw, Controller, ServoLaw};
-use crate::plant::{Dynamics, DynamicsIn, PaperModel, PlantInput, SlotContact};
+use crate::control::{
+    AlphaDotMode, BacksteppingLaw, Controller, Lqr, LqrLaw, Pid, PidLaw, ServoLaw,
+};
+use crate::plant::{Dynamics, DynamicsIn, PaperModel, PlantInput, RigidBody, SlotContact};
 use crate::real::{Real, Soa};
-use crate::reference::{PaperDive, RefSample};
-use crate::{EnvSample, State};
+use crate::reference::{Line, PaperDive, RefSample, Sine};
+use crate::{Backstepping, EnvSample, State};
 
 /// Most counters a law in lanes keeps ([`LawCommand::counted`]).
 pub const MAX_COUNTERS: usize = 2;
+
+/// Which variant a value is (and its mode): lanes of a batch share it.
+pub type Shape = (u8, u8);
+
+/// [`Soa`] for an enum of kinds, variant by variant: the lanes gather the variant lane 0
+/// holds; every lane must hold the same one.
+macro_rules! any_soa {
+    ($t:ident { $($v:ident($k:ident)),* $(,)? }) => {
+        impl Soa for $t {
+            type Lanes<R: Real> = $t<R>;
+            fn gather<R: Real>(cx: R::Cx, of: impl Fn(usize) -> Self + Copy) -> $t<R> {
+                match of(0) {
+                    $($t::$v(_) => $t::$v($k::gather::<R>(cx, move |j| match of(j) {
+                        $t::$v(x) => x,
+                        #[allow(unreachable_patterns)]
+                        _ => panic!("the lanes of a batch hold different kinds"),
+                    })),)*
+                }
+            }
+            fn lane<R: Real>(v: &$t<R>, j: usize) -> Self {
+                match v {
+                    $($t::$v(x) => $t::$v($k::lane(x, j)),)*
+                }
+            }
+        }
+    };
+}
 
 /// A plant model the lanes compute.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum AnyModel<R = f64> {
     /// The paper's model (`docs/model.md` §2-§5).
     Paper(PaperModel<R>),
+    /// The first-principles rigid body (`docs/model.md`, *The rigid-body plant*).
+    Rigid(RigidBody<R>),
 }
 
-/// Which variant a value is (and its mode): lanes of a batch share it.
-pub type Shape = (u8, u8);
+any_soa!(AnyModel {
+    Paper(PaperModel),
+    Rigid(RigidBody),
+});
+
+/// `$body` with `$m` the model of whichever variant of [`AnyModel`] `$e` holds.
+macro_rules! each {
+    ($e:expr, $m:ident => $body:expr) => {
+        match $e {
+            AnyModel::Paper($m) => $body,
+            AnyModel::Rigid($m) => $body,
+        }
+    };
+}
 
 impl AnyModel {
     /// The variant.
     pub fn shape(&self) -> Shape {
         match self {
             AnyModel::Paper(_) => (0, 0),
+            AnyModel::Rigid(_) => (1, 0),
         }
     }
 }
@@ -52,9 +98,7 @@ impl<R: Real> DynamicsIn<R> for AnyModel<R> {
         env: &EnvSample<R>,
         slot: [R::Mask; 2],
     ) -> State<R> {
-        match self {
-            AnyModel::Paper(m) => m.derivative_in(st, trig, input, env, slot),
-        }
+        each!(self, m => m.derivative_in(st, trig, input, env, slot))
     }
 }
 
@@ -67,9 +111,7 @@ impl Dynamics for AnyModel {
         env: &EnvSample,
         contact: SlotContact,
     ) -> State {
-        match self {
-            AnyModel::Paper(m) => m.derivative(st, input, env, contact),
-        }
+        each!(self, m => m.derivative(st, input, env, contact))
     }
 
     #[inline(always)]
@@ -81,50 +123,17 @@ impl Dynamics for AnyModel {
         env: &EnvSample,
         contact: SlotContact,
     ) -> State {
-        match self {
-            AnyModel::Paper(m) => m.derivative_with_trig(st, trig, input, env, contact),
-        }
+        each!(self, m => m.derivative_with_trig(st, trig, input, env, contact))
     }
 
     #[inline(always)]
     fn half_slot(&self) -> f64 {
-        match self {
-            AnyModel::Paper(m) => m.half_slot(),
-        }
+        each!(self, m => m.half_slot())
     }
 
     #[inline]
     fn impact(&self, st: &mut State, s_dot_after: f64) {
-        match self {
-            AnyModel::Paper(m) => m.impact(st, s_dot_after),
-        }
-    }
-}
-
-/// Lane `j` of an enum of lanes as the variant `$v`: every lane holds the same one.
-macro_rules! variant {
-    ($e:expr, $t:ident :: $v:ident) => {
-        match $e {
-            $t::$v(x) => x,
-            #[allow(unreachable_patterns)]
-            _ => panic!("the lanes of a batch hold different kinds"),
-        }
-    };
-}
-
-impl Soa for AnyModel {
-    type Lanes<R: Real> = AnyModel<R>;
-    fn gather<R: Real>(cx: R::Cx, of: impl Fn(usize) -> Self + Copy) -> AnyModel<R> {
-        match of(0) {
-            AnyModel::Paper(_) => AnyModel::Paper(PaperModel::gather::<R>(cx, move |j| {
-                variant!(of(j), AnyModel::Paper)
-            })),
-        }
-    }
-    fn lane<R: Real>(v: &AnyModel<R>, j: usize) -> Self {
-        match v {
-            AnyModel::Paper(m) => AnyModel::Paper(PaperModel::lane(m, j)),
-        }
+        each!(self, m => m.impact(st, s_dot_after))
     }
 }
 
@@ -147,23 +156,41 @@ pub struct LawCommand<R: Real> {
 /// A controller's law the lanes compute, with what it keeps from sample to sample.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum AnyLaw<R = f64> {
-    /// Section 2's tracking controller on Section 3's servo ([`crate::Backstepping`]).
+    /// Section 2's tracking controller on Section 3's servo ([`Backstepping`]).
     Backstepping(BacksteppingLaw<R>),
+    /// The cascaded PID on the point-mass servo ([`Pid`]).
+    Pid(PidLaw<R>),
+    /// The gain-scheduled LQR on the point-mass servo ([`Lqr`]).
+    Lqr(LqrLaw<R>),
+}
+
+any_soa!(AnyLaw {
+    Backstepping(BacksteppingLaw),
+    Pid(PidLaw),
+    Lqr(LqrLaw),
+});
+
+/// A servo law's place in a [`Shape`].
+fn servo_mode(law: ServoLaw) -> u8 {
+    match law {
+        ServoLaw::Paper => 0,
+        ServoLaw::Full => 1,
+    }
 }
 
 impl AnyLaw {
-    /// The variant and its mode.
+    /// The variant and its mode (the servo law, and the backstepping's `alpha_dot` mode).
     pub fn shape(&self) -> Shape {
         match self {
-            AnyLaw::Backstepping(b) => (
-                0,
-                match (b.mode, b.servo.law()) {
-                    (AlphaDotMode::Analytic, ServoLaw::Paper) => 0,
-                    (AlphaDotMode::Analytic, ServoLaw::Full) => 1,
-                    (AlphaDotMode::FiniteDifference, ServoLaw::Paper) => 2,
-                    (AlphaDotMode::FiniteDifference, ServoLaw::Full) => 3,
-                },
-            ),
+            AnyLaw::Backstepping(b) => {
+                let mode = match b.mode {
+                    AlphaDotMode::Analytic => 0,
+                    AlphaDotMode::FiniteDifference => 2,
+                };
+                (0, mode + servo_mode(b.servo.law()))
+            }
+            AnyLaw::Pid(p) => (1, servo_mode(p.servo.law())),
+            AnyLaw::Lqr(l) => (2, servo_mode(l.servo.law())),
         }
     }
 }
@@ -179,10 +206,10 @@ impl<R: Real> AnyLaw<R> {
         rf: &RefSample<R>,
         trig: (R, R),
     ) -> LawCommand<R> {
+        let none = R::mask_from_fn(t.cx(), |_| false);
         match self {
             AnyLaw::Backstepping(b) => {
                 let s = b.signals(t, st, rf, trig);
-                let none = s.a_guarded & !s.a_guarded;
                 LawCommand {
                     thrust: s.f_raw,
                     w1c: s.w1c,
@@ -191,24 +218,26 @@ impl<R: Real> AnyLaw<R> {
                     counted: [s.a_guarded, none],
                 }
             }
-        }
-    }
-}
-
-impl Soa for AnyLaw {
-    type Lanes<R: Real> = AnyLaw<R>;
-    fn gather<R: Real>(cx: R::Cx, of: impl Fn(usize) -> Self + Copy) -> AnyLaw<R> {
-        match of(0) {
-            AnyLaw::Backstepping(_) => {
-                AnyLaw::Backstepping(BacksteppingLaw::gather::<R>(cx, move |j| {
-                    variant!(of(j), AnyLaw::Backstepping)
-                }))
+            AnyLaw::Pid(p) => {
+                let s = p.signals(t, st, rf, trig);
+                LawCommand {
+                    thrust: s.thrust,
+                    w1c: s.w1c,
+                    demand: s.s_raw,
+                    s_c: s.s_c,
+                    counted: [none, none],
+                }
             }
-        }
-    }
-    fn lane<R: Real>(v: &AnyLaw<R>, j: usize) -> Self {
-        match v {
-            AnyLaw::Backstepping(b) => AnyLaw::Backstepping(BacksteppingLaw::lane(b, j)),
+            AnyLaw::Lqr(l) => {
+                let s = l.signals(st, rf, trig);
+                LawCommand {
+                    thrust: s.thrust,
+                    w1c: s.w1c,
+                    demand: s.s_raw,
+                    s_c: s.s_c,
+                    counted: [s.designed, s.failed],
+                }
+            }
         }
     }
 }
@@ -219,22 +248,54 @@ impl Soa for AnyLaw {
 pub trait InLanes: Controller + Send {
     /// The law, with its memory.
     fn law(&self) -> AnyLaw;
-    /// The law's memory from the lanes (`law` is of this controller's variant).
+    /// The law's memory from the lanes (`law` is of this controller's variant; another is a bug
+    /// of the caller, and panics).
     fn set_law(&mut self, law: &AnyLaw);
     /// Counts one sample: `counted[i]` for counter `i`.
     fn count(&mut self, counted: [bool; MAX_COUNTERS]);
 }
 
-impl InLanes for crate::Backstepping {
+/// The law of variant `$v` in `$law`.
+macro_rules! expect_law {
+    ($law:expr, $v:ident) => {
+        match $law {
+            AnyLaw::$v(x) => *x,
+            _ => panic!("a law of another kind handed to {}", stringify!($v)),
+        }
+    };
+}
+
+impl InLanes for Backstepping {
     fn law(&self) -> AnyLaw {
-        AnyLaw::Backstepping(*crate::Backstepping::law(self))
+        AnyLaw::Backstepping(*Backstepping::law(self))
     }
     fn set_law(&mut self, law: &AnyLaw) {
-        let AnyLaw::Backstepping(b) = law;
-        crate::Backstepping::set_law(self, *b);
+        Backstepping::set_law(self, expect_law!(law, Backstepping));
     }
     fn count(&mut self, counted: [bool; MAX_COUNTERS]) {
-        crate::Backstepping::count(self, counted[0]);
+        Backstepping::count(self, counted[0]);
+    }
+}
+
+impl InLanes for Pid {
+    fn law(&self) -> AnyLaw {
+        AnyLaw::Pid(*Pid::law(self))
+    }
+    fn set_law(&mut self, law: &AnyLaw) {
+        Pid::set_law(self, expect_law!(law, Pid));
+    }
+    fn count(&mut self, _counted: [bool; MAX_COUNTERS]) {}
+}
+
+impl InLanes for Lqr {
+    fn law(&self) -> AnyLaw {
+        AnyLaw::Lqr(*Lqr::law(self))
+    }
+    fn set_law(&mut self, law: &AnyLaw) {
+        Lqr::set_law(self, expect_law!(law, Lqr));
+    }
+    fn count(&mut self, counted: [bool; MAX_COUNTERS]) {
+        Lqr::count(self, counted[0], counted[1]);
     }
 }
 
@@ -243,13 +304,25 @@ impl InLanes for crate::Backstepping {
 pub enum AnyPath<R = f64> {
     /// Section 4's dive.
     Dive(PaperDive<R>),
+    /// A straight line at constant speed.
+    Line(Line<R>),
+    /// A sine about a straight line.
+    Sine(Sine<R>),
 }
+
+any_soa!(AnyPath {
+    Dive(PaperDive),
+    Line(Line),
+    Sine(Sine),
+});
 
 impl AnyPath {
     /// The variant.
     pub fn shape(&self) -> Shape {
         match self {
             AnyPath::Dive(_) => (0, 0),
+            AnyPath::Line(_) => (1, 0),
+            AnyPath::Sine(_) => (2, 0),
         }
     }
 }
@@ -260,22 +333,8 @@ impl<R: Real> AnyPath<R> {
     pub fn sample_in(&self, t: R) -> RefSample<R> {
         match self {
             AnyPath::Dive(d) => d.sample_in(t),
-        }
-    }
-}
-
-impl Soa for AnyPath {
-    type Lanes<R: Real> = AnyPath<R>;
-    fn gather<R: Real>(cx: R::Cx, of: impl Fn(usize) -> Self + Copy) -> AnyPath<R> {
-        match of(0) {
-            AnyPath::Dive(_) => AnyPath::Dive(PaperDive::gather::<R>(cx, move |j| {
-                variant!(of(j), AnyPath::Dive)
-            })),
-        }
-    }
-    fn lane<R: Real>(v: &AnyPath<R>, j: usize) -> Self {
-        match v {
-            AnyPath::Dive(d) => AnyPath::Dive(PaperDive::lane(d, j)),
+            AnyPath::Line(l) => l.sample_in(t),
+            AnyPath::Sine(s) => s.sample_in(t),
         }
     }
 }

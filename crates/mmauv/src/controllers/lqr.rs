@@ -6,7 +6,7 @@ use std::any::Any;
 use std::sync::Arc;
 
 use mmauv_core::control::{LqrSchedule, LqrWeights};
-use mmauv_core::{Controller, Lqr, Model, ModelError, ModelParams, ServoGains, Signal};
+use mmauv_core::{Controller, InLanes, Lqr, Model, ModelError, ModelParams, ServoGains, Signal};
 use toml::{Table, Value};
 
 use super::servo::{self, ServoSpec};
@@ -154,6 +154,10 @@ impl ControllerSpec for LqrSpec {
 
     fn build(&self, s: &Scenario) -> Result<Box<dyn Controller + Send>, SetupError> {
         Ok(Box::new(self.lqr(s)?))
+    }
+
+    fn lanes(&self, s: &Scenario) -> Option<Box<dyn InLanes>> {
+        Some(Box::new(self.lqr(s).ok()?))
     }
 
     fn model(&self, s: &Scenario) -> Option<ModelParams> {

@@ -5,7 +5,7 @@
 use std::any::Any;
 use std::sync::Arc;
 
-use mmauv_core::{Controller, Model, ModelError, ModelParams, Pid, PidGains, ServoGains};
+use mmauv_core::{Controller, InLanes, Model, ModelError, ModelParams, Pid, PidGains, ServoGains};
 use toml::Table;
 
 use super::servo::{self, ServoSpec};
@@ -137,14 +137,11 @@ impl ControllerSpec for PidSpec {
     }
 
     fn build(&self, s: &Scenario) -> Result<Box<dyn Controller + Send>, SetupError> {
-        let model = Model::new(s.model.perturbed(&self.model_error));
-        Ok(Box::new(Pid::new(
-            model,
-            s.thruster,
-            self.gains,
-            self.servo.gains,
-            self.servo.law,
-        )?))
+        Ok(Box::new(self.pid(s)?))
+    }
+
+    fn lanes(&self, s: &Scenario) -> Option<Box<dyn InLanes>> {
+        Some(Box::new(self.pid(s).ok()?))
     }
 
     fn model(&self, s: &Scenario) -> Option<ModelParams> {
@@ -153,5 +150,19 @@ impl ControllerSpec for PidSpec {
 
     fn as_any(&self) -> &dyn Any {
         self
+    }
+}
+
+impl PidSpec {
+    /// The core controller for scenario `s`.
+    fn pid(&self, s: &Scenario) -> Result<Pid, SetupError> {
+        let model = Model::new(s.model.perturbed(&self.model_error));
+        Ok(Pid::new(
+            model,
+            s.thruster,
+            self.gains,
+            self.servo.gains,
+            self.servo.law,
+        )?)
     }
 }

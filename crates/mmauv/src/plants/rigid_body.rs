@@ -5,7 +5,7 @@
 use std::any::Any;
 use std::sync::Arc;
 
-use mmauv_core::{Model, RigidBody};
+use mmauv_core::{AnyModel, Model, RigidBody};
 
 use super::{PlantKind, PlantSpec, Stepper, plant};
 use crate::scenario::Scenario;
@@ -53,6 +53,10 @@ impl PlantSpec for RigidBodySpec {
 
     fn build(&self, s: &Scenario) -> Box<dyn Stepper> {
         Box::new(plant(s, RigidBody::new(Model::new(s.model))))
+    }
+
+    fn lanes(&self, s: &Scenario) -> Option<AnyModel> {
+        Some(AnyModel::Rigid(RigidBody::new(Model::new(s.model))))
     }
 
     fn as_any(&self) -> &dyn Any {

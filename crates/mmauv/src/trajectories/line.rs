@@ -4,8 +4,8 @@
 use std::any::Any;
 use std::sync::Arc;
 
-use mmauv_core::Reference;
 use mmauv_core::reference::{Line, Sine};
+use mmauv_core::{AnyPath, Reference};
 use toml::Table;
 
 use super::{TrajectoryKind, TrajectorySpec};
@@ -75,6 +75,10 @@ impl TrajectorySpec for Line {
         Box::new(*self)
     }
 
+    fn lanes(&self) -> Option<AnyPath> {
+        Some(AnyPath::Line(*self))
+    }
+
     fn as_any(&self) -> &dyn Any {
         self
     }
@@ -132,6 +136,10 @@ impl TrajectorySpec for Sine {
 
     fn build(&self) -> Box<dyn Reference + Send> {
         Box::new(*self)
+    }
+
+    fn lanes(&self) -> Option<AnyPath> {
+        Some(AnyPath::Sine(*self))
     }
 
     fn as_any(&self) -> &dyn Any {

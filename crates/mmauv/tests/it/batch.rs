@@ -10,9 +10,8 @@ use mmauv::campaign::{self, Ended, Engine, Isa, Options, RunRecord, RunStatus};
 /// Runs of different lengths (the lanes refill), runs that diverge at once or after a while,
 /// impacts on the end stops with and without restitution, two RK4 steps per control period,
 /// controller gains that differ per lane, dives that start, and end, at different times in
-/// different lanes, both `alpha_dot` modes and both servo laws (laws of different modes share
-/// no batch: a run of another mode than its batch's goes to the scalar path), and runs the
-/// lanes cannot compute: the rigid-body plant.
+/// different lanes, both plants, both `alpha_dot` modes and both servo laws (runs of different
+/// plants or modes share no batch: each shape has a batch of its own, up to 4 at once).
 const MIXED: &str = r#"
 name = "lanes-mixed"
 base = "paper-robustness"
@@ -108,12 +107,17 @@ fn bits(r: &RunRecord) -> Vec<Option<u64>> {
     r.metrics.iter().map(|m| m.map(f64::to_bits)).collect()
 }
 
-#[test]
-fn every_run_in_lanes_has_exactly_the_scalar_paths_record() {
-    let c = load(MIXED);
-    let tmp = tempfile::tempdir().unwrap();
-    let (scalar, none) = run(&c, &tmp.path().join("scalar"), 1, Engine::Scalar);
+/// Runs `c` on the scalar path and in lanes (every instruction set, 1 and 2 threads): every
+/// record, `runs.csv` and `aggregate.json` the same, with at least `min_in_lanes` runs in
+/// lanes. The scalar records, and the folder they were written to.
+fn lanes_match_scalar(
+    c: &campaign::Loaded,
+    tmp: &Path,
+    min_in_lanes: u64,
+) -> BTreeMap<u64, RunRecord> {
+    let (scalar, none) = run(c, &tmp.join("scalar"), 1, Engine::Scalar);
     assert_eq!(none, 0);
+    let runs = c.campaign.total_runs();
     // Every instruction set of the lanes (AVX-512, AVX2 and SSE2 on a CPU with all three; fewer
     // different ones elsewhere).
     for (threads, isa) in [
@@ -122,23 +126,34 @@ fn every_run_in_lanes_has_exactly_the_scalar_paths_record() {
         (2, Isa::Avx2),
         (2, Isa::Baseline),
     ] {
-        let dir = tmp.path().join(format!("lanes{threads}-{isa:?}"));
-        let (lanes, in_lanes) = run(&c, &dir, threads, Engine::Lanes(isa));
-        assert_eq!(lanes.len(), 40);
-        // Most runs in lanes, the rigid-body ones not, nor those of another law's mode than
-        // their batch's.
-        assert!((20..40).contains(&in_lanes), "{in_lanes} runs in lanes");
+        let dir = tmp.join(format!("lanes{threads}-{isa:?}"));
+        let (lanes, in_lanes) = run(c, &dir, threads, Engine::Lanes(isa));
+        assert_eq!(lanes.len() as u64, runs);
+        assert!(
+            (min_in_lanes..=runs).contains(&in_lanes),
+            "{in_lanes} runs in lanes"
+        );
         for (i, s) in &scalar {
             let l = &lanes[i];
             assert_eq!(bits(l), bits(s), "run {i}: metrics");
             assert_eq!(l, s, "run {i}");
         }
         for f in ["runs.csv", "aggregate.json"] {
-            let a = std::fs::read(tmp.path().join("scalar").join(f)).unwrap();
+            let a = std::fs::read(tmp.join("scalar").join(f)).unwrap();
             let b = std::fs::read(dir.join(f)).unwrap();
             assert!(a == b, "{f}: lanes ({threads} threads, {isa:?}) vs scalar");
         }
     }
+    scalar
+}
+
+#[test]
+fn every_run_in_lanes_has_exactly_the_scalar_paths_record() {
+    let c = load(MIXED);
+    let tmp = tempfile::tempdir().unwrap();
+    // Most runs in lanes; not those whose shape (plant, alpha_dot mode, servo law: 8 of them)
+    // finds no batch of its own among the 4 a worker keeps.
+    let scalar = lanes_match_scalar(&c, tmp.path(), 30);
     // Sharded and resumed: each shard's records are the same runs' records.
     let mut sharded = BTreeMap::new();
     for shard in 0..3u64 {
@@ -193,4 +208,59 @@ uniform = { low = -0.05, high = 0.05 }
     let (lanes, in_lanes) = run(&c, &tmp.path().join("lanes"), 2, Engine::default());
     assert_eq!(in_lanes, 0);
     assert_eq!(scalar, lanes);
+}
+
+/// The PID or the LQR (`kind`; the LQR with its gain designed again along the path, lane by
+/// lane) on both plants and both servo laws, along the path `set` as the trajectory, with model
+/// errors and runs that diverge.
+fn baseline_campaign(kind: &str, trajectory: &str) -> String {
+    format!(
+        r#"
+name = "lanes-{kind}"
+base = "paper-robustness"
+runs = 24
+seed = 5
+set = ["simulation.duration=60", "simulation.settle_time=20", "controller={{kind='{kind}'}}",
+       "trajectory={trajectory}"]
+[[vary]]
+key = "controller.model_error.m11"
+uniform = {{ low = -0.05, high = 0.05 }}
+[[vary]]
+key = "controller.model_error.x_u"
+uniform = {{ low = -0.05, high = 0.05 }}
+[[vary]]
+key = "controller.servo"
+choice = ["paper", "full"]
+[[vary]]
+key = "vehicle.model"
+choice = ["paper", "rigid-body"]
+[[vary]]
+key = "initial.r"
+choice = [0.0, 0.0, 0.0, 0.0, 0.0, 120.0]
+"#
+    )
+}
+
+#[test]
+fn pid_and_lqr_in_lanes_have_the_scalar_paths_records() {
+    for (kind, trajectory) in [
+        ("pid", "{kind='sine', vx=1.0, vy=0.1, amplitude=0.5, omega=0.05}"),
+        ("lqr", "{kind='line', vx=1.0, vy=0.2}"),
+        ("lqr", "{kind='paper-dive', t_start=5.0, omega=0.1}"),
+    ] {
+        let c = load(&baseline_campaign(kind, trajectory));
+        let tmp = tempfile::tempdir().unwrap();
+        // Four shapes (two plants, two servo laws): a batch each.
+        let scalar = lanes_match_scalar(&c, tmp.path(), 24);
+        assert!(scalar.values().any(|r| r.status == RunStatus::Diverged));
+        assert!(scalar.values().any(|r| r.status == RunStatus::Ok));
+        // The dive turns: the LQR's gain follows it.
+        if trajectory.contains("paper-dive") {
+            let redesigned = scalar
+                .values()
+                .filter(|r| r.metric("lqr_designs").is_some_and(|n| n > 1.0))
+                .count();
+            assert!(redesigned >= 4, "{redesigned} LQR runs redesigned their gain");
+        }
+    }
 }
