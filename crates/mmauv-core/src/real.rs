@@ -181,7 +181,7 @@ impl Real for f64 {
 /// A newtype of `f32` so that constants written in `f64` (`x * 2.0`) are rounded to `f32` where
 /// they meet it; `sin` and `cos` are `libm`'s `sinf` and `cosf`. The simulator's own results
 /// never use it: it is for controllers compiled for such a computer, and for measuring how far
-/// their commands drift from the `f64` ones (`docs/model.md`).
+/// their commands drift from the `f64` ones (`docs/model.md` §15, `examples/f32_drift.rs`).
 #[derive(Clone, Copy, Debug, Default, PartialEq, PartialOrd)]
 pub struct F32(pub f32);
 
