@@ -1,45 +1,40 @@
-//! Several closed loops at once, in SIMD lanes: the math of the batched campaign engine.
+//! Several closed loops at once, in SIMD lanes: the vectors the batched campaign engine
+//! computes in.
 //!
 //! A campaign runs the same closed loop many times with different values. Here several runs
-//! advance together, one per lane of a vector, in structure of arrays: a `StateLanes` holds
-//! each of the nine states as one vector. The code is written once and compiled for two
-//! widths, each module with its own `LANES` and vector types `F` (`f64`), `M` (masks):
+//! advance together, one per lane of a vector, in structure of arrays: a `State<F<S>>` holds
+//! each of the nine states as one vector. The math is not here: the plants, the laws, the
+//! references and the disturbance terms are written once over [`crate::Real`], and
+//! [`crate::kinds`] gathers them for the lanes. What is here is what makes a vector a
+//! [`crate::Real`], compiled for two widths, each module with its own `LANES` and vector types
+//! `F` (`f64`), `M` (masks):
 //! - [`x4`]: four runs, `fearless_simd`'s `f64x4`;
-//! - [`x8`]: eight runs, `f64x8`.
+//! - [`x8`]: eight runs, `f64x8`;
 //!
-//! Everything here is generic over the instruction set `S` ([`Simd`]): the `mmauv` crate's
-//! engine picks it when it starts ([`Isa`]) and runs each tick in that instruction set's
-//! context ([`Simd::vectorize`]). [`Isa::run_wide`] pairs each instruction set with the width
-//! that fits its registers: eight lanes in one 512-bit register per vector on AVX-512, four in
-//! one 256-bit register on AVX2, four in two 128-bit registers on the target's baseline (SSE2
-//! on x86-64). The code is the same for all, and so are the results: IEEE 754 operations lane
-//! by lane, never fused. The scalar code stays the reference; each width's module is the same
-//! arithmetic written for lanes ([`x4`]'s items are linked here; [`x8`] has the same):
+//! and in each, [`x4::trig`]: `sin` and `sin_cos` following `libm`'s algorithm lane by lane.
+//! Besides: [`EnvLanes`], the disturbance's terms of each lane's run with the cache of their
+//! values the RK4 stages share.
 //!
-//! - [`x4::trig`]: `sin` and `sin_cos` following `libm`'s algorithm lane by lane;
-//! - [`x4::PaperLanes`]: the paper's model ([`crate::PaperModel`]) for a parameter set per
-//!   lane, each lane in its own slot mode, and its RK4 step ([`x4::PaperLanes::rk4`],
-//!   [`crate::rk4`]'s stages);
-//! - [`x4::EnvLanes`]: a disturbance made of constant and sine terms
-//!   ([`crate::DisturbanceTerm`]), in still water, each lane with its own values;
-//! - [`x4::BacksteppingLanes`]: [`crate::Backstepping`] with the analytic `alpha_dot` on the
-//!   paper's point-mass law ([`crate::ServoLaw::Paper`]), a controller per lane;
-//! - [`x4::PaperDiveLanes`]: the paper's desired trajectory ([`crate::reference::PaperDive`])
-//!   for each lane's run, each at its own time.
+//! Everything is generic over the instruction set `S` ([`Simd`]): the `mmauv` crate's engine
+//! picks it when it starts ([`Isa`]) and runs each tick in that instruction set's context
+//! ([`Simd::vectorize`]). [`Isa::run_wide`] pairs each instruction set with the width that
+//! fits its registers: eight lanes in one 512-bit register per vector on AVX-512, four in one
+//! 256-bit register on AVX2, four in two 128-bit registers on the target's baseline (SSE2 on
+//! x86-64). The results are the same for all: IEEE 754 operations lane by lane, never fused.
 //!
 //! # Bit-identical lanes
-//! Every lane computes exactly what the scalar code computes for its run: the same operations
-//! in the same order (Rust never contracts `a * b + c` into a fused multiply-add, and neither
-//! path calls `mul_add`), branches turned into per-lane selections of values both computed the
-//! scalar way (`saturate`, the guard on `A`, the slot modes), and `sin`/`cos` by the same
-//! algorithm ([`x4::trig`]). The tests of this module and of the `mmauv` crate compare lanes with
-//! the scalar code bit for bit, and whole campaigns with the scalar path byte for byte.
+//! Every lane computes exactly what the scalar code computes for its run, by construction: the
+//! scalar code is the same generic code at `f64`, branches are [`crate::Real::select`] (an `if`
+//! at `f64`), and `sin`/`cos` follow the same algorithm ([`x4::trig`]). The tests of this module
+//! (`tests.rs`, `tests_baselines.rs`, `tests_more.rs`: every plant, law and reference, both
+//! widths, every instruction set the CPU has) and of the `mmauv` crate (whole campaigns against
+//! the scalar path, byte for byte) check it.
 //!
 //! What needs the scalar code stays there: the caller (the `mmauv` crate's campaign engine)
 //! finishes each lane's step with [`crate::Plant::step_from`] from the lanes' first RK4 step
 //! (the impact search when the step would carry the mass past an end of its slot), checks each
-//! lane's state for divergence, samples any other trajectory and records the samples lane by
-//! lane.
+//! lane's state for divergence, samples any reference without a closed form in lanes and
+//! records the samples' envelopes lane by lane.
 
 mod env;
 #[cfg(test)]
@@ -54,9 +49,8 @@ pub use fearless_simd::Simd;
 /// The traits of `fearless_simd`'s vectors (their methods), for code on lanes elsewhere.
 pub use fearless_simd::prelude;
 
-/// The lane code for one number of lanes: the same files ([`lanes`](x4), `trig`, `paper`,
-/// `env`, `backstepping`, `reference`) compiled once per width, each with its own
-/// [`LANES`](x4::LANES) and vector types.
+/// The vectors of one number of lanes: the same files (`real`, `trig`) compiled once per
+/// width, each with its own [`LANES`](x4::LANES) and vector types.
 macro_rules! width {
     ($(#[$doc:meta])* $name:ident, $n:literal, $f:ident, $m:ident, $u:ident) => {
         $(#[$doc])*

@@ -2,14 +2,18 @@
 //! ([`mmauv_core::batch`]), each run's results bit-identical to the same run done alone.
 //!
 //! # Design
-//! Each worker thread of a campaign owns a batch ([`x8::Batch`] or [`x4::Batch`]) of `LANES`
-//! slots and takes runs from a shared queue. A run whose scenario the lanes can compute
-//! ([`Lane::new`]: the paper's plant, the backstepping controller with the analytic
-//! `alpha_dot` on the paper's point-mass law, constant and sine disturbance terms, still water,
-//! the campaign's step and control period) takes a free slot; any other run is done at once on
-//! the scalar path ([`crate::sim::Simulation`]), by the same worker. A slot whose run ends (its
-//! duration reached, or diverged) is filled with the next run at the next control sample, so
-//! that runs of different lengths, or that diverge early, never hold the others back; slots
+//! Each worker thread of a campaign keeps up to four batches ([`x8::Batch`] or [`x4::Batch`]) of
+//! `LANES` slots, one per shape of run ([`LaneShape`]: which plant, which law in which mode,
+//! which kinds of disturbance terms), and takes runs from a shared queue. A run whose scenario
+//! the lanes can compute ([`Lane::new`]: a plant and a controller whose specs give a model and a
+//! law in lanes, [`mmauv_core::kinds`]; constant and sine disturbance terms; still water; the
+//! campaign's step and control period) takes a free slot of its shape's batch (waiting for the
+//! next control sample when that batch is full); any other run, or one of a fifth shape while
+//! four batches hold runs, is done at once on the scalar path ([`crate::sim::Simulation`]), by
+//! the same worker, which counts why ([`Counts::why`]: the CLI prints the reasons). A slot
+//! whose run ends (its duration reached, or diverged) is filled with the next run at the next
+//! control sample, so that runs of different lengths, or that diverge early, never hold the
+//! others back; slots
 //! left empty at the end of the queue compute a copy of a live lane and their results are
 //! dropped.
 //!
@@ -25,12 +29,13 @@
 //! The runs' states, current reference samples and [`Metrics`] live in the vectors while the
 //! slots stay the same: each run's are loaded when the slots are filled and stored back before
 //! they change (a run finishes, or one is put in). At every control sample of the batch:
-//! 1. the controllers, in lanes (`BacksteppingLanes::command`), and the actuators'
+//! 1. the controllers, in lanes ([`mmauv_core::kinds::AnyLaw::command`]), and the actuators'
 //!    saturations ([`Plant::apply`]);
 //! 2. the sample is recorded as [`crate::sim::Simulation::record`] does: its time stamp and
 //!    [`Metrics`] in lanes (the stamps of [`crate::sim::TimeStamps`], `MetricsLanes`), the
 //!    envelope ([`EnvelopeRecorder`]) lane by lane; a run at its last sample is finished;
-//! 3. each RK4 step of the control period in lanes (`PaperLanes::rk4`, each lane in its own
+//! 3. each RK4 step of the control period in lanes ([`mmauv_core::rk4_in`] of the lanes'
+//!    [`mmauv_core::kinds::AnyModel`], each lane in its own
 //!    slot mode), and the divergence check on its end state ([`Limits::admits`]). A lane whose
 //!    step meets no end of the slot, free or without end stops, and stays within the limits
 //!    ends at that state, in lanes. The others (2.7% of the steps of `paper-robustness-mc`) take
@@ -38,11 +43,11 @@
 //!    ([`mmauv_core::Plant::step_from`], the scalar code: the impact located when the step
 //!    would carry the mass past an end of its slot, a mass resting at an end held or
 //!    released), and the scalar check and the divergence's record;
-//! 4. the next sample's reference: in lanes when every lane's is the paper's
-//!    (`PaperDiveLanes`), else lane by lane (any trajectory kind).
+//! 4. the next sample's reference: in lanes when every lane's has the same closed form
+//!    ([`mmauv_core::kinds::AnyPath`]), else lane by lane (the waypoints' spline, a mix).
 //!
-//! Everything a lane computes is the scalar path's arithmetic in the scalar path's order (see
-//! [`mmauv_core::batch`]), and the bookkeeping around it (times as `index * h`, the end-stop
+//! Everything a lane computes is the scalar path's arithmetic in the scalar path's order, the
+//! same generic code (see [`mmauv_core::batch`]), and the bookkeeping around it (times as `index * h`, the end-stop
 //! statistics summed per period then per run, the divergence's time and message) is the scalar
 //! path's too; `tests/it/batch.rs` compares every record with the scalar path's.
 
