@@ -559,11 +559,7 @@ fn engine_note(
         campaign::Engine::Lanes(isa) => (isa.lanes(), isa.name()),
         campaign::Engine::Scalar => (0, ""),
     };
-    let why = fallback
-        .iter()
-        .map(|(reason, n)| format!("{n} with {reason}"))
-        .collect::<Vec<_>>()
-        .join(", ");
+    let why = campaign::fallback_note(fallback);
     let why = if why.is_empty() {
         why
     } else {

@@ -574,8 +574,21 @@ pub fn run(
                 let ended = campaign::run(loaded, &campaign_dir, &copts, stop, progress)?;
                 match ended {
                     campaign::Ended::Complete {
-                        aggregate: Some(a), ..
-                    } => Some(campaign_row(&a)),
+                        aggregate: Some(a),
+                        ran,
+                        fallback,
+                        ..
+                    } => {
+                        if !fallback.is_empty() {
+                            let n: u64 = fallback.values().sum();
+                            progress.warning(&format!(
+                                "controller `{}`: {n} of {ran} runs on the scalar path (the same results, slower): {}",
+                                e.label,
+                                campaign::fallback_note(&fallback)
+                            ));
+                        }
+                        Some(campaign_row(&a))
+                    }
                     _ => return Err(CompareError::Interrupted),
                 }
             }

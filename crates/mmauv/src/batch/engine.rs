@@ -546,7 +546,7 @@ pub fn work<S: Simd>(simd: S, worker: Worker<'_>) -> Counts {
                     })
                 });
             let Some(target) = target else {
-                counts.fell_back(format!("more than {BATCHES} shapes of law at once"));
+                counts.fell_back(format!("a shape of run beside {BATCHES} others at once (plant, law and mode)"));
                 let Lane { i, values, .. } = lane;
                 done(scalar(i, values, prepare(i).1));
                 continue;

@@ -160,13 +160,16 @@ impl<'t> Lane<'t> {
     ) -> Result<Self, (Vec<serde_json::Value>, String)> {
         let Some(dynamics) = s.plant.lanes(s) else {
             let kind = s.plant.kind();
-            return Err((values, format!("the plant `{kind}` has no model in lanes")));
+            return Err((
+                values,
+                format!("a plant (`{kind}`) without a model in lanes"),
+            ));
         };
         let Some(controller) = s.controller.lanes(s) else {
             let kind = s.controller.kind();
             return Err((
                 values,
-                format!("the controller `{kind}` has no law in lanes"),
+                format!("a controller (`{kind}`) without a law in lanes"),
             ));
         };
         let terms = match lane_terms(s) {

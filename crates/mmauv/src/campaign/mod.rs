@@ -137,6 +137,17 @@ pub trait Progress: Sync {
 /// Reports nothing.
 impl Progress for () {}
 
+/// Why runs were left to the scalar path ([`Ended::Complete`]'s `fallback`), for a person: "3
+/// with a water current, 1 with a controller (`python`) without a law in lanes"; empty when
+/// none was.
+pub fn fallback_note(fallback: &std::collections::BTreeMap<String, u64>) -> String {
+    fallback
+        .iter()
+        .map(|(reason, n)| format!("{n} with {reason}"))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
 /// Options of [`run`].
 #[derive(Clone, Debug)]
 pub struct Options {

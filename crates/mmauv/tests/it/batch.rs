@@ -244,7 +244,10 @@ choice = [0.0, 0.0, 0.0, 0.0, 0.0, 120.0]
 #[test]
 fn pid_and_lqr_in_lanes_have_the_scalar_paths_records() {
     for (kind, trajectory) in [
-        ("pid", "{kind='sine', vx=1.0, vy=0.1, amplitude=0.5, omega=0.05}"),
+        (
+            "pid",
+            "{kind='sine', vx=1.0, vy=0.1, amplitude=0.5, omega=0.05}",
+        ),
         ("lqr", "{kind='line', vx=1.0, vy=0.2}"),
         ("lqr", "{kind='paper-dive', t_start=5.0, omega=0.1}"),
     ] {
@@ -260,7 +263,10 @@ fn pid_and_lqr_in_lanes_have_the_scalar_paths_records() {
                 .values()
                 .filter(|r| r.metric("lqr_designs").is_some_and(|n| n > 1.0))
                 .count();
-            assert!(redesigned >= 4, "{redesigned} LQR runs redesigned their gain");
+            assert!(
+                redesigned >= 4,
+                "{redesigned} LQR runs redesigned their gain"
+            );
         }
     }
 }
