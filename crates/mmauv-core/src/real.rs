@@ -316,6 +316,19 @@ impl Soa for f64 {
     }
 }
 
+/// A condition: a [`Mask`] in lanes.
+impl Soa for bool {
+    type Lanes<R: Real> = R::Mask;
+    #[inline(always)]
+    fn gather<R: Real>(cx: R::Cx, of: impl Fn(usize) -> bool + Copy) -> R::Mask {
+        R::mask_from_fn(cx, of)
+    }
+    #[inline(always)]
+    fn lane<R: Real>(v: &R::Mask, j: usize) -> bool {
+        R::mask_lane(*v, j)
+    }
+}
+
 impl<T: Soa + Copy, const N: usize> Soa for [T; N] {
     type Lanes<R: Real> = [T::Lanes<R>; N];
     #[inline(always)]

@@ -1,8 +1,16 @@
 //! Performance metrics of a run, accumulated sample by sample (no time series kept), and the
 //! `summary.json` they make.
+//!
+//! What the metrics do at each sample ([`MetricsOf::add`]) is written once over
+//! [`mmauv_core::Real`]: [`Metrics`] is its `f64` form, one run's, and the batched engine keeps
+//! the metrics of its runs in SIMD lanes in the vectors' form ([`x4::MetricsLanes`]), each lane
+//! computing what its run's `f64` metrics compute, bit for bit. Branches are selections, counts
+//! are numbers (exact up to 2^53 samples), and where a value is absent (`t_converged`, the
+//! effort's previous sample) a condition says so.
 
 use std::collections::BTreeMap;
 
+use mmauv_core::{Real, Soa, soa};
 use serde::Serialize;
 
 use crate::scenario::Scenario;
@@ -28,128 +36,255 @@ macro_rules! width {
 width!(x4);
 width!(x8);
 
-/// Error statistics over a set of samples.
-#[derive(Clone, Copy, Debug, Default)]
-struct ErrorStats {
-    n: u64,
-    max_ex: f64,
-    max_ey: f64,
-    sum_ex2: f64,
-    sum_ey2: f64,
-    /// Body-frame errors.
-    max_e1: f64,
-    max_e2: f64,
+/// What the metrics take from a sample ([`Sample`] for one run, its vectors for the lanes).
+#[derive(Clone, Copy, Debug)]
+pub struct SampleOf<R> {
+    /// Time stamps, s.
+    pub t: R,
+    /// `x - x_d`, `y - y_d`.
+    pub error: [R; 2],
+    /// The body-frame errors `e_q`.
+    pub e_q: [R; 2],
+    /// The mass's offset `s`, m.
+    pub s: R,
+    /// The servo force `w1`, N.
+    pub w1: R,
+    /// Thrust as commanded, N.
+    pub thrust: R,
+    /// Thrust as applied, N.
+    pub applied_thrust: R,
+    /// Servo command as commanded, N.
+    pub w1c: R,
+    /// Servo command as applied, N.
+    pub applied_w1c: R,
+    /// The commanded offset's demand (where there is one), m.
+    pub demand: R,
+    /// The commanded offset `s_c` (where there is one), m.
+    pub s_c: R,
 }
 
-/// `*max = max.max(x)` for a running maximum of magnitudes: `*max` starts at `+0.0` and is never
-/// NaN, and `x` is `+0.0` or more, or NaN (which `f64::max` ignores). For such values the
-/// comparison gives `f64::max`'s result, in one `maxsd`, without its NaN fix-up.
+/// Error statistics over a set of samples.
+#[derive(Clone, Copy, Debug, Default)]
+struct ErrorStats<R = f64> {
+    n: R,
+    max_ex: R,
+    max_ey: R,
+    sum_ex2: R,
+    sum_ey2: R,
+    /// Body-frame errors.
+    max_e1: R,
+    max_e2: R,
+}
+
+soa!(ErrorStats {
+    n,
+    max_ex,
+    max_ey,
+    sum_ex2,
+    sum_ey2,
+    max_e1,
+    max_e2
+});
+
+/// `*max = x` where `on` and `x > *max`, for a running maximum of magnitudes: `*max` starts at
+/// `+0.0` and is never NaN, and `x` is `+0.0` or more, or NaN (which `f64::max` ignores). For
+/// such values the comparison gives `f64::max`'s result, in one `maxsd`, without its NaN fix-up.
 #[inline(always)]
-fn raise(max: &mut f64, x: f64) {
-    if x > *max {
-        *max = x;
+fn raise<R: Real>(on: R::Mask, max: &mut R, x: R) {
+    *max = R::select(on & x.gt(*max), x, *max);
+}
+
+/// `*n += 1` where `on`.
+#[inline(always)]
+fn count<R: Real>(on: R::Mask, n: &mut R) {
+    *n = R::select(on, *n + 1.0, *n);
+}
+
+/// `*sum += x` where `on`.
+#[inline(always)]
+fn add<R: Real>(on: R::Mask, sum: &mut R, x: R) {
+    *sum = R::select(on, *sum + x, *sum);
+}
+
+impl<R: Real> ErrorStats<R> {
+    /// The sample's errors, where `on`.
+    #[inline(always)]
+    fn add(&mut self, on: R::Mask, [ex, ey]: [R; 2], [e1, e2]: [R; 2]) {
+        count(on, &mut self.n);
+        raise(on, &mut self.max_ex, ex.abs());
+        raise(on, &mut self.max_ey, ey.abs());
+        add(on, &mut self.sum_ex2, ex * ex);
+        add(on, &mut self.sum_ey2, ey * ey);
+        raise(on, &mut self.max_e1, e1.abs());
+        raise(on, &mut self.max_e2, e2.abs());
     }
 }
 
 impl ErrorStats {
-    #[inline(always)]
-    fn add(&mut self, ex: f64, ey: f64, [e1, e2]: [f64; 2]) {
-        self.n += 1;
-        raise(&mut self.max_ex, ex.abs());
-        raise(&mut self.max_ey, ey.abs());
-        self.sum_ex2 += ex * ex;
-        self.sum_ey2 += ey * ey;
-        raise(&mut self.max_e1, e1.abs());
-        raise(&mut self.max_e2, e2.abs());
-    }
-
     fn some(&self, x: f64) -> Option<f64> {
-        (self.n > 0).then_some(x)
+        (self.n > 0.0).then_some(x)
     }
 
     fn rms(&self, sum: f64) -> Option<f64> {
-        (self.n > 0).then(|| (sum / self.n as f64).sqrt())
+        (self.n > 0.0).then(|| (sum / self.n).sqrt())
     }
 }
 
-/// Accumulates the metrics of [`Summary`] from the samples of a run.
-#[derive(Clone, Debug)]
-pub struct Metrics {
-    settle_time: f64,
-    band: f64,
-    /// Time of the first sample after the last one outside the band (`None`: the last sample
-    /// is outside).
-    converged_since: Option<f64>,
-    all: ErrorStats,
-    settled: ErrorStats,
-    last_error: [f64; 2],
-    max_s: f64,
-    max_w1: f64,
-    w1c_saturated: u64,
-    f_lo: f64,
-    f_hi: f64,
-    samples: u64,
-    f_saturated: u64,
-    offset_samples: u64,
-    s_saturated: u64,
-    effort: Effort,
-}
-
 /// The control effort of a run, integrated between samples.
-#[derive(Clone, Copy, Debug, Default)]
-struct Effort {
-    /// The previous sample: `(t, applied F, s, |w1|)`.
-    last: Option<(f64, f64, f64, f64)>,
+#[derive(Clone, Copy, Debug)]
+struct Effort<R: Real = f64> {
+    /// Whether there is a previous sample, and it: `(t, applied F, s, |w1|)`.
+    has_last: R::Mask,
+    last: [R; 4],
     /// `sum F_k^2 (t_{k+1} - t_k)`: exact for the zero-order hold of `F`.
-    f2: f64,
+    f2: R,
     /// `sum |s_{k+1} - s_k|`.
-    travel: f64,
+    travel: R,
     /// `sum (|w1_k| + |w1_{k+1}|) / 2 (t_{k+1} - t_k)` (trapezoids: `w1` is a state).
-    w1: f64,
+    w1: R,
 }
 
-impl Effort {
-    #[inline]
-    fn add(&mut self, t: f64, f: f64, s: f64, w1: f64) {
+soa!(Effort {
+    has_last,
+    last,
+    f2,
+    travel,
+    w1
+});
+
+impl<R: Real> Effort<R> {
+    #[inline(always)]
+    fn add(&mut self, every: R::Mask, t: R, f: R, s: R, w1: R) {
         let w1 = w1.abs();
-        if let Some((t0, f0, s0, w0)) = self.last {
-            let dt = t - t0;
-            self.f2 += f0 * f0 * dt;
-            self.travel += (s - s0).abs();
-            self.w1 += 0.5 * (w0 + w1) * dt;
-        }
-        self.last = Some((t, f, s, w1));
+        let [t0, f0, s0, w0] = self.last;
+        let dt = t - t0;
+        add(self.has_last, &mut self.f2, f0 * f0 * dt);
+        add(self.has_last, &mut self.travel, (s - s0).abs());
+        add(self.has_last, &mut self.w1, (w0 + w1) * 0.5 * dt);
+        self.has_last = every;
+        self.last = [t, f, s, w1];
+    }
+}
+
+/// Accumulates the metrics of [`Summary`] from the samples of a run, in any
+/// [`mmauv_core::Real`]: [`Metrics`] for one run, [`x4::MetricsLanes`] for the runs of a batch.
+#[derive(Clone, Copy, Debug)]
+pub struct MetricsOf<R: Real = f64> {
+    settle_time: R,
+    band: R,
+    /// Whether the errors are within the band since `converged_since`, the time of the first
+    /// sample after the last one outside it (not while the last sample is outside).
+    converged: R::Mask,
+    converged_since: R,
+    all: ErrorStats<R>,
+    settled: ErrorStats<R>,
+    last_error: [R; 2],
+    max_s: R,
+    max_w1: R,
+    w1c_saturated: R,
+    f_lo: R,
+    f_hi: R,
+    samples: R,
+    f_saturated: R,
+    offset_samples: R,
+    s_saturated: R,
+    effort: Effort<R>,
+}
+
+soa!(MetricsOf {
+    settle_time,
+    band,
+    converged,
+    converged_since,
+    all,
+    settled,
+    last_error,
+    max_s,
+    max_w1,
+    w1c_saturated,
+    f_lo,
+    f_hi,
+    samples,
+    f_saturated,
+    offset_samples,
+    s_saturated,
+    effort,
+});
+
+/// The metrics of one run.
+pub type Metrics = MetricsOf<f64>;
+
+impl<R: Real> MetricsOf<R> {
+    /// What [`Recorder::record`] does with sample `x`: the commanded offset counts where
+    /// `offset` (the controller commands one).
+    #[inline(always)]
+    pub fn add(&mut self, x: &SampleOf<R>, offset: R::Mask) {
+        let every = R::mask_from_fn(x.t.cx(), |_| true);
+        let [ex, ey] = x.error;
+        self.all.add(every, x.error, x.e_q);
+        self.settled.add(x.t.gt(self.settle_time), x.error, x.e_q);
+        self.last_error = x.error;
+        let within = ex.abs().le(self.band) & ey.abs().le(self.band);
+        self.converged_since = R::select(within & !self.converged, x.t, self.converged_since);
+        self.converged = within;
+        count(every, &mut self.samples);
+        raise(every, &mut self.max_s, x.s.abs());
+        raise(every, &mut self.max_w1, x.w1.abs());
+        count(!x.applied_w1c.eq(x.w1c), &mut self.w1c_saturated);
+        let f = x.applied_thrust;
+        // `f64::min` and `f64::max` but for a tie of `+0.0` and `-0.0`, where those may return
+        // either and this keeps the first seen (a NaN is ignored by both).
+        self.f_lo = R::select(f.lt(self.f_lo), f, self.f_lo);
+        self.f_hi = R::select(f.gt(self.f_hi), f, self.f_hi);
+        count(!f.eq(x.thrust), &mut self.f_saturated);
+        self.effort.add(every, x.t, f, x.s, x.w1);
+        count(offset, &mut self.offset_samples);
+        count(offset & !x.s_c.eq(x.demand), &mut self.s_saturated);
+    }
+
+    /// Lane `j`'s metrics into `m`.
+    pub fn store(&self, j: usize, m: &mut Metrics) {
+        *m = Metrics::lane::<R>(self, j);
     }
 }
 
 impl Metrics {
     /// Metrics for a run of `scenario`.
     pub fn new(scenario: &Scenario) -> Self {
-        Metrics {
+        MetricsOf {
             settle_time: scenario.simulation.settle_time,
             band: scenario.simulation.convergence_band,
-            converged_since: None,
+            converged: false,
+            converged_since: 0.0,
             all: ErrorStats::default(),
             settled: ErrorStats::default(),
             last_error: [f64::NAN; 2],
             max_s: 0.0,
             max_w1: 0.0,
-            w1c_saturated: 0,
+            w1c_saturated: 0.0,
             f_lo: f64::INFINITY,
             f_hi: f64::NEG_INFINITY,
-            samples: 0,
-            f_saturated: 0,
-            offset_samples: 0,
-            s_saturated: 0,
-            effort: Effort::default(),
+            samples: 0.0,
+            f_saturated: 0.0,
+            offset_samples: 0.0,
+            s_saturated: 0.0,
+            effort: Effort {
+                has_last: false,
+                last: [0.0; 4],
+                f2: 0.0,
+                travel: 0.0,
+                w1: 0.0,
+            },
         }
     }
 
     /// The summary of a run that ended with `outcome`.
+    #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)] // whole counts
     pub fn summary(&self, outcome: &Outcome) -> Summary {
         let (a, s) = (&self.all, &self.settled);
-        let n = self.samples.max(1) as f64;
-        let offsets = (self.offset_samples > 0).then_some(self.offset_samples as f64);
+        let n = self.samples.max(1.0);
+        let offsets = (self.offset_samples > 0.0).then_some(self.offset_samples);
+        let any = self.samples > 0.0;
         Summary {
             status: if outcome.divergence.is_some() {
                 Status::Diverged
@@ -157,7 +292,7 @@ impl Metrics {
                 Status::Ok
             },
             t_end: outcome.t_end,
-            samples: self.samples,
+            samples: self.samples as u64,
             diverged_at: outcome.divergence.as_ref().map(|d| d.t),
             divergence: outcome.divergence.as_ref().map(|d| d.to_string()),
             max_abs_ex: a.some(a.max_ex),
@@ -174,16 +309,13 @@ impl Metrics {
             max_abs_e2_settled: s.some(s.max_e2),
             final_ex: finite(self.last_error[0]),
             final_ey: finite(self.last_error[1]),
-            t_converged: if outcome.divergence.is_some() {
-                None
-            } else {
-                self.converged_since
-            },
-            max_abs_s: (self.samples > 0).then_some(self.max_s),
+            t_converged: (outcome.divergence.is_none() && self.converged)
+                .then_some(self.converged_since),
+            max_abs_s: any.then_some(self.max_s),
             f_min: finite(self.f_lo),
             f_max: finite(self.f_hi),
-            frac_f_saturated: (self.samples > 0).then(|| self.f_saturated as f64 / n),
-            frac_s_saturated: offsets.map(|t| self.s_saturated as f64 / t),
+            frac_f_saturated: any.then(|| self.f_saturated / n),
+            frac_s_saturated: offsets.map(|t| self.s_saturated / t),
             end_stop_contacts: outcome.stops.contacts,
             time_at_stop: outcome.stops.time_at_stop,
             counters: outcome
@@ -191,11 +323,11 @@ impl Metrics {
                 .iter()
                 .map(|(name, n)| (name.to_string(), *n))
                 .collect(),
-            max_abs_w1: (self.samples > 0).then_some(self.max_w1),
-            frac_w1c_saturated: (self.samples > 0).then(|| self.w1c_saturated as f64 / n),
-            int_f2: (self.samples > 0).then_some(self.effort.f2),
-            travel_s: (self.samples > 0).then_some(self.effort.travel),
-            int_abs_w1: (self.samples > 0).then_some(self.effort.w1),
+            max_abs_w1: any.then_some(self.max_w1),
+            frac_w1c_saturated: any.then(|| self.w1c_saturated / n),
+            int_f2: any.then_some(self.effort.f2),
+            travel_s: any.then_some(self.effort.travel),
+            int_abs_w1: any.then_some(self.effort.w1),
             mmauv_version: env!("CARGO_PKG_VERSION").to_string(),
             scenario_sha256: None,
         }
@@ -209,43 +341,21 @@ fn finite(x: f64) -> Option<f64> {
 impl Recorder for Metrics {
     #[inline(always)]
     fn record(&mut self, sample: &Sample) {
-        let [ex, ey] = sample.inertial_error();
-        self.all.add(ex, ey, sample.e_q);
-        if sample.t > self.settle_time {
-            self.settled.add(ex, ey, sample.e_q);
-        }
-        self.last_error = [ex, ey];
-        if ex.abs() <= self.band && ey.abs() <= self.band {
-            self.converged_since.get_or_insert(sample.t);
-        } else {
-            self.converged_since = None;
-        }
-        self.samples += 1;
-        raise(&mut self.max_s, sample.state.s.abs());
-        raise(&mut self.max_w1, sample.state.w1.abs());
-        if sample.applied.w1c != sample.command.w1c {
-            self.w1c_saturated += 1;
-        }
-        let f = sample.applied.thrust;
-        // `f64::min` and `f64::max` but for a tie of `+0.0` and `-0.0`, where those may return
-        // either and this keeps the first seen (a NaN is ignored by both).
-        if f < self.f_lo {
-            self.f_lo = f;
-        }
-        if f > self.f_hi {
-            self.f_hi = f;
-        }
-        if f != sample.command.thrust {
-            self.f_saturated += 1;
-        }
-        self.effort
-            .add(sample.t, f, sample.state.s, sample.state.w1);
-        if let Some(offset) = sample.command.offset {
-            self.offset_samples += 1;
-            if offset.saturated() {
-                self.s_saturated += 1;
-            }
-        }
+        let offset = sample.command.offset;
+        let sample = SampleOf {
+            t: sample.t,
+            error: sample.inertial_error(),
+            e_q: sample.e_q,
+            s: sample.state.s,
+            w1: sample.state.w1,
+            thrust: sample.command.thrust,
+            applied_thrust: sample.applied.thrust,
+            w1c: sample.command.w1c,
+            applied_w1c: sample.applied.w1c,
+            demand: offset.map_or(0.0, |o| o.demand),
+            s_c: offset.map_or(0.0, |o| o.s_c),
+        };
+        self.add(&sample, offset.is_some());
     }
 }
 
@@ -487,7 +597,7 @@ mod tests {
         for &m in values.iter().filter(|m| !m.is_nan()) {
             for &x in &values {
                 let mut r = m;
-                raise(&mut r, x);
+                raise(true, &mut r, x);
                 assert_eq!(r.to_bits(), m.max(x).to_bits(), "max({m:e}, {x:e})");
             }
         }
