@@ -206,7 +206,11 @@ impl<R: Real> AnyLaw<R> {
         rf: &RefSample<R>,
         trig: (R, R),
     ) -> LawCommand<R> {
-        let none = R::mask_from_fn(t.cx(), |_| false);
+        let none = R::mask_from_fn(
+            t.cx(),
+            #[inline(always)]
+            |_| false,
+        );
         match self {
             AnyLaw::Backstepping(b) => {
                 let s = b.signals(t, st, rf, trig);

@@ -102,8 +102,11 @@ impl<R: Real> State<R> {
     /// `x + a k`, state by state (an RK4 stage's `x + a k`).
     #[inline(always)]
     pub fn axpy(&self, a: R, k: &State<R>) -> State<R> {
-        let (x, k) = (self.to_array(), k.to_array());
-        State::from_array(core::array::from_fn(|i| x[i] + a * k[i]))
+        let (mut x, k) = (self.to_array(), k.to_array());
+        for i in 0..9 {
+            x[i] = x[i] + a * k[i];
+        }
+        State::from_array(x)
     }
 
     /// `e_q = R^T(theta) (q - q_d)` with `(sin(theta), cos(theta))` given.

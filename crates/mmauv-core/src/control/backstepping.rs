@@ -390,6 +390,7 @@ impl Backstepping {
 }
 
 impl<R: Real> BacksteppingLaw<R> {
+    #[inline(always)]
     fn errors(&self, st: &State<R>, (sn, cs): (R, R), rf: &RefSample<R>) -> Errors<R> {
         let e_q = st.body_error_with((sn, cs), rf.q);
         let gamma = [
@@ -410,6 +411,7 @@ impl<R: Real> BacksteppingLaw<R> {
         }
     }
 
+    #[inline(always)]
     fn sigma_from(&self, st: &State<R>, err: &Errors<R>, w: [R; 2]) -> [R; 2] {
         let p = self.model.vehicle();
         let g = &self.gains;
@@ -433,6 +435,7 @@ impl<R: Real> BacksteppingLaw<R> {
     /// `e_q` (eq. (6)), `theta`, `v` and the reference, with `w` held constant and `v_dot` the
     /// model's heave acceleration (`docs/model.md` §6). `alpha` depends on `v` and not on `u`, so
     /// neither `F` nor `u_dot` enters.
+    #[inline(always)]
     fn alpha_dot_from(&self, st: &State<R>, err: &Errors<R>, rf: &RefSample<R>, v_dot: R) -> R {
         let p = self.model.vehicle();
         let g = &self.gains;

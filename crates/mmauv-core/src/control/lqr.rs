@@ -532,14 +532,20 @@ impl<R: Real> LqrLaw<R> {
             st.s,
             st.s_dot,
         ];
-        let u: [R; NU] = core::array::from_fn(|i| -dot(&self.k[i], &x));
+        let u: [R; NU] = core::array::from_fn(
+            #[inline(always)]
+            |i| -dot(&self.k[i], &x),
+        );
         let v = self.model.vehicle();
         let trim = (v.x_u + v.x_uu * pe.speed.abs()) * pe.speed;
         let thrust = trim + u[0];
         let half = self.model.half_slot;
         let s_c = saturate(u[1], -half, half);
         let servo = self.servo.command_at(st, trig, s_c, thrust);
-        let px: [R; NX] = core::array::from_fn(|i| dot(&self.p[i], &x));
+        let px: [R; NX] = core::array::from_fn(
+            #[inline(always)]
+            |i| dot(&self.p[i], &x),
+        );
         LqrSignals {
             e_at: pe.along,
             e_ct: pe.cross,

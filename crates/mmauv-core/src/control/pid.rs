@@ -367,6 +367,7 @@ struct Outputs<R> {
 }
 
 impl<R: Real> PidLaw<R> {
+    #[inline(always)]
     fn loops(&self, st: &State<R>, pe: &PathErrors<R>, cs: R) -> Loops<R> {
         let g = &self.gains;
         let p = self.model.vehicle();
@@ -391,6 +392,7 @@ impl<R: Real> PidLaw<R> {
     }
 
     /// The three loops' outputs at this sample for integrator values `i`.
+    #[inline(always)]
     fn outputs(
         &self,
         st: &State<R>,

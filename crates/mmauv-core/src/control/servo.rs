@@ -124,18 +124,20 @@ impl PointMassServo {
 
 impl<R: Real> PointMassServo<R> {
     /// The gains.
+    #[inline(always)]
     pub fn gains(&self) -> &ServoGains<R> {
         &self.gains
     }
 
     /// The law.
+    #[inline(always)]
     pub fn law(&self) -> ServoLaw {
         self.law
     }
 
     /// The hull's acceleration along the slot, `a_hull = u_dot - v r`, of the controller's
     /// first-principles model at `st` (no disturbance, no current).
-    #[inline]
+    #[inline(always)]
     pub fn hull_acceleration(&self, st: &State<R>, sin_theta: R, thrust: R) -> R {
         let (u_dot, _) = self
             .model
@@ -146,7 +148,7 @@ impl<R: Real> PointMassServo<R> {
     /// `w1d_dot` of the paper's law, `m(k_d s_ddot + s_dot r^2 + 2 s r r_dot + k_p s_dot)`, the
     /// derivative of eq. (20) with `s_ddot` of eq. (19) at the measured `w1`, `s_c` held
     /// (`s_c_dot = 0`) and `r_dot` of the controller's model (`docs/model.md` §5).
-    #[inline]
+    #[inline(always)]
     pub fn w1d_dot(&self, st: &State<R>, r_dot: R) -> R {
         let g = &self.gains;
         let r2 = st.r * st.r;
@@ -156,7 +158,7 @@ impl<R: Real> PointMassServo<R> {
     }
 
     /// The command for an offset `s_c` held over the sample.
-    #[inline]
+    #[inline(always)]
     pub fn command_with(&self, st: &State<R>, s_c: R, cx: &ServoContext<R>) -> ServoCommand<R> {
         let g = &self.gains;
         let m = self.model.mass();
@@ -191,12 +193,13 @@ impl<R: Real> PointMassServo<R> {
     /// The command for an offset `s_c` with the controller's thrust demand `thrust`, taking
     /// `r_dot` from the model's heave/pitch solve at `st` (no disturbance: the controller does
     /// not know it).
+    #[inline(always)]
     pub fn command(&self, st: &State<R>, s_c: R, thrust: R) -> ServoCommand<R> {
         self.command_at(st, st.theta.sin_cos(), s_c, thrust)
     }
 
     /// [`PointMassServo::command`] with `(sin(theta), cos(theta))` of the measured pitch given.
-    #[inline]
+    #[inline(always)]
     pub fn command_at(&self, st: &State<R>, trig: (R, R), s_c: R, thrust: R) -> ServoCommand<R> {
         let zero = thrust.c(0.0);
         let (_, r_dot) = self.model.heave_pitch_accel(st, trig, st.v, zero, zero);

@@ -183,8 +183,14 @@ impl<S: Simd> LimitLanes<S> {
     /// [`Limits::admits`] in every lane: the same comparisons.
     #[inline(always)]
     fn admits(&self, st: &State<F<S>>) -> M<S> {
-        let finite = |v: F<S>| Real::abs(v).lt(v.c(f64::INFINITY));
-        let within = |v: F<S>, limit: F<S>| Real::abs(v).le(limit) & finite(v);
+        let finite = core::convert::identity(
+            #[inline(always)]
+            |v: F<S>| Real::abs(v).lt(v.c(f64::INFINITY)),
+        );
+        let within = core::convert::identity(
+            #[inline(always)]
+            |v: F<S>, limit: F<S>| Real::abs(v).le(limit) & finite(v),
+        );
         within(st.x, self.position)
             & within(st.y, self.position)
             & finite(st.theta)
@@ -378,8 +384,12 @@ impl<'t, S: Simd> Batch<'t, S> {
             let next = rk4_in(
                 plant,
                 state,
-                trig.unwrap_or_else(|| state.theta.sin_cos()),
+                match trig {
+                    Some(trig) => trig,
+                    None => state.theta.sin_cos(),
+                },
                 &input,
+                #[inline(always)]
                 |t| env.sample_cached(t, last),
                 [upper, lower],
                 *steps * h,
@@ -510,6 +520,15 @@ pub fn work<S: Simd>(simd: S, worker: Worker<'_>) -> Counts {
     let mut queue_open = true;
     loop {
         loop {
+            // A waiting run whose batch is still full waits on, where it is (a run is large: it
+            // moves only into its slot).
+            if let Some(lane) = &waiting
+                && batches
+                    .iter()
+                    .any(|b| b.shape() == Some(&lane.shape) && !b.has_room())
+            {
+                break;
+            }
             let lane = match waiting.take() {
                 Some(lane) => lane,
                 None => {

@@ -219,7 +219,11 @@ impl<R: Real> MetricsOf<R> {
     /// `offset` (the controller commands one).
     #[inline(always)]
     pub fn add(&mut self, x: &SampleOf<R>, offset: R::Mask) {
-        let every = R::mask_from_fn(x.t.cx(), |_| true);
+        let every = R::mask_from_fn(
+            x.t.cx(),
+            #[inline(always)]
+            |_| true,
+        );
         let [ex, ey] = x.error;
         self.all.add(every, x.error, x.e_q);
         self.settled.add(x.t.gt(self.settle_time), x.error, x.e_q);
