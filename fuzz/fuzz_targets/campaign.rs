@@ -5,7 +5,7 @@
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
-use mmauv::scenario::reader::paths_overlap;
+use mmauv::input::reader::paths_overlap;
 
 fuzz_target!(|data: &[u8]| {
     let text = String::from_utf8_lossy(data);

@@ -57,7 +57,8 @@ mod output {
 
 use mmauv::campaign::{self, Aggregate, Ended, Progress};
 use mmauv::metrics::Summary;
-use mmauv::scenario::{self, Override, presets};
+use mmauv::presets;
+use mmauv::scenario::{self, Override};
 
 #[derive(Parser)]
 #[command(
@@ -294,7 +295,7 @@ fn main() -> ExitCode {
         }),
         Some(Command::Run(args)) => run(args),
         Some(Command::Presets) => {
-            for p in presets::PRESETS.iter().chain(campaign::PRESETS) {
+            for p in presets::SCENARIOS.iter().chain(presets::CAMPAIGNS) {
                 outln!("{:<28} {}", p.name, p.summary);
             }
             Ok(0)
@@ -307,24 +308,20 @@ fn main() -> ExitCode {
             force,
         }) => merge(&dirs, out, &outputs.outputs(), force),
         Some(Command::Animate(args)) => animate(&args),
-        Some(Command::Show { preset }) => match presets::get(&preset)
-            .or_else(|| campaign::PRESETS.iter().find(|p| p.name == preset))
-        {
-            Some(p) => {
-                outln!("{}", p.toml.trim_end());
-                Ok(0)
+        Some(Command::Show { preset }) => {
+            match presets::scenario(&preset).or_else(|| presets::campaign(&preset)) {
+                Some(p) => {
+                    outln!("{}", p.toml.trim_end());
+                    Ok(0)
+                }
+                None => Err(Failure::input(format!(
+                    "no preset `{preset}`{}; presets: {}, {}",
+                    scenario::load::preset_hint(std::path::Path::new(&preset)),
+                    presets::scenario_names().join(", "),
+                    presets::campaign_names().join(", ")
+                ))),
             }
-            None => Err(Failure::input(format!(
-                "no preset `{preset}`{}; presets: {}, {}",
-                scenario::load::preset_hint(std::path::Path::new(&preset)),
-                presets::names().join(", "),
-                campaign::PRESETS
-                    .iter()
-                    .map(|p| p.name)
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            ))),
-        },
+        }
         Some(Command::Check { scenario, set }) => check(&scenario, &set),
         Some(Command::Compare(args)) => compare(args),
         Some(Command::Tune {
@@ -354,9 +351,9 @@ fn load(spec: &str, set: &[Override]) -> Result<scenario::Loaded, Failure> {
 
 /// True when `spec` names a campaign (a campaign preset, or a file with a `base` key).
 fn is_campaign(spec: &str) -> bool {
-    campaign::PRESETS.iter().any(|p| p.name == spec)
-        || (presets::get(spec).is_none()
-            && scenario::read_input_file(std::path::Path::new(spec))
+    presets::campaign(spec).is_some()
+        || (presets::scenario(spec).is_none()
+            && mmauv::input::read_input_file(std::path::Path::new(spec))
                 .ok()
                 .and_then(|text| text.parse::<toml::Table>().ok())
                 .is_some_and(|t| t.contains_key("base")))

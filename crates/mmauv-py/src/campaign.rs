@@ -89,7 +89,7 @@ fn load(
     set: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<campaign::Loaded> {
     let extra = convert::overrides(py, set)?;
-    let is_preset = |s: &str| campaign::PRESETS.iter().any(|p| p.name == s);
+    let is_preset = |s: &str| mmauv::presets::campaign(s).is_some();
     let parse = |text: String, origin: &str| {
         // Another kind of input (a scenario's text, say) is named as such, as from a file.
         if let Ok(root) = text.parse::<toml::Table>() {

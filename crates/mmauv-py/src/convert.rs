@@ -266,7 +266,7 @@ pub fn load(
 ) -> PyResult<Loaded> {
     let overrides = overrides(py, set)?;
     let spec = spec(py, scenario, "scenario", |s| {
-        scenario::presets::get(s).is_some()
+        mmauv::presets::scenario(s).is_some()
     })?;
     let loaded = match spec {
         Spec::Named(name) => scenario::load(&name, &overrides),
@@ -289,7 +289,7 @@ pub fn load(
 
 /// A scenario file (never a preset), its CSV tables relative to its folder.
 fn load_path(path: &Path, overrides: &[Override]) -> Result<Loaded, ScenarioError> {
-    let text = scenario::read_input_file(path).map_err(|source| ScenarioError::Io {
+    let text = mmauv::input::read_input_file(path).map_err(|source| ScenarioError::Io {
         path: path.to_path_buf(),
         source,
     })?;

@@ -21,7 +21,7 @@ use std::sync::Arc;
 
 use mmauv::columns::TimeSeries;
 use mmauv::metrics::Metrics;
-use mmauv::scenario::presets;
+use mmauv::presets;
 use pyo3::exceptions::PyKeyboardInterrupt;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -118,7 +118,7 @@ fn check<'py>(
 #[pyfunction(name = "presets")]
 fn list_presets(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     let d = PyDict::new(py);
-    for p in presets::PRESETS.iter().chain(mmauv::campaign::PRESETS) {
+    for p in presets::SCENARIOS.iter().chain(presets::CAMPAIGNS) {
         d.set_item(p.name, p.summary)?;
     }
     Ok(d)
@@ -128,12 +128,12 @@ fn list_presets(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
 /// ``mmauv.ScenarioError`` for an unknown name.
 #[pyfunction]
 fn show(py: Python<'_>, name: &str) -> PyResult<&'static str> {
-    match presets::get(name).or_else(|| mmauv::campaign::PRESETS.iter().find(|p| p.name == name)) {
+    match presets::scenario(name).or_else(|| presets::campaign(name)) {
         Some(p) => Ok(p.toml),
         None => {
-            let all: Vec<&str> = presets::PRESETS
+            let all: Vec<&str> = presets::SCENARIOS
                 .iter()
-                .chain(mmauv::campaign::PRESETS)
+                .chain(presets::CAMPAIGNS)
                 .map(|p| p.name)
                 .collect();
             let message = format!("no preset `{name}`; presets: {}", all.join(", "));

@@ -675,7 +675,7 @@ pub fn animate(run_dir: &Path, opts: &Options, out: &Path) -> Result<Animation, 
         Some(held) if crate::outdir::absolute(run_dir) == held => None,
         _ => Some(crate::outdir::read_lock(run_dir)?),
     };
-    let text = scenario::read_input_file(&toml_path).map_err(|source| AnimateError::Read {
+    let text = crate::input::read_input_file(&toml_path).map_err(|source| AnimateError::Read {
         path: toml_path.clone(),
         source,
     })?;

@@ -25,10 +25,11 @@ use toml::{Table, Value};
 use crate::buffer::PlotBuffer;
 use crate::campaign::{self, Aggregate, CampaignFailure, Progress, SuccessStats};
 use crate::controllers;
+use crate::input::reader;
 use crate::metrics::{Metrics, Status, Summary};
 use crate::outdir::{DirError, Holds, OutputDir};
 use crate::report;
-use crate::scenario::{self, Override, Scenario, reader};
+use crate::scenario::{self, Override, Scenario};
 
 /// The metrics a comparison reports, in the order of `compare.csv`.
 pub const COMPARED: [&str; 10] = [
@@ -231,7 +232,7 @@ pub fn read_file(path: &Path) -> Result<Vec<Entry>, CompareError> {
     // A preset's name, or a file of another kind, is named as such.
     scenario::check_file_kind(path, scenario::InputKind::Compare).map_err(CompareError::Input)?;
     let origin = path.display().to_string();
-    let text = scenario::read_input_file(path)
+    let text = crate::input::read_input_file(path)
         .map_err(|e| CompareError::Input(format!("cannot read compare file `{origin}`: {e}")))?;
     parse_file(&text, &origin)
 }

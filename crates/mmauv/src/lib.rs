@@ -36,6 +36,7 @@
 
 #[cfg(feature = "plots")]
 pub mod animate;
+pub mod base;
 pub mod batch;
 pub mod buffer;
 pub mod campaign;
@@ -43,6 +44,7 @@ pub mod columns;
 pub mod compare;
 pub mod controllers;
 pub mod environment;
+pub mod input;
 pub mod metrics;
 pub mod noise;
 pub mod outdir;
@@ -50,6 +52,7 @@ pub mod output;
 pub mod plants;
 #[cfg(feature = "plots")]
 pub mod plot;
+pub mod presets;
 pub mod report;
 pub mod scenario;
 pub mod sim;

@@ -57,9 +57,9 @@ use toml::{Table, Value};
 
 use crate::campaign::{self, Campaign, RunStatus};
 use crate::compare::{self, CompareError, Entry};
+use crate::input::reader::{self, Diagnostics, Problem, Rule, Section};
 use crate::outdir::{Holds, OutputDir};
 use crate::output::write_atomic;
-use crate::scenario::reader::{self, Diagnostics, Problem, Rule, Section};
 use crate::scenario::{self, Override, Scenario};
 
 const INTERRUPTED: &str = "interrupted";
@@ -206,7 +206,7 @@ pub fn load(path: &Path) -> Result<TuneSpec, TuneError> {
     // A preset's name, or a file of another kind, is named as such.
     scenario::check_file_kind(path, scenario::InputKind::Tune).map_err(TuneError::Input)?;
     let origin = path.display().to_string();
-    let text = scenario::read_input_file(path)
+    let text = crate::input::read_input_file(path)
         .map_err(|e| TuneError::Input(format!("cannot read tune file `{origin}`: {e}")))?;
     let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
     parse(&text, &origin, &dir)
@@ -416,12 +416,11 @@ pub fn parse(text: &str, origin: &str, dir: &Path) -> Result<TuneSpec, TuneError
         return Err(problems(origin, text, d));
     }
     let campaign_path = dir.join(&campaign_spec);
-    let spec =
-        if campaign::PRESETS.iter().all(|p| p.name != campaign_spec) && campaign_path.exists() {
-            campaign_path.to_string_lossy().into_owned()
-        } else {
-            campaign_spec.clone()
-        };
+    let spec = if crate::presets::campaign(&campaign_spec).is_none() && campaign_path.exists() {
+        campaign_path.to_string_lossy().into_owned()
+    } else {
+        campaign_spec.clone()
+    };
     let loaded = campaign::load(&spec, &overrides)
         .map_err(|e| TuneError::Input(format!("{origin}: campaign: {e}")))?;
     let base = loaded.campaign.base.clone();

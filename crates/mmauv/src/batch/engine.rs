@@ -12,7 +12,8 @@ use mmauv_core::{DisturbanceTerm, Dynamics, PaperModel, Plant, PlantInput, RefSa
 
 use crate::batch::{Counts, Lane, Worker, same_shape};
 use crate::campaign::RunRecord;
-use crate::sim::{Limits, StopStats, TimeStamps, step_index};
+use crate::base::{Limits, TimeStamps, step_index};
+use crate::sim::StopStats;
 
 /// [`TimeStamps::stamp`] of every lane, bit for bit: `round` as the scalar stamp computes it
 /// (`trunc` for its integer part, which differs from `as i64 as f64` only in the sign of a

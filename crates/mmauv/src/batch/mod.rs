@@ -28,7 +28,7 @@
 //! 1. the controllers, in lanes (`BacksteppingLanes::command`), and the actuators'
 //!    saturations ([`Plant::apply`]);
 //! 2. the sample is recorded as [`crate::sim::Simulation::record`] does: its time stamp and
-//!    [`Metrics`] in lanes (the stamps of [`crate::sim::TimeStamps`], `MetricsLanes`), the
+//!    [`Metrics`] in lanes (the stamps of [`crate::base::TimeStamps`], `MetricsLanes`), the
 //!    envelope ([`EnvelopeRecorder`]) lane by lane; a run at its last sample is finished;
 //! 3. each RK4 step of the control period in lanes (`PaperLanes::rk4`, each lane in its own
 //!    slot mode), and the divergence check on its end state ([`Limits::admits`]). A lane whose
@@ -55,13 +55,14 @@ use mmauv_core::{
     SlotContact, State,
 };
 
+use crate::base::{Limits, TimeStamps, step_time};
 use crate::campaign::RunRecord;
 use crate::campaign::stats::EnvelopeRecorder;
 use crate::environment::ScenarioEnvironment;
 use crate::metrics::Metrics;
 use crate::plants;
 use crate::scenario::{Scenario, Term};
-use crate::sim::{Divergence, Limits, Outcome, StopStats, TimeStamps, step_time};
+use crate::sim::{Divergence, Outcome, StopStats};
 
 /// The engine for one number of lanes ([`mmauv_core::batch::x4`], [`mmauv_core::batch::x8`]):
 /// `engine.rs` compiled once per width, with that width's lane code and metrics in lanes.

@@ -11,7 +11,7 @@ use toml::Value;
 use super::spec::{self, Campaign, CampaignError};
 use super::{CampaignFailure, io_at};
 use crate::outdir::{Holds, OutputDir};
-use crate::scenario::presets::Preset;
+use crate::presets;
 use crate::scenario::{InputKind, Origin, Override};
 
 /// What identifies a campaign folder.
@@ -67,38 +67,14 @@ impl Loaded {
     }
 }
 
-/// Campaign presets: TOML files in `campaigns/`, embedded.
-pub const PRESETS: &[Preset] = &[
-    Preset {
-        name: "paper-robustness-mc",
-        summary: "campaign: Figs. 5-7 with +-5% model errors and random disturbance phases, 1000 runs",
-        toml: include_str!("../../../../campaigns/paper-robustness-mc.toml"),
-    },
-    Preset {
-        name: "paper-region-of-attraction",
-        summary: "campaign: Remark 1's region of initial errors that converge, a grid over x(0), y(0), theta(0)",
-        toml: include_str!("../../../../campaigns/paper-region-of-attraction.toml"),
-    },
-    Preset {
-        name: "rigid-body-robustness-mc",
-        summary: "campaign: the robustness Monte Carlo on the first-principles plant with the full point-mass law",
-        toml: include_str!("../../../../campaigns/rigid-body-robustness-mc.toml"),
-    },
-    Preset {
-        name: "paper-gain-sweep",
-        summary: "campaign: tracking error and actuator use against k_e = k_z = k_s",
-        toml: include_str!("../../../../campaigns/paper-gain-sweep.toml"),
-    },
-];
-
 /// Loads a campaign preset or file; `extra` overrides the base scenario.
 pub fn load(spec: &str, extra: &[Override]) -> Result<Loaded, CampaignError> {
-    let (text, origin, dir) = match PRESETS.iter().find(|p| p.name == spec) {
+    let (text, origin, dir) = match presets::campaign(spec) {
         Some(p) => (p.toml.to_string(), p.name.to_string(), PathBuf::from(".")),
         None => {
             let path = PathBuf::from(spec);
             let text =
-                crate::scenario::read_input_file(&path).map_err(|source| CampaignError::Io {
+                crate::input::read_input_file(&path).map_err(|source| CampaignError::Io {
                     path: path.clone(),
                     source,
                 })?;

@@ -41,7 +41,7 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
 
 pub use finish::{Aggregate, Records, SuccessStats, Worst, finish, finish_records, merge};
-pub use folder::{Loaded, PRESETS, State, load, load_dir};
+pub use folder::{Loaded, State, load, load_dir};
 pub use journal::{RunRecord, RunStatus};
 pub use spec::{Campaign, CampaignError, Dist, Vary};
 

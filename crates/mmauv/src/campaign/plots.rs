@@ -222,7 +222,7 @@ fn key_unit(c: &Campaign, key: &str) -> String {
     scenario::load::key_meanings(&c.base_table, Path::new("."))
         .iter()
         .find(|(path, _)| path == key)
-        .and_then(|(_, what)| scenario::reader::unit_of(what))
+        .and_then(|(_, what)| crate::input::reader::unit_of(what))
         .unwrap_or("")
         .to_string()
 }

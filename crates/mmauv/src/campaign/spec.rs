@@ -26,8 +26,8 @@ use std::path::{Path, PathBuf};
 
 use toml::{Table, Value};
 
+use crate::input::reader::{self, Diagnostics, Problem, Rule, Section};
 use crate::metrics::Summary;
-use crate::scenario::reader::{self, Diagnostics, Problem, Rule, Section};
 use crate::scenario::{self, Override, Scenario};
 
 /// How a varied key takes its values.
@@ -133,7 +133,7 @@ impl Campaign {
 #[derive(Debug, thiserror::Error)]
 pub enum CampaignError {
     /// Not readable.
-    #[error("{}", scenario::load::unreadable("campaign", path, source, &super::PRESETS.iter().map(|p| p.name).collect::<Vec<_>>()))]
+    #[error("{}", scenario::load::unreadable("campaign", path, source, &crate::presets::campaign_names()))]
     Io {
         /// The path.
         path: PathBuf,
@@ -235,7 +235,7 @@ pub fn parse(
     let base = match top.get("base") {
         Some(Value::String(spec)) => {
             let candidate = dir.join(spec);
-            let spec = if scenario::presets::get(spec).is_none() && candidate.exists() {
+            let spec = if crate::presets::scenario(spec).is_none() && candidate.exists() {
                 candidate.to_string_lossy().into_owned()
             } else {
                 spec.clone()

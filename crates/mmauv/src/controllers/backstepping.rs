@@ -13,10 +13,11 @@ use toml::{Table, Value};
 
 use super::servo::{self, ServoSpec};
 use super::{ControllerKind, ControllerSpec, model_error};
-use crate::scenario::reader::{Diagnostics, Rule, Section};
-use crate::scenario::write::float;
-use crate::scenario::{ReadContext, Scenario};
-use crate::sim::SetupError;
+use crate::base::SetupError;
+use crate::input::ReadContext;
+use crate::input::reader::{Diagnostics, Rule, Section};
+use crate::input::write::float;
+use crate::scenario::Scenario;
 
 /// The backstepping controller's settings.
 #[derive(Clone, Debug, PartialEq)]

@@ -11,10 +11,11 @@ use toml::{Table, Value};
 
 use super::servo::{self, ServoSpec};
 use super::{ControllerKind, ControllerSpec, SHARED_KEYS, model_error};
-use crate::scenario::reader::{Diagnostics, Rule, Section};
-use crate::scenario::write::float;
-use crate::scenario::{ReadContext, Scenario};
-use crate::sim::SetupError;
+use crate::base::SetupError;
+use crate::input::ReadContext;
+use crate::input::reader::{Diagnostics, Rule, Section};
+use crate::input::write::float;
+use crate::scenario::Scenario;
 
 /// The LQR's settings.
 #[derive(Clone, Debug, PartialEq)]
@@ -81,7 +82,7 @@ impl ControllerKind for Kind {
             Some(Value::String(s)) if s == "fixed" => LqrSchedule::Fixed,
             Some(v) => {
                 let path = sec.key_path("reschedule");
-                match crate::scenario::reader::check_number(
+                match crate::input::reader::check_number(
                     d,
                     &path,
                     v,

@@ -29,9 +29,10 @@ use std::sync::Arc;
 use mmauv_core::{Backstepping, Controller, ModelParams, Signal};
 use toml::Table;
 
-use crate::scenario::reader::{Diagnostics, Section};
-use crate::scenario::{ReadContext, Scenario};
-use crate::sim::SetupError;
+use crate::base::SetupError;
+use crate::input::ReadContext;
+use crate::input::reader::{Diagnostics, Section};
+use crate::scenario::Scenario;
 
 /// A controller kind, as scenario files name it.
 pub trait ControllerKind: Sync {

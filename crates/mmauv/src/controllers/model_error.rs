@@ -4,8 +4,8 @@
 use mmauv_core::ModelError;
 use toml::{Table, Value};
 
-use crate::scenario::reader::{Diagnostics, Rule, Section};
-use crate::scenario::write::{float, table};
+use crate::input::reader::{Diagnostics, Rule, Section};
+use crate::input::write::{float, table};
 
 /// Reads the `model_error` sub-table of `sec` (every error defaults to 0: exact).
 pub fn read(sec: &mut Section, d: &mut Diagnostics) -> ModelError {

@@ -10,11 +10,12 @@ use mmauv_core::{Command, Controller, OpenLoop, RefSample, Signal, State};
 use toml::Table;
 
 use super::{ControllerKind, ControllerSpec};
-use crate::scenario::reader::{Diagnostics, Rule, Section};
-use crate::scenario::tables;
-use crate::scenario::write::{float, rows};
-use crate::scenario::{ReadContext, Scenario};
-use crate::sim::SetupError;
+use crate::base::SetupError;
+use crate::input::ReadContext;
+use crate::input::reader::{Diagnostics, Rule, Section};
+use crate::input::tables;
+use crate::input::write::{float, rows};
+use crate::scenario::Scenario;
 
 /// Prescribed inputs.
 #[derive(Clone, Debug, PartialEq)]

@@ -10,10 +10,11 @@ use toml::Table;
 
 use super::servo::{self, ServoSpec};
 use super::{ControllerKind, ControllerSpec, SHARED_KEYS, model_error};
-use crate::scenario::reader::{Diagnostics, Rule, Section};
-use crate::scenario::write::float;
-use crate::scenario::{ReadContext, Scenario};
-use crate::sim::SetupError;
+use crate::base::SetupError;
+use crate::input::ReadContext;
+use crate::input::reader::{Diagnostics, Rule, Section};
+use crate::input::write::float;
+use crate::scenario::Scenario;
 
 /// The PID's settings.
 #[derive(Clone, Debug, PartialEq)]

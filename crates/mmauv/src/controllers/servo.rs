@@ -5,9 +5,9 @@ use mmauv_core::control::ServoLaw;
 use mmauv_core::{Model, PointMassServo, ServoGains};
 use toml::{Table, Value};
 
+use crate::input::reader::{Diagnostics, Rule, Section};
+use crate::input::write::float;
 use crate::scenario::Scenario;
-use crate::scenario::reader::{Diagnostics, Rule, Section};
-use crate::scenario::write::float;
 
 /// The servo as a scenario gives it.
 #[derive(Clone, Copy, Debug, PartialEq)]

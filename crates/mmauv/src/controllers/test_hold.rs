@@ -12,10 +12,11 @@ use mmauv_core::{
 use toml::Table;
 
 use super::{ControllerKind, ControllerSpec, servo};
-use crate::scenario::reader::{Diagnostics, Rule, Section};
-use crate::scenario::write::float;
-use crate::scenario::{ReadContext, Scenario};
-use crate::sim::SetupError;
+use crate::base::SetupError;
+use crate::input::ReadContext;
+use crate::input::reader::{Diagnostics, Rule, Section};
+use crate::input::write::float;
+use crate::scenario::Scenario;
 
 #[derive(Clone, Debug, PartialEq)]
 struct HoldSpec {

@@ -22,10 +22,10 @@ use mmauv_core::{
 };
 use toml::Table;
 
+use crate::base::Limits;
 use crate::environment::ScenarioEnvironment;
+use crate::input::reader::{Diagnostics, Section};
 use crate::scenario::Scenario;
-use crate::scenario::reader::{Diagnostics, Section};
-use crate::sim::Limits;
 
 /// A vehicle model, as scenario files name it.
 pub trait PlantKind: Sync {
@@ -130,7 +130,7 @@ impl<D: Dynamics + Send + Sync> Stepper for Plant<D> {
         let slot_length = 2.0 * self.dynamics.half_slot();
         for j in 0..steps {
             let step = first_step + j;
-            let t = crate::sim::step_time(step, h);
+            let t = crate::base::step_time(step, h);
             let report = match j {
                 0 => self.step_at(state, contact, input, env, (t, h), trig),
                 _ => self.step(state, contact, input, env, t, h),

@@ -7,8 +7,8 @@ use std::sync::Arc;
 use mmauv_core::{Model, PaperModel};
 
 use super::{PlantKind, PlantSpec, Stepper, plant};
+use crate::input::reader::{Diagnostics, Section};
 use crate::scenario::Scenario;
-use crate::scenario::reader::{Diagnostics, Section};
 
 /// The paper's model: no keys of its own.
 #[derive(Clone, Copy, Debug, PartialEq)]

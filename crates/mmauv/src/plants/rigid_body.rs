@@ -8,8 +8,8 @@ use std::sync::Arc;
 use mmauv_core::{Model, RigidBody};
 
 use super::{PlantKind, PlantSpec, Stepper, plant};
+use crate::input::reader::{Diagnostics, Section};
 use crate::scenario::Scenario;
-use crate::scenario::reader::{Diagnostics, Section};
 
 /// The first-principles model: no keys of its own (it shares `bg` and `hull_mass` with the
 /// paper's).

@@ -6,8 +6,9 @@ use std::path::{Path, PathBuf};
 use toml::{Table, Value};
 
 use super::Scenario;
-use super::presets;
-use super::reader::{self, Diagnostics, Problem};
+use crate::input::reader::{self, Diagnostics, Problem};
+use crate::input::{Override, read_input_file};
+use crate::presets;
 
 /// Where a scenario's text came from.
 #[derive(Clone, Debug, PartialEq)]
@@ -32,59 +33,11 @@ impl std::fmt::Display for Origin {
     }
 }
 
-/// A `--set KEY=VALUE` override.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Override {
-    /// Key path, e.g. `controller.k_e` or `disturbance.surge[0].phase`.
-    pub path: String,
-    /// The value.
-    pub value: Value,
-    /// The text as given, for messages.
-    pub text: String,
-}
-
-impl std::str::FromStr for Override {
-    type Err = String;
-
-    /// `KEY=VALUE`, VALUE a TOML value (`30`, `false`, `[-0.02, 0.0]`, `"line"`); a VALUE that is
-    /// not valid TOML is taken as a string, so `trajectory.kind=line` works unquoted.
-    fn from_str(s: &str) -> Result<Self, Self::Err> {
-        let Some((key, value)) = s.split_once('=') else {
-            return Err(format!("`{s}`: expected KEY=VALUE, e.g. controller.k_e=50"));
-        };
-        let value = value.trim();
-        let parsed = toml::from_str::<Table>(&format!("v = {value}"))
-            .ok()
-            .and_then(|mut t| t.remove("v"))
-            .unwrap_or_else(|| Value::String(value.to_string()));
-        Override::new(key.trim(), parsed, s.to_string())
-    }
-}
-
-impl Override {
-    /// The override of the key path `path` with `value`, `text` the way it was given (`KEY=VALUE`,
-    /// for messages), the key path checked: the one check of every override, from `--set` and
-    /// from the Python module's `set` dicts alike, so that both refuse the same keys with the
-    /// same message. The error is the message, e.g. "`controller..k_e=5`: key path
-    /// `controller..k_e` has two dots in a row: ...".
-    pub fn new(path: &str, value: Value, text: String) -> Result<Self, String> {
-        if path.is_empty() {
-            return Err(format!("`{text}`: the key before `=` is empty"));
-        }
-        reader::check_path(path).map_err(|why| format!("`{text}`: {why}"))?;
-        Ok(Override {
-            path: path.to_string(),
-            value,
-            text,
-        })
-    }
-}
-
 /// Why a scenario could not be loaded.
 #[derive(Debug, thiserror::Error)]
 pub enum ScenarioError {
     /// Neither a preset nor a readable file.
-    #[error("{}", unreadable("scenario", path, source, &presets::names()))]
+    #[error("{}", unreadable("scenario", path, source, &presets::scenario_names()))]
     Io {
         /// The path tried.
         path: PathBuf,
@@ -116,8 +69,8 @@ pub fn preset_hint(path: &Path) -> String {
     if path.exists() {
         return String::new();
     }
-    let mut names = presets::names();
-    names.extend(crate::campaign::PRESETS.iter().map(|p| p.name));
+    let mut names = presets::scenario_names();
+    names.extend(presets::campaign_names());
     reader::suggestion(&given, &names)
         .map(|s| format!("; did you mean the preset `{s}`?"))
         .unwrap_or_default()
@@ -233,9 +186,9 @@ pub fn shell_quote(word: &str) -> String {
 
 /// Which kind of preset `name` is, if it is one.
 fn preset_kind(name: &str) -> Option<InputKind> {
-    if presets::get(name).is_some() {
+    if presets::scenario(name).is_some() {
         Some(InputKind::Scenario)
-    } else if crate::campaign::PRESETS.iter().any(|p| p.name == name) {
+    } else if presets::campaign(name).is_some() {
         Some(InputKind::Campaign)
     } else {
         None
@@ -354,7 +307,7 @@ pub struct Loaded {
 
 /// Loads `spec` (a preset name or a path to a TOML file) with `overrides` applied.
 pub fn load(spec: &str, overrides: &[Override]) -> Result<Loaded, ScenarioError> {
-    let (text, origin, base) = match presets::get(spec) {
+    let (text, origin, base) = match presets::scenario(spec) {
         Some(preset) => (
             preset.toml.to_string(),
             Origin::Preset(preset.name),
@@ -371,38 +324,6 @@ pub fn load(spec: &str, overrides: &[Override]) -> Result<Loaded, ScenarioError>
         }
     };
     parse(&text, origin, &base, overrides)
-}
-
-/// The largest scenario, campaign or table file read, bytes.
-pub const MAX_INPUT_BYTES: u64 = 64 << 20;
-
-/// Reads an input file (scenario, campaign) as text, refusing what is not a regular file (a
-/// device such as `/dev/zero` or a pipe would be read without end) and files over
-/// [`MAX_INPUT_BYTES`].
-pub fn read_input_file(path: &Path) -> std::io::Result<String> {
-    check_input_file(path)?;
-    std::fs::read_to_string(path)
-}
-
-/// Fails unless `path` is a regular file of at most [`MAX_INPUT_BYTES`].
-pub fn check_input_file(path: &Path) -> std::io::Result<()> {
-    let meta = std::fs::metadata(path)?;
-    if !meta.is_file() {
-        return Err(std::io::Error::new(
-            std::io::ErrorKind::InvalidInput,
-            "not a regular file",
-        ));
-    }
-    if meta.len() > MAX_INPUT_BYTES {
-        return Err(std::io::Error::new(
-            std::io::ErrorKind::InvalidInput,
-            format!(
-                "{} bytes is larger than {MAX_INPUT_BYTES} bytes",
-                meta.len()
-            ),
-        ));
-    }
-    Ok(())
 }
 
 /// Parses scenario `text` from `origin`; relative CSV paths are taken from `base`.
@@ -539,7 +460,7 @@ pub fn from_table(root: &Table, base: &Path) -> Result<(Scenario, Vec<Problem>),
 }
 
 /// What each numeric key of a scenario tree is, `(path, what)` ("the slot length, m"), for the
-/// keys its reader asks for (see [`super::reader::unit_of`] for the unit); empty for a tree that
+/// keys its reader asks for (see [`reader::unit_of`] for the unit); empty for a tree that
 /// does not read.
 pub fn key_meanings(root: &Table, base: &Path) -> Vec<(String, String)> {
     let mut d = Diagnostics::recording();

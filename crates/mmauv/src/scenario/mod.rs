@@ -1,6 +1,6 @@
 //! Scenario files: the contract with users.
 //!
-//! A scenario is a TOML file (or an embedded preset, [`presets`]) that says everything a run
+//! A scenario is a TOML file (or an embedded preset, [`crate::presets`]) that says everything a run
 //! needs: simulation settings, vehicle, moving mass, thruster, initial state, trajectory,
 //! controller and disturbance. One module per concern:
 //! - [`Scenario`] and its parts (this file): the typed, validated scenario;
@@ -19,10 +19,7 @@
 //! The keys and their defaults are documented in the README's scenario reference.
 
 pub mod load;
-pub mod presets;
 mod read;
-pub mod reader;
-pub(crate) mod tables;
 mod validate;
 pub(crate) mod write;
 
@@ -35,13 +32,12 @@ use crate::noise::GaussMarkov;
 use crate::plants::PlantSpec;
 use crate::trajectories::TrajectorySpec;
 
+pub use crate::input::Override;
+pub use crate::input::reader::{Diagnostics, Problem};
 pub use load::{
-    InputKind, Loaded, MAX_INPUT_BYTES, MAX_PATH_PARTS, Origin, Override, ScenarioError,
-    apply_override, check_file_kind, check_input_file, from_table, kind_problem, load, parse,
-    parse_table, read_input_file,
+    InputKind, Loaded, MAX_PATH_PARTS, Origin, ScenarioError, apply_override, check_file_kind,
+    from_table, kind_problem, load, parse, parse_table,
 };
-pub use read::ReadContext;
-pub use reader::{Diagnostics, Problem};
 pub use validate::{MAX_NOISE_POINTS, MAX_STEPS, RK4_STABILITY_LIMIT, is_folder_name};
 
 /// Time settings of a run.

@@ -8,20 +8,11 @@ use mmauv_core::{
 };
 use toml::Table;
 
-use super::reader::{Diagnostics, Rule, Section};
 use super::{CurrentSpec, DisturbanceSpec, Hull, Scenario, SimulationSettings, Term};
+use crate::input::ReadContext;
+use crate::input::reader::{Diagnostics, Rule, Section};
 use crate::noise::GaussMarkov;
 use crate::{controllers, plants, trajectories};
-
-/// What a kind's reader may need besides its own table.
-#[derive(Clone, Copy, Debug)]
-pub struct ReadContext<'a> {
-    /// The true vehicle's parameters, as read so far (for defaults that depend on them, such
-    /// as `a_min = 0.1 m g`).
-    pub model: &'a ModelParams,
-    /// The folder relative paths (CSV tables) are taken from.
-    pub base: &'a Path,
-}
 
 const TERM_KINDS: [&str; 3] = ["constant", "sine", "gauss-markov"];
 

@@ -6,6 +6,7 @@ use toml::Value;
 
 use super::*;
 use crate::controllers::backstepping::BacksteppingSpec;
+use crate::presets;
 use crate::trajectories::waypoints::WaypointsSpec;
 
 /// The backstepping settings of `s`.
@@ -76,7 +77,7 @@ fn a_minimal_file_takes_the_papers_defaults() {
 
 #[test]
 fn the_resolved_scenario_reads_back_to_the_same_scenario() {
-    for name in presets::names() {
+    for name in presets::scenario_names() {
         let s = preset(name);
         let again = parse_str(&s.to_toml()).unwrap().scenario;
         assert_eq!(again, s, "{name}");
@@ -102,7 +103,10 @@ fn overrides_set_values_inside_tables_and_arrays() {
     .iter()
     .map(|s| s.parse().unwrap())
     .collect();
-    let mut text = presets::get("paper-robustness").unwrap().toml.to_string();
+    let mut text = presets::scenario("paper-robustness")
+        .unwrap()
+        .toml
+        .to_string();
     // A line trajectory takes none of the paper-dive keys.
     text = text
         .replace("x0 = 0.1", "")
@@ -667,7 +671,7 @@ fn a_parsed_table_is_read_like_its_text_and_located_only_at_overrides() {
 }
 
 fn preset_text(name: &str) -> &'static str {
-    presets::get(name).unwrap().toml
+    presets::scenario(name).unwrap().toml
 }
 
 #[test]

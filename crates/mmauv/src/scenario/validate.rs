@@ -1,8 +1,8 @@
 //! Checks between the fields of a scenario, once each field is valid on its own. Each kind
 //! adds its own ([`crate::controllers::ControllerSpec::check`] and the like).
 
-use super::reader::Diagnostics;
 use super::{Scenario, Term};
+use crate::input::reader::Diagnostics;
 
 /// RK4's stability limit on the negative real axis: `|1 + z + z^2/2 + z^3/6 + z^4/24| <= 1` for
 /// `z` in `[-2.785, 0]`.

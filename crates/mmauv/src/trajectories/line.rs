@@ -9,9 +9,9 @@ use mmauv_core::reference::{Line, Sine};
 use toml::Table;
 
 use super::{TrajectoryKind, TrajectorySpec};
-use crate::scenario::ReadContext;
-use crate::scenario::reader::{Diagnostics, Rule, Section};
-use crate::scenario::write::{float, table};
+use crate::input::ReadContext;
+use crate::input::reader::{Diagnostics, Rule, Section};
+use crate::input::write::{float, table};
 
 /// The `line` kind.
 pub struct LineKind;

@@ -18,8 +18,9 @@ use mmauv_core::Reference;
 use mmauv_core::reference::PaperDive;
 use toml::Table;
 
-use crate::scenario::reader::{Diagnostics, Section};
-use crate::scenario::{ReadContext, Scenario};
+use crate::input::ReadContext;
+use crate::input::reader::{Diagnostics, Section};
+use crate::scenario::Scenario;
 
 /// A trajectory kind, as scenario files name it.
 pub trait TrajectoryKind: Sync {

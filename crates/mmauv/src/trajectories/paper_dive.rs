@@ -9,9 +9,9 @@ use mmauv_core::reference::PaperDive;
 use toml::Table;
 
 use super::{TrajectoryKind, TrajectorySpec};
-use crate::scenario::ReadContext;
-use crate::scenario::reader::{Diagnostics, Rule, Section};
-use crate::scenario::write::float;
+use crate::input::ReadContext;
+use crate::input::reader::{Diagnostics, Rule, Section};
+use crate::input::write::float;
 
 /// The kind.
 pub struct Kind;
@@ -73,7 +73,7 @@ impl TrajectorySpec for PaperDive {
             omega,
             t_start,
         } = *self;
-        t.extend(crate::scenario::write::table([
+        t.extend(crate::input::write::table([
             ("x0", float(x0)),
             ("speed", float(speed)),
             ("y0", float(y0)),

@@ -9,10 +9,10 @@ use mmauv_core::{RefSample, Reference};
 use toml::Table;
 
 use super::{TrajectoryKind, TrajectorySpec};
-use crate::scenario::ReadContext;
-use crate::scenario::reader::{Diagnostics, Section};
-use crate::scenario::tables;
-use crate::scenario::write::rows;
+use crate::input::ReadContext;
+use crate::input::reader::{Diagnostics, Section};
+use crate::input::tables;
+use crate::input::write::rows;
 
 /// The waypoints `[t, x, y]` (s, m, m), `t` strictly increasing, at least two.
 #[derive(Clone, Debug, PartialEq)]

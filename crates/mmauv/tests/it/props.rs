@@ -447,8 +447,8 @@ fn apply(text: &str, m: &Mutation) -> String {
 
 /// The preset texts: scenarios first, then campaigns; `true` for a campaign.
 fn preset_texts() -> Vec<(&'static str, bool)> {
-    let scenarios = scenario::presets::PRESETS.iter().map(|p| (p.toml, false));
-    let campaigns = campaign::PRESETS.iter().map(|p| (p.toml, true));
+    let scenarios = mmauv::presets::SCENARIOS.iter().map(|p| (p.toml, false));
+    let campaigns = mmauv::presets::CAMPAIGNS.iter().map(|p| (p.toml, true));
     scenarios.chain(campaigns).collect()
 }
 
