@@ -13,8 +13,36 @@ use mmauv_core::batch::x4::LANES;
 use mmauv_core::batch::x4::trig::sine_terms;
 use mmauv_core::{DisturbanceTerm, EnvSample, Environment};
 
-use crate::noise::{self, Path};
-use crate::scenario::{Scenario, Term};
+use crate::noise::{self, GaussMarkov, Path};
+
+/// One term of a disturbance or current channel.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Term {
+    /// A deterministic term (constant or sine).
+    Fixed(DisturbanceTerm),
+    /// Band-limited noise, drawn per run from `simulation.seed`.
+    GaussMarkov(GaussMarkov),
+}
+
+/// `tau_d` per channel as sums of terms.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct DisturbanceSpec {
+    /// Surge, N.
+    pub surge: Vec<Term>,
+    /// Heave, N.
+    pub heave: Vec<Term>,
+    /// Pitch, N m.
+    pub pitch: Vec<Term>,
+}
+
+/// The water current, inertial frame, per axis as sums of terms.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct CurrentSpec {
+    /// Horizontal component, m/s.
+    pub x: Vec<Term>,
+    /// Vertical component, m/s.
+    pub y: Vec<Term>,
+}
 
 /// A deterministic term as its channel sums it.
 #[derive(Clone, Copy, Debug)]
@@ -150,11 +178,9 @@ pub struct ScenarioEnvironment {
 }
 
 impl ScenarioEnvironment {
-    /// Draws the random terms of `s` from `s.simulation.seed` (each path from the seed and its
-    /// place: channel and index).
-    pub fn new(s: &Scenario) -> Self {
-        let (d, c) = (&s.disturbance, &s.current);
-        let (t, seed) = (s.simulation.duration, s.simulation.seed);
+    /// The disturbance `d` and current `c` of a run of `t` seconds, their random terms drawn
+    /// from `seed` (each path from the seed and its place: channel and index).
+    pub fn new(d: &DisturbanceSpec, c: &CurrentSpec, t: f64, seed: u64) -> Self {
         // In the order `sample` takes the channels: their sines are computed in that order.
         let mut sines = Sines::default();
         let tau = [
@@ -220,6 +246,7 @@ impl Environment for ScenarioEnvironment {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::scenario::Scenario;
 
     /// The channels' sums of `DisturbanceTerm::value`, term by term: what the environment
     /// computes with its sines in lanes, bit for bit.
@@ -259,7 +286,7 @@ mod tests {
                 1 => s.current.x.extend([constant(0.01 * k), sine(k)]),
                 _ => s.disturbance.surge.insert(0, sine(k)),
             }
-            let env = ScenarioEnvironment::new(&s);
+            let env = s.environment();
             for i in 0..2000 {
                 let t = f64::from(i) * 0.55;
                 let sample = env.sample(t);

@@ -263,7 +263,7 @@ impl std::fmt::Debug for Simulation {
 impl Simulation {
     /// The closed loop of `scenario` with its own controller, at `t = 0`.
     pub fn new(scenario: &Scenario) -> Result<Self, SetupError> {
-        let controller = scenario.controller.build(scenario)?;
+        let controller = scenario.controller.build(&scenario.setup())?;
         Ok(Simulation::with_controller(scenario, controller))
     }
 
@@ -274,11 +274,11 @@ impl Simulation {
         let reference = scenario.trajectory.build();
         let current = reference.sample(0.0);
         Simulation {
-            plant: scenario.plant.build(scenario),
+            plant: scenario.plant.build(&scenario.setup()),
             signals: vec![f64::NAN; controller.signals().len()],
             controller,
             reference,
-            env: ScenarioEnvironment::new(scenario),
+            env: scenario.environment(),
             limits: Limits::default(),
             h: sim.step,
             substeps: sim.substeps(),

@@ -58,10 +58,10 @@ use mmauv_core::{
 use crate::base::{Limits, TimeStamps, step_time};
 use crate::campaign::RunRecord;
 use crate::campaign::stats::EnvelopeRecorder;
-use crate::environment::ScenarioEnvironment;
+use crate::environment::{ScenarioEnvironment, Term};
 use crate::metrics::Metrics;
 use crate::plants;
-use crate::scenario::{Scenario, Term};
+use crate::scenario::Scenario;
 use crate::sim::{Divergence, Outcome, StopStats};
 
 /// The engine for one number of lanes ([`mmauv_core::batch::x4`], [`mmauv_core::batch::x8`]):
@@ -155,8 +155,9 @@ impl<'t> Lane<'t> {
         timing: Timing,
         times: &'t [f64],
     ) -> Result<Self, Vec<serde_json::Value>> {
-        let dynamics = s.plant.lanes_model(s);
-        let controller = s.controller.lanes_controller(s);
+        let setup = s.setup();
+        let dynamics = s.plant.lanes_model(&setup);
+        let controller = s.controller.lanes_controller(&setup);
         let terms = lane_terms(s);
         let (Some(dynamics), Some(controller), Some(terms), true) =
             (dynamics, controller, terms, Timing::of(s) == timing)
@@ -171,8 +172,8 @@ impl<'t> Lane<'t> {
             model: dynamics.model,
             controller,
             terms,
-            plant: plants::plant(s, dynamics),
-            env: ScenarioEnvironment::new(s),
+            plant: plants::plant(&setup, dynamics),
+            env: s.environment(),
             reference,
             dive: s.trajectory.lanes_reference(),
             recorders: (Metrics::new(s), EnvelopeRecorder::new(times)),

@@ -7,17 +7,16 @@ use std::sync::Arc;
 
 use mmauv_core::control::AlphaDotMode;
 use mmauv_core::{
-    Backstepping, BacksteppingGains, Controller, Model, ModelError, ModelParams, ServoGains, Signal,
+    Backstepping, BacksteppingGains, Controller, Model, ModelError, ServoGains, Signal,
 };
 use toml::{Table, Value};
 
 use super::servo::{self, ServoSpec};
 use super::{ControllerKind, ControllerSpec, model_error};
-use crate::base::SetupError;
+use crate::base::{CheckContext, Setup, SetupError};
 use crate::input::ReadContext;
 use crate::input::reader::{Diagnostics, Rule, Section};
 use crate::input::write::float;
-use crate::scenario::Scenario;
 
 /// The backstepping controller's settings.
 #[derive(Clone, Debug, PartialEq)]
@@ -114,7 +113,7 @@ impl ControllerSpec for BacksteppingSpec {
         KIND.name()
     }
 
-    fn check(&self, s: &Scenario, d: &mut Diagnostics) {
+    fn check(&self, cx: &CheckContext, d: &mut Diagnostics) {
         let delta1 = self.gains.delta[0];
         if delta1 == 0.0 {
             d.error(
@@ -127,7 +126,7 @@ impl ControllerSpec for BacksteppingSpec {
                 format!("delta[0] = {delta1} > 0: the closed loop is known to fail for positive delta1 (docs/model.md §6); the paper uses -0.01"),
             );
         }
-        servo::check(s, d, &self.servo, self.model_error.lag);
+        servo::check(cx, d, &self.servo, self.model_error.lag);
     }
 
     fn write(&self, t: &mut Table) {
@@ -162,7 +161,7 @@ impl ControllerSpec for BacksteppingSpec {
         model_error::write(t, error);
     }
 
-    fn build(&self, s: &Scenario) -> Result<Box<dyn Controller + Send>, SetupError> {
+    fn build(&self, s: &Setup) -> Result<Box<dyn Controller + Send>, SetupError> {
         let model = Model::new(s.model.perturbed(&self.model_error));
         Ok(Box::new(
             Backstepping::new(model, self.gains, self.servo.gains, self.alpha_dot)?
@@ -170,11 +169,7 @@ impl ControllerSpec for BacksteppingSpec {
         ))
     }
 
-    fn model(&self, s: &Scenario) -> Option<ModelParams> {
-        Some(s.model.perturbed(&self.model_error))
-    }
-
-    fn lanes_controller(&self, s: &Scenario) -> Option<Backstepping> {
+    fn lanes_controller(&self, s: &Setup) -> Option<Backstepping> {
         let model = Model::new(s.model.perturbed(&self.model_error));
         let c = Backstepping::new(model, self.gains, self.servo.gains, self.alpha_dot)
             .ok()?

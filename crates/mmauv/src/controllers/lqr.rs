@@ -6,16 +6,15 @@ use std::any::Any;
 use std::sync::Arc;
 
 use mmauv_core::control::{LqrSchedule, LqrWeights};
-use mmauv_core::{Controller, Lqr, Model, ModelError, ModelParams, ServoGains, Signal};
+use mmauv_core::{Controller, Lqr, Model, ModelError, ServoGains, Signal};
 use toml::{Table, Value};
 
 use super::servo::{self, ServoSpec};
 use super::{ControllerKind, ControllerSpec, SHARED_KEYS, model_error};
-use crate::base::SetupError;
+use crate::base::{CheckContext, Setup, SetupError};
 use crate::input::ReadContext;
 use crate::input::reader::{Diagnostics, Rule, Section};
 use crate::input::write::float;
-use crate::scenario::Scenario;
 
 /// The LQR's settings.
 #[derive(Clone, Debug, PartialEq)]
@@ -110,12 +109,12 @@ impl ControllerSpec for LqrSpec {
         KIND.name()
     }
 
-    fn check(&self, s: &Scenario, d: &mut Diagnostics) {
-        servo::check(s, d, &self.servo, self.model_error.lag);
+    fn check(&self, cx: &CheckContext, d: &mut Diagnostics) {
+        servo::check(cx, d, &self.servo, self.model_error.lag);
         // The design at the first sample's operating point must exist.
-        if let Ok(lqr) = self.lqr(s) {
-            let rf = s.trajectory.build().sample(0.0);
-            let pe = mmauv_core::PathErrors::new(&s.initial, &rf);
+        if let Ok(lqr) = self.lqr(&cx.setup) {
+            let rf = (cx.reference)().sample(0.0);
+            let pe = mmauv_core::PathErrors::new(&cx.initial, &rf);
             if let Err(e) = lqr.design_at(pe.chi, pe.speed) {
                 d.error(
                     "controller.q",
@@ -153,12 +152,8 @@ impl ControllerSpec for LqrSpec {
         model_error::write(t, error);
     }
 
-    fn build(&self, s: &Scenario) -> Result<Box<dyn Controller + Send>, SetupError> {
+    fn build(&self, s: &Setup) -> Result<Box<dyn Controller + Send>, SetupError> {
         Ok(Box::new(self.lqr(s)?))
-    }
-
-    fn model(&self, s: &Scenario) -> Option<ModelParams> {
-        Some(s.model.perturbed(&self.model_error))
     }
 
     fn as_any(&self) -> &dyn Any {
@@ -167,8 +162,8 @@ impl ControllerSpec for LqrSpec {
 }
 
 impl LqrSpec {
-    /// The core controller for scenario `s`.
-    pub fn lqr(&self, s: &Scenario) -> Result<Lqr, SetupError> {
+    /// The core controller for setup `s`.
+    pub fn lqr(&self, s: &Setup) -> Result<Lqr, SetupError> {
         let model = Model::new(s.model.perturbed(&self.model_error));
         Ok(Lqr::new(
             model,
@@ -176,7 +171,7 @@ impl LqrSpec {
             self.schedule,
             self.servo.gains,
             self.servo.law,
-            s.simulation.control_period,
+            s.control_period,
         )?)
     }
 }

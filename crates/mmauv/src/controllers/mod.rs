@@ -26,13 +26,12 @@ use std::any::Any;
 use std::fmt::Debug;
 use std::sync::Arc;
 
-use mmauv_core::{Backstepping, Controller, ModelParams, Signal};
+use mmauv_core::{Backstepping, Controller, Signal};
 use toml::Table;
 
-use crate::base::SetupError;
+use crate::base::{CheckContext, Setup, SetupError};
 use crate::input::ReadContext;
 use crate::input::reader::{Diagnostics, Section};
-use crate::scenario::Scenario;
 
 /// A controller kind, as scenario files name it.
 pub trait ControllerKind: Sync {
@@ -71,19 +70,15 @@ pub trait ControllerSpec: Debug + Send + Sync + 'static {
     /// The kind's name.
     fn kind(&self) -> &'static str;
     /// Checks against the rest of the scenario, once every field is valid on its own.
-    fn check(&self, _scenario: &Scenario, _d: &mut Diagnostics) {}
+    fn check(&self, _cx: &CheckContext, _d: &mut Diagnostics) {}
     /// Writes the kind's keys into the resolved `[controller]` table (after `kind`).
     fn write(&self, table: &mut Table);
     /// The controller, ready to run.
-    fn build(&self, scenario: &Scenario) -> Result<Box<dyn Controller + Send>, SetupError>;
+    fn build(&self, setup: &Setup) -> Result<Box<dyn Controller + Send>, SetupError>;
     /// The controller as the batched campaign engine ([`crate::batch`]) runs it in SIMD lanes:
     /// a [`Backstepping`] of which [`Backstepping::runs_in_lanes`]. Other kinds and settings
     /// (`None`, the default) run on the scalar path.
-    fn lanes_controller(&self, _scenario: &Scenario) -> Option<Backstepping> {
-        None
-    }
-    /// The controller's own copy of the vehicle's parameters, for kinds that have one.
-    fn model(&self, _scenario: &Scenario) -> Option<ModelParams> {
+    fn lanes_controller(&self, _setup: &Setup) -> Option<Backstepping> {
         None
     }
     /// The spec as `Any`, to reach the kind's own type.

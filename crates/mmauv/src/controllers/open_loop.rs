@@ -10,12 +10,11 @@ use mmauv_core::{Command, Controller, OpenLoop, RefSample, Signal, State};
 use toml::Table;
 
 use super::{ControllerKind, ControllerSpec};
-use crate::base::SetupError;
+use crate::base::{Setup, SetupError};
 use crate::input::ReadContext;
 use crate::input::reader::{Diagnostics, Rule, Section};
 use crate::input::tables;
 use crate::input::write::{float, rows};
-use crate::scenario::Scenario;
 
 /// Prescribed inputs.
 #[derive(Clone, Debug, PartialEq)]
@@ -102,7 +101,7 @@ impl ControllerSpec for OpenLoopSpec {
         }
     }
 
-    fn build(&self, _s: &Scenario) -> Result<Box<dyn Controller + Send>, SetupError> {
+    fn build(&self, _s: &Setup) -> Result<Box<dyn Controller + Send>, SetupError> {
         Ok(Box::new(Playback {
             spec: self.clone(),
             last_thrust: f64::NAN,

@@ -5,16 +5,15 @@
 use std::any::Any;
 use std::sync::Arc;
 
-use mmauv_core::{Controller, Model, ModelError, ModelParams, Pid, PidGains, ServoGains};
+use mmauv_core::{Controller, Model, ModelError, Pid, PidGains, ServoGains};
 use toml::Table;
 
 use super::servo::{self, ServoSpec};
 use super::{ControllerKind, ControllerSpec, SHARED_KEYS, model_error};
-use crate::base::SetupError;
+use crate::base::{CheckContext, Setup, SetupError};
 use crate::input::ReadContext;
 use crate::input::reader::{Diagnostics, Rule, Section};
 use crate::input::write::float;
-use crate::scenario::Scenario;
 
 /// The PID's settings.
 #[derive(Clone, Debug, PartialEq)]
@@ -96,8 +95,8 @@ impl ControllerSpec for PidSpec {
         KIND.name()
     }
 
-    fn check(&self, s: &Scenario, d: &mut Diagnostics) {
-        servo::check(s, d, &self.servo, self.model_error.lag);
+    fn check(&self, cx: &CheckContext, d: &mut Diagnostics) {
+        servo::check(cx, d, &self.servo, self.model_error.lag);
     }
 
     fn write(&self, t: &mut Table) {
@@ -137,7 +136,7 @@ impl ControllerSpec for PidSpec {
         model_error::write(t, error);
     }
 
-    fn build(&self, s: &Scenario) -> Result<Box<dyn Controller + Send>, SetupError> {
+    fn build(&self, s: &Setup) -> Result<Box<dyn Controller + Send>, SetupError> {
         let model = Model::new(s.model.perturbed(&self.model_error));
         Ok(Box::new(Pid::new(
             model,
@@ -146,10 +145,6 @@ impl ControllerSpec for PidSpec {
             self.servo.gains,
             self.servo.law,
         )?))
-    }
-
-    fn model(&self, s: &Scenario) -> Option<ModelParams> {
-        Some(s.model.perturbed(&self.model_error))
     }
 
     fn as_any(&self) -> &dyn Any {

@@ -5,9 +5,9 @@ use mmauv_core::control::ServoLaw;
 use mmauv_core::{Model, PointMassServo, ServoGains};
 use toml::{Table, Value};
 
+use crate::base::CheckContext;
 use crate::input::reader::{Diagnostics, Rule, Section};
 use crate::input::write::float;
-use crate::scenario::Scenario;
 
 /// The servo as a scenario gives it.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -63,9 +63,9 @@ pub fn write_law(table: &mut Table, spec: &ServoSpec) {
 /// the lag (21) under a zero-order hold is multiplied by `1 - k_w T' (1 - exp(-period / T))`,
 /// with `T` the true lag and `T'` the controller's belief of it (`docs/model.md` §5); and when
 /// the paper's law drives the first-principles plant, which it cannot hold (`docs/model.md` §11).
-pub fn check(s: &Scenario, d: &mut Diagnostics, spec: &ServoSpec, lag_error: f64) {
-    let lag = s.model.moving_mass.lag;
-    let period = s.simulation.control_period;
+pub fn check(cx: &CheckContext, d: &mut Diagnostics, spec: &ServoSpec, lag_error: f64) {
+    let lag = cx.setup.model.moving_mass.lag;
+    let period = cx.setup.control_period;
     let believed = lag * (1.0 + lag_error);
     let gains = &spec.gains;
     let factor = 1.0 - gains.k_w * believed * (1.0 - (-period / lag).exp());
@@ -78,7 +78,7 @@ pub fn check(s: &Scenario, d: &mut Diagnostics, spec: &ServoSpec, lag_error: f64
             ),
         );
     }
-    if spec.law == ServoLaw::Paper && s.plant.kind() == "rigid-body" {
+    if spec.law == ServoLaw::Paper && cx.plant == "rigid-body" {
         d.warn(
             "controller.servo",
             "= \"paper\" on vehicle.model = \"rigid-body\": the paper's servo ignores the weight of the mass along the slot and cannot hold it once the hull pitches (docs/model.md §11); servo = \"full\" is designed for this plant",

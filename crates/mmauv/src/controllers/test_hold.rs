@@ -12,11 +12,10 @@ use mmauv_core::{
 use toml::Table;
 
 use super::{ControllerKind, ControllerSpec, servo};
-use crate::base::SetupError;
+use crate::base::{Setup, SetupError};
 use crate::input::ReadContext;
 use crate::input::reader::{Diagnostics, Rule, Section};
 use crate::input::write::float;
-use crate::scenario::Scenario;
 
 #[derive(Clone, Debug, PartialEq)]
 struct HoldSpec {
@@ -64,7 +63,7 @@ impl ControllerSpec for HoldSpec {
         servo::write_gains(t, spec);
         servo::write_law(t, spec);
     }
-    fn build(&self, s: &Scenario) -> Result<Box<dyn Controller + Send>, SetupError> {
+    fn build(&self, s: &Setup) -> Result<Box<dyn Controller + Send>, SetupError> {
         let half = 0.5 * s.model.moving_mass.slot_length;
         Ok(Box::new(Hold {
             thrust: self.thrust,

@@ -17,15 +17,12 @@ use std::any::Any;
 use std::fmt::Debug;
 use std::sync::Arc;
 
-use mmauv_core::{
-    Command, Dynamics, EndStops, PaperModel, PitchTrig, Plant, PlantInput, SlotContact, State,
-};
+use mmauv_core::{Command, Dynamics, PaperModel, PitchTrig, Plant, PlantInput, SlotContact, State};
 use toml::Table;
 
-use crate::base::Limits;
+use crate::base::{CheckContext, Limits, Setup};
 use crate::environment::ScenarioEnvironment;
 use crate::input::reader::{Diagnostics, Section};
-use crate::scenario::Scenario;
 
 /// A vehicle model, as scenario files name it.
 pub trait PlantKind: Sync {
@@ -42,15 +39,15 @@ pub trait PlantSpec: Debug + Send + Sync + 'static {
     /// The kind's name.
     fn kind(&self) -> &'static str;
     /// Checks against the rest of the scenario.
-    fn check(&self, _scenario: &Scenario, _d: &mut Diagnostics) {}
+    fn check(&self, _cx: &CheckContext, _d: &mut Diagnostics) {}
     /// Writes the model's own keys into the resolved `[vehicle]` table (after `model`).
     fn write(&self, _table: &mut Table) {}
     /// The plant, ready to run.
-    fn build(&self, scenario: &Scenario) -> Box<dyn Stepper>;
+    fn build(&self, setup: &Setup) -> Box<dyn Stepper>;
     /// The paper's model of the scenario, when this kind is it: the batched campaign engine
     /// ([`crate::batch`]) runs only that model in SIMD lanes; other kinds (`None`, the
     /// default) run on the scalar path.
-    fn lanes_model(&self, _scenario: &Scenario) -> Option<PaperModel> {
+    fn lanes_model(&self, _setup: &Setup) -> Option<PaperModel> {
         None
     }
     /// The spec as `Any`, to reach the kind's own type.
@@ -147,14 +144,12 @@ impl<D: Dynamics + Send + Sync> Stepper for Plant<D> {
     }
 }
 
-/// The plant of `scenario` over `dynamics`: its thruster and end stops.
-pub fn plant<D>(scenario: &Scenario, dynamics: D) -> Plant<D> {
+/// The plant of `setup` over `dynamics`: its thruster and end stops.
+pub fn plant<D>(setup: &Setup, dynamics: D) -> Plant<D> {
     Plant {
         dynamics,
-        thruster: scenario.thruster,
-        w1_max: scenario.w1_max,
-        end_stops: scenario.end_stops.then_some(EndStops {
-            restitution: scenario.restitution,
-        }),
+        thruster: setup.thruster,
+        w1_max: setup.w1_max,
+        end_stops: setup.end_stops,
     }
 }

@@ -7,8 +7,8 @@ use std::sync::Arc;
 use mmauv_core::{Model, PaperModel};
 
 use super::{PlantKind, PlantSpec, Stepper, plant};
+use crate::base::Setup;
 use crate::input::reader::{Diagnostics, Section};
-use crate::scenario::Scenario;
 
 /// The paper's model: no keys of its own.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -39,11 +39,11 @@ impl PlantSpec for PaperSpec {
         KIND.name()
     }
 
-    fn build(&self, s: &Scenario) -> Box<dyn Stepper> {
+    fn build(&self, s: &Setup) -> Box<dyn Stepper> {
         Box::new(plant(s, PaperModel::new(Model::new(s.model))))
     }
 
-    fn lanes_model(&self, s: &Scenario) -> Option<PaperModel> {
+    fn lanes_model(&self, s: &Setup) -> Option<PaperModel> {
         Some(PaperModel::new(Model::new(s.model)))
     }
 

@@ -8,8 +8,8 @@ use std::sync::Arc;
 use mmauv_core::{Model, RigidBody};
 
 use super::{PlantKind, PlantSpec, Stepper, plant};
+use crate::base::{CheckContext, Setup};
 use crate::input::reader::{Diagnostics, Section};
-use crate::scenario::Scenario;
 
 /// The first-principles model: no keys of its own (it shares `bg` and `hull_mass` with the
 /// paper's).
@@ -41,8 +41,9 @@ impl PlantSpec for RigidBodySpec {
         KIND.name()
     }
 
-    fn check(&self, s: &Scenario, d: &mut Diagnostics) {
-        let (m11, m) = (s.model.vehicle.m11, s.model.moving_mass.mass);
+    fn check(&self, cx: &CheckContext, d: &mut Diagnostics) {
+        let model = &cx.setup.model;
+        let (m11, m) = (model.vehicle.m11, model.moving_mass.mass);
         if m11 <= m {
             d.error(
                 "vehicle.m11",
@@ -51,7 +52,7 @@ impl PlantSpec for RigidBodySpec {
         }
     }
 
-    fn build(&self, s: &Scenario) -> Box<dyn Stepper> {
+    fn build(&self, s: &Setup) -> Box<dyn Stepper> {
         Box::new(plant(s, RigidBody::new(Model::new(s.model))))
     }
 

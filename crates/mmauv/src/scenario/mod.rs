@@ -25,10 +25,11 @@ pub(crate) mod write;
 
 use std::sync::Arc;
 
-use mmauv_core::{DisturbanceTerm, ModelParams, State, ThrusterLimits};
+use mmauv_core::{EndStops, ModelParams, State, ThrusterLimits};
 
+use crate::base::Setup;
 use crate::controllers::ControllerSpec;
-use crate::noise::GaussMarkov;
+use crate::environment::{CurrentSpec, DisturbanceSpec, ScenarioEnvironment, Term};
 use crate::plants::PlantSpec;
 use crate::trajectories::TrajectorySpec;
 
@@ -69,35 +70,6 @@ impl SimulationSettings {
     pub fn periods(&self) -> usize {
         (self.duration / self.control_period).round() as usize
     }
-}
-
-/// One term of a disturbance or current channel.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum Term {
-    /// A deterministic term (constant or sine).
-    Fixed(DisturbanceTerm),
-    /// Band-limited noise, drawn per run from `simulation.seed`.
-    GaussMarkov(GaussMarkov),
-}
-
-/// `tau_d` per channel as sums of terms.
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct DisturbanceSpec {
-    /// Surge, N.
-    pub surge: Vec<Term>,
-    /// Heave, N.
-    pub heave: Vec<Term>,
-    /// Pitch, N m.
-    pub pitch: Vec<Term>,
-}
-
-/// The water current, inertial frame, per axis as sums of terms.
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct CurrentSpec {
-    /// Horizontal component, m/s.
-    pub x: Vec<Term>,
-    /// Vertical component, m/s.
-    pub y: Vec<Term>,
 }
 
 /// The hull's outline: what the report's animation and `mmauv animate` draw. It does not enter
@@ -177,6 +149,27 @@ impl Scenario {
         use sha2::Digest;
         let digest = sha2::Sha256::digest(self.to_toml().as_bytes());
         digest.iter().map(|b| format!("{b:02x}")).collect()
+    }
+
+    /// What its kinds build from: the vehicle, its actuators and end stops, and the timing.
+    pub fn setup(&self) -> Setup {
+        Setup {
+            model: self.model,
+            thruster: self.thruster,
+            w1_max: self.w1_max,
+            end_stops: self.end_stops.then_some(EndStops {
+                restitution: self.restitution,
+            }),
+            step: self.simulation.step,
+            control_period: self.simulation.control_period,
+        }
+    }
+
+    /// The scenario's disturbance and current for a run, its random terms drawn from
+    /// `simulation.seed`.
+    pub fn environment(&self) -> ScenarioEnvironment {
+        let sim = &self.simulation;
+        ScenarioEnvironment::new(&self.disturbance, &self.current, sim.duration, sim.seed)
     }
 
     /// True when any disturbance or current term is random.

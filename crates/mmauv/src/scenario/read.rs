@@ -8,7 +8,8 @@ use mmauv_core::{
 };
 use toml::Table;
 
-use super::{CurrentSpec, DisturbanceSpec, Hull, Scenario, SimulationSettings, Term};
+use super::{Hull, Scenario, SimulationSettings};
+use crate::environment::{CurrentSpec, DisturbanceSpec, Term};
 use crate::input::ReadContext;
 use crate::input::reader::{Diagnostics, Rule, Section};
 use crate::noise::GaussMarkov;

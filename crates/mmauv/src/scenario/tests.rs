@@ -6,6 +6,7 @@ use toml::Value;
 
 use super::*;
 use crate::controllers::backstepping::BacksteppingSpec;
+use crate::noise::GaussMarkov;
 use crate::presets;
 use crate::trajectories::waypoints::WaypointsSpec;
 

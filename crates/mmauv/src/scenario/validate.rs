@@ -1,7 +1,9 @@
 //! Checks between the fields of a scenario, once each field is valid on its own. Each kind
 //! adds its own ([`crate::controllers::ControllerSpec::check`] and the like).
 
-use super::{Scenario, Term};
+use super::Scenario;
+use crate::base::CheckContext;
+use crate::environment::Term;
 use crate::input::reader::Diagnostics;
 
 /// RK4's stability limit on the negative real axis: `|1 + z + z^2/2 + z^3/6 + z^4/24| <= 1` for
@@ -155,7 +157,14 @@ pub(super) fn validate(s: &Scenario, d: &mut Diagnostics) {
             ),
         );
     }
-    s.plant.check(s, d);
-    s.trajectory.check(s, d);
-    s.controller.check(s, d);
+    let reference = || s.trajectory.build();
+    let cx = CheckContext {
+        setup: s.setup(),
+        plant: s.plant.kind(),
+        initial: s.initial,
+        reference: &reference,
+    };
+    s.plant.check(&cx, d);
+    s.trajectory.check(&cx, d);
+    s.controller.check(&cx, d);
 }

@@ -10,7 +10,8 @@ use mmauv_core::{
 };
 use toml::{Table, Value};
 
-use super::{CurrentSpec, DisturbanceSpec, Hull, Scenario, SimulationSettings, Term};
+use super::{Hull, Scenario, SimulationSettings};
+use crate::environment::{CurrentSpec, DisturbanceSpec, Term};
 use crate::input::write::{float, table};
 
 fn terms(ts: &[Term]) -> Value {

@@ -18,9 +18,9 @@ use mmauv_core::Reference;
 use mmauv_core::reference::PaperDive;
 use toml::Table;
 
+use crate::base::CheckContext;
 use crate::input::ReadContext;
 use crate::input::reader::{Diagnostics, Section};
-use crate::scenario::Scenario;
 
 /// A trajectory kind, as scenario files name it.
 pub trait TrajectoryKind: Sync {
@@ -42,7 +42,7 @@ pub trait TrajectorySpec: Debug + Send + Sync + 'static {
     /// The kind's name.
     fn kind(&self) -> &'static str;
     /// Checks against the rest of the scenario.
-    fn check(&self, _scenario: &Scenario, _d: &mut Diagnostics) {}
+    fn check(&self, _cx: &CheckContext, _d: &mut Diagnostics) {}
     /// Writes the kind's keys into the resolved `[trajectory]` table (after `kind`).
     fn write(&self, table: &mut Table);
     /// The reference, ready to sample.
