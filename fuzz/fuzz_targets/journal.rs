@@ -9,8 +9,8 @@
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
-use mmauv::campaign::journal::{RunRecord, Shape, scan_reader};
-use mmauv::campaign::{Campaign, RunStatus};
+use mmauv::campaign::journal::{Shape, scan_reader};
+use mmauv::campaign::{Campaign, RunRecord, RunStatus};
 use mmauv::metrics::Summary;
 use std::path::Path;
 use std::sync::OnceLock;

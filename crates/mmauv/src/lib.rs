@@ -53,6 +53,7 @@ pub mod plants;
 #[cfg(feature = "plots")]
 pub mod plot;
 pub mod presets;
+pub mod record;
 pub mod report;
 pub mod scenario;
 pub mod sim;
@@ -137,7 +138,7 @@ pub struct RunResult {
     /// Temporary files of an interrupted mmauv that were cleared from the folder.
     pub leftovers: Vec<String>,
     /// The run as its report plays it, when the report was written: what a campaign's or a
-    /// comparison's page shows of it ([`report::campaign`], [`report::compare`]).
+    /// comparison's page shows of it (`campaign::page`, [`report::compare`]).
     pub report: Option<report::Run>,
 }
 

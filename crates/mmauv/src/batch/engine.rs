@@ -11,7 +11,7 @@ use super::{MetricsLanes, SampleLanes};
 use mmauv_core::{DisturbanceTerm, Dynamics, PaperModel, Plant, PlantInput, RefSample, SlotContact};
 
 use crate::batch::{Counts, Lane, Worker, same_shape};
-use crate::campaign::RunRecord;
+use crate::record::RunRecord;
 use crate::base::{Limits, TimeStamps, step_index};
 use crate::sim::StopStats;
 

@@ -56,11 +56,10 @@ use mmauv_core::{
 };
 
 use crate::base::{Limits, TimeStamps, step_time};
-use crate::campaign::RunRecord;
-use crate::campaign::stats::EnvelopeRecorder;
 use crate::environment::{ScenarioEnvironment, Term};
 use crate::metrics::Metrics;
 use crate::plants;
+use crate::record::{EnvelopeRecorder, RunRecord};
 use crate::scenario::Scenario;
 use crate::sim::{Divergence, Outcome, StopStats};
 

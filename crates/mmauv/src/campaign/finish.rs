@@ -11,12 +11,13 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 use super::folder::{Loaded, load_dir, write_identity};
-use super::journal::{self, RunRecord, RunStatus};
+use super::journal;
 use super::spec::Campaign;
 use super::stats::{self, Envelope, MetricStats};
 use super::{CampaignFailure, Progress, io_at};
 use crate::metrics::Summary;
 use crate::outdir::OutputDir;
+use crate::record::{RunRecord, RunStatus};
 use crate::{Outputs, RunError, report};
 
 /// Merges the shard folders `dirs` of one campaign into `out` and finishes it.
@@ -391,7 +392,7 @@ pub fn finish_records(
     let _ = (plots, &envelope, &mut images);
     if report {
         let report_path = out.claim("report.html")?;
-        report::campaign(c, &aggregate, images, playable)
+        super::page::page(c, &aggregate, images, playable)
             .write(&report_path)
             .map_err(|e| CampaignFailure::Io {
                 path: e.path,

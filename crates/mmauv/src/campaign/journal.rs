@@ -11,74 +11,11 @@ use std::fs::File;
 use std::io::{self, BufRead, BufReader, Write};
 use std::path::{Path, PathBuf};
 
-use serde::{Deserialize, Serialize};
-
 use super::spec::Campaign;
 use super::{CampaignFailure, io_at, stats};
 use crate::metrics::Summary;
-
-/// How a run of a campaign ended.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum RunStatus {
-    /// Reached its end.
-    Ok,
-    /// Diverged (see `reason`).
-    Diverged,
-    /// Its drawn values made an invalid scenario (see `reason`).
-    Invalid,
-}
-
-/// One finished run, as a line of `runs.jsonl`.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct RunRecord {
-    /// Run index.
-    pub i: u64,
-    /// The values of the varied keys, in the order of the `[[vary]]` entries.
-    pub values: Vec<serde_json::Value>,
-    /// How it ended.
-    pub status: RunStatus,
-    /// Why it diverged or was invalid.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub reason: Option<String>,
-    /// Every metric of [`Summary::METRICS`] then [`Summary::TAIL`], in that order.
-    pub metrics: Vec<Option<f64>>,
-    /// The controller's counters by name.
-    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
-    pub counters: BTreeMap<String, u64>,
-    /// Envelope bins ([`super::stats::EnvelopeRecorder`]).
-    pub env: Vec<u16>,
-}
-
-impl RunRecord {
-    /// The metric called `name`: one of every run's, or a counter of its controller.
-    pub fn metric(&self, name: &str) -> Option<f64> {
-        match Summary::METRICS
-            .iter()
-            .chain(&Summary::TAIL)
-            .position(|m| *m == name)
-        {
-            Some(k) => self.metrics.get(k).copied().flatten(),
-            None => self.counters.get(name).map(|n| *n as f64),
-        }
-    }
-
-    /// The metrics of `summary` in the record's order.
-    pub fn metrics_of(summary: Option<&Summary>) -> Vec<Option<f64>> {
-        Summary::METRICS
-            .iter()
-            .chain(&Summary::TAIL)
-            .map(|m| summary.and_then(|s| s.metric(m)))
-            .collect()
-    }
-
-    /// The line of the journal: the record as JSON and a newline.
-    pub fn to_line(&self) -> Result<Vec<u8>, serde_json::Error> {
-        let mut line = serde_json::to_vec(self)?;
-        line.push(b'\n');
-        Ok(line)
-    }
-}
+use crate::record::envelope::{BINS, MISSING};
+use crate::record::{RunRecord, RunStatus};
 
 /// What a line of a journal must be to be read as a record: the shape of what a campaign
 /// writes ([`Campaign::execute`]). A line of another shape is unreadable, as a torn line is.
@@ -88,7 +25,7 @@ impl RunRecord {
 ///   no more and no fewer;
 /// - `counters`: whole numbers, each named as a counter of some controller kind;
 /// - `env`: two envelope bins per envelope time ([`stats::ENVELOPE_INTERVALS`] + 1 times),
-///   each a bin below [`stats::BINS`] or [`stats::MISSING`];
+///   each a bin below [`BINS`] or [`MISSING`];
 /// - `status` `ok` without a `reason`, or `diverged` or `invalid` with one; an `invalid` run
 ///   has no metric, no counter and every bin missing (it never ran).
 ///
@@ -132,7 +69,7 @@ impl RunRecord {
             && self
                 .env
                 .iter()
-                .all(|&b| b == stats::MISSING || (b as usize) < stats::BINS);
+                .all(|&b| b == MISSING || (b as usize) < BINS);
         let metrics_ok = self.metrics.len() == Summary::METRICS.len() + Summary::TAIL.len();
         let counters_ok = self.counters.keys().all(|name| is_counter(name));
         let status_ok = match self.status {
@@ -142,7 +79,7 @@ impl RunRecord {
                 self.reason.is_some()
                     && self.metrics.iter().all(Option::is_none)
                     && self.counters.is_empty()
-                    && self.env.iter().all(|&b| b == stats::MISSING)
+                    && self.env.iter().all(|&b| b == MISSING)
             }
         };
         bins_ok && metrics_ok && counters_ok && status_ok

@@ -27,6 +27,7 @@ pub mod draws;
 pub mod finish;
 pub mod folder;
 pub mod journal;
+pub mod page;
 #[cfg(feature = "plots")]
 pub mod plots;
 pub mod runner;
@@ -40,9 +41,9 @@ use std::io;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
 
+pub use crate::record::{RunRecord, RunStatus};
 pub use finish::{Aggregate, Records, SuccessStats, Worst, finish, finish_records, merge};
 pub use folder::{Loaded, State, load, load_dir};
-pub use journal::{RunRecord, RunStatus};
 pub use spec::{Campaign, CampaignError, Dist, Vary};
 
 use runner::RunAllError;

@@ -9,14 +9,14 @@ use rayon::prelude::*;
 use toml::Value;
 
 use super::finish::Records;
-use super::journal::{RunRecord, RunStatus};
 use super::spec::Campaign;
-use super::stats::{self, EnvelopeRecorder};
+use super::stats;
 use super::{Engine, Progress};
 use crate::batch;
 use crate::metrics::Metrics;
+use crate::record::{EnvelopeRecorder, RunRecord};
 use crate::scenario::Scenario;
-use crate::sim::{self, Outcome};
+use crate::sim;
 
 /// A varied key's value as the journal writes it.
 pub(crate) fn to_json(v: &Value) -> serde_json::Value {
@@ -58,50 +58,6 @@ pub(crate) fn execute_scenario(
     match sim::simulate(scenario, &mut rec) {
         Ok(outcome) => RunRecord::of_run(i, values, &rec.0, &outcome, rec.1.bins),
         Err(e) => RunRecord::invalid(i, values, e.to_string(), times),
-    }
-}
-
-impl RunRecord {
-    /// The record of run `i`, which ended with `outcome`, from its recorders.
-    pub(crate) fn of_run(
-        i: u64,
-        values: Vec<serde_json::Value>,
-        metrics: &Metrics,
-        outcome: &Outcome,
-        env: Vec<u16>,
-    ) -> RunRecord {
-        let summary = metrics.summary(outcome);
-        let (status, reason) = match &outcome.divergence {
-            Some(d) => (RunStatus::Diverged, Some(d.to_string())),
-            None => (RunStatus::Ok, None),
-        };
-        RunRecord {
-            i,
-            values,
-            status,
-            reason,
-            metrics: RunRecord::metrics_of(Some(&summary)),
-            counters: summary.counters,
-            env,
-        }
-    }
-
-    /// The record of run `i`, whose values make no valid scenario (`reason`).
-    pub(crate) fn invalid(
-        i: u64,
-        values: Vec<serde_json::Value>,
-        reason: String,
-        times: &[f64],
-    ) -> RunRecord {
-        RunRecord {
-            i,
-            values,
-            status: RunStatus::Invalid,
-            reason: Some(reason),
-            metrics: RunRecord::metrics_of(None),
-            counters: Default::default(),
-            env: vec![stats::MISSING; 2 * times.len()],
-        }
     }
 }
 

@@ -1,11 +1,11 @@
-//! The pages of a campaign and of a comparison: their tables and runs (`FORMAT.md`, "What each
-//! kind holds"). A run's page is [`Page::run`].
+//! The page of a comparison, its tables and runs, and the cells every page's tables are made of
+//! (`FORMAT.md`, "What each kind holds"). A run's page is [`Page::run`]; a campaign's is the
+//! campaign's own (`campaign::page`).
 
 use serde::de::{Deserialize, Deserializer, MapAccess, Visitor};
 use serde_json::Value;
 
 use super::{Image, Kind, Page, Run, Table, json};
-use crate::campaign::{Aggregate, Campaign};
 use crate::metrics::Summary;
 
 /// The summary fields of a comparison's first table, in this order.
@@ -28,10 +28,10 @@ pub const COMPARE_KEYS: [&str; 15] = [
 ];
 
 /// The campaign statistics shown, in this order.
-const STATS: [&str; 7] = ["count", "mean", "min", "p5", "p50", "p95", "max"];
+pub(crate) const STATS: [&str; 7] = ["count", "mean", "min", "p5", "p50", "p95", "max"];
 
 /// A number rounded to 6 significant digits, as a table cell (`null` when not finite).
-fn cell(v: Option<f64>) -> Value {
+pub(crate) fn cell(v: Option<f64>) -> Value {
     match v {
         Some(x) if x.is_finite() => Value::from(format!("{x:.5e}").parse::<f64>().unwrap_or(x)),
         _ => Value::Null,
@@ -46,32 +46,8 @@ fn value_cell(v: &Value) -> Value {
     }
 }
 
-/// `v` with `sig` significant digits as C's and Python's `%g` writes it (exponent form below
-/// 1e-4 and from 10^sig on, trailing zeros removed).
-pub(crate) fn g(v: f64, sig: usize) -> String {
-    if !v.is_finite() {
-        return format!("{v}");
-    }
-    let p = sig.max(1);
-    let e_form = format!("{v:.*e}", p - 1);
-    let (mantissa, exp) = e_form.split_once('e').unwrap_or((&e_form, "0"));
-    let exp: i32 = exp.parse().unwrap_or(0);
-    let trim = |s: &str| {
-        if s.contains('.') {
-            s.trim_end_matches('0').trim_end_matches('.').to_string()
-        } else {
-            s.to_string()
-        }
-    };
-    if exp < -4 || exp >= p as i32 {
-        let sign = if exp < 0 { '-' } else { '+' };
-        format!("{}e{sign}{:02}", trim(mantissa), exp.abs())
-    } else {
-        trim(&format!("{v:.*}", (p as i32 - 1 - exp).max(0) as usize))
-    }
-}
-
-fn texts(items: &[&str]) -> Vec<String> {
+/// Strings, as a table's header cells.
+pub(crate) fn texts(items: &[&str]) -> Vec<String> {
     items.iter().map(|s| s.to_string()).collect()
 }
 
@@ -87,133 +63,6 @@ pub fn rows_per_run(runs: usize) -> usize {
         super::MAX_ROWS
     } else {
         (40_000 / runs).clamp(1_001, super::MAX_ROWS)
-    }
-}
-
-/// The page of a finished campaign: its aggregate tables, its plots (`images`) and its kept
-/// runs, `kept[k]` being the run of `aggregate.worst[k]` (`None` when that run's values made no
-/// valid scenario; runs beyond [`PLAYABLE_RUNS`] are left out).
-pub fn campaign(
-    c: &Campaign,
-    aggregate: &Aggregate,
-    images: Vec<Image>,
-    kept: Vec<Option<Run>>,
-) -> Page {
-    let a = aggregate;
-    let by = c.keep_by;
-    let s = &a.success;
-    let criterion = if s.criterion.is_empty() {
-        "none".to_string()
-    } else {
-        s.criterion
-            .iter()
-            .map(|(m, b)| format!("{m} \u{2264} {}", ryu::Buffer::new().format(*b)))
-            .collect::<Vec<_>>()
-            .join(", ")
-    };
-    let interval = s.ci95.map_or("n/a".to_string(), |[lo, hi]| {
-        format!("[{}, {}]", g(lo, 4), g(hi, 4))
-    });
-    let outcome = vec![
-        vec!["runs".into(), a.runs.into()],
-        vec!["ok".into(), a.ok.into()],
-        vec!["diverged".into(), a.diverged.into()],
-        vec!["invalid".into(), a.invalid.into()],
-        vec!["success criterion".into(), criterion.into()],
-        vec!["successful runs".into(), s.count.into()],
-        vec!["success rate".into(), cell(Some(s.rate))],
-        vec!["95% interval (Wilson)".into(), interval.into()],
-    ];
-    let mut tables = vec![Table {
-        title: "Outcome".into(),
-        columns: texts(&["", "value"]),
-        rows: outcome,
-        note: None,
-        collapsed: false,
-    }];
-    if !a.worst.is_empty() {
-        tables.push(Table {
-            title: format!("Kept runs (worst by {by}), playable below"),
-            columns: texts(&["rank", "run", by, "folder"]),
-            rows: a
-                .worst
-                .iter()
-                .enumerate()
-                .map(|(k, w)| {
-                    vec![
-                        (k + 1).into(),
-                        w.index.into(),
-                        cell(w.value),
-                        w.folder.as_str().into(),
-                    ]
-                })
-                .collect(),
-            note: (a.worst.len() > PLAYABLE_RUNS).then(|| {
-                format!(
-                    "the first {PLAYABLE_RUNS} are playable here; every kept run has its own report.html in its folder"
-                )
-            }),
-            collapsed: false,
-        });
-    }
-    let stats_row = |m: &str| {
-        let st = &a.metrics[m];
-        let mut row: Vec<Value> = vec![m.into(), st.count.into()];
-        row.extend(
-            [st.mean, st.min, st.p5, st.p50, st.p95, st.max]
-                .into_iter()
-                .map(cell),
-        );
-        row
-    };
-    let columns = || {
-        let mut c = vec!["metric".to_string()];
-        c.extend(texts(&STATS));
-        c
-    };
-    let chosen: Vec<&str> = c
-        .metrics
-        .iter()
-        .copied()
-        .filter(|m| a.metrics.contains_key(*m))
-        .collect();
-    if !chosen.is_empty() {
-        tables.push(Table {
-            title: format!("Chosen metrics over the {} runs", a.runs),
-            columns: columns(),
-            rows: chosen.iter().map(|m| stats_row(m)).collect(),
-            note: None,
-            collapsed: false,
-        });
-    }
-    tables.push(Table {
-        title: format!("Every metric over the {} runs", a.runs),
-        columns: columns(),
-        rows: a.metrics.keys().map(|m| stats_row(m)).collect(),
-        note: Some("p5, p50, p95: the 5th, 50th and 95th percentiles".into()),
-        collapsed: !chosen.is_empty(),
-    });
-    let runs = a
-        .worst
-        .iter()
-        .zip(kept)
-        .enumerate()
-        .filter_map(|(k, (w, run))| {
-            let id = w.folder.rsplit('/').next().unwrap_or(&w.folder);
-            let value = w.value.map_or("n/a".to_string(), |v| g(v, 4));
-            let label = format!("worst #{}: run {} ({by} = {value})", k + 1, w.index);
-            Some(run?.labelled(id, &label))
-        })
-        .take(PLAYABLE_RUNS)
-        .collect();
-    Page {
-        kind: Kind::Campaign,
-        title: format!("Campaign {}", a.name),
-        subtitle: c.description.clone(),
-        tables,
-        images,
-        runs,
-        overlay: false,
     }
 }
 
@@ -348,25 +197,6 @@ pub fn compare(title: &str, tables: Vec<Table>, images: Vec<Image>, runs: Vec<Ru
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn g_writes_as_percent_g_does() {
-        // Python: [f"{v:.4g}" for v in ...]
-        let cases = [
-            (0.99617, "0.9962"),
-            (1.0, "1"),
-            (0.0, "0"),
-            (123456.0, "1.235e+05"),
-            (1234.0, "1234"),
-            (0.00012345, "0.0001234"),
-            (0.000012345, "1.234e-05"),
-            (-2.5, "-2.5"),
-            (0.23104, "0.231"),
-        ];
-        for (v, want) in cases {
-            assert_eq!(g(v, 4), want, "{v}");
-        }
-    }
 
     #[test]
     fn cells_keep_six_significant_digits() {

@@ -10,8 +10,8 @@
 //!   doubles when full).
 //! - [`Run`]: one playable run (its track, summary, resolved scenario and vehicle outline);
 //!   [`Run::new`] makes it from what [`crate::run_to_dir`] has at the end of a run.
-//! - [`Page`]: the data object, with [`Table`]s and [`Image`]s; [`Page::run`], [`campaign`]
-//!   and [`compare`] make the three kinds.
+//! - [`Page`]: the data object, with [`Table`]s and [`Image`]s; [`Page::run`], [`compare`]
+//!   and the campaign's own `campaign::page` make the three kinds.
 //!
 //! *Why a hand-written viewer and no plotting library:* every report carries its viewer, so a
 //! library would be inlined into every page and have to be kept up to date; the viewer needs a
@@ -30,7 +30,8 @@ use crate::metrics::Summary;
 use crate::output::{OutputError, at, write_atomic};
 use crate::scenario::Scenario;
 
-pub use kinds::{COMPARE_KEYS, PLAYABLE_RUNS, campaign, compare, compare_tables, rows_per_run};
+pub use kinds::{COMPARE_KEYS, PLAYABLE_RUNS, compare, compare_tables, rows_per_run};
+pub(crate) use kinds::{STATS, cell, texts};
 pub use track::{COLUMNS, MAX_ROWS, Track, TrackRecorder};
 
 /// The `format` of the data object.
