@@ -11,11 +11,24 @@ use std::fs::File;
 use std::io::{self, BufRead, BufReader, Write};
 use std::path::{Path, PathBuf};
 
+use toml::Value;
+
 use super::spec::Campaign;
 use super::{CampaignFailure, io_at, stats};
 use crate::metrics::Summary;
 use crate::record::envelope::{BINS, MISSING};
 use crate::record::{RunRecord, RunStatus};
+
+/// A varied key's value as the journal writes it.
+pub(crate) fn to_json(v: &Value) -> serde_json::Value {
+    match v {
+        Value::Float(x) => serde_json::json!(x),
+        Value::Integer(i) => serde_json::json!(i),
+        Value::Boolean(b) => serde_json::json!(b),
+        Value::String(s) => serde_json::json!(s),
+        other => serde_json::Value::String(other.to_string()),
+    }
+}
 
 /// What a line of a journal must be to be read as a record: the shape of what a campaign
 /// writes ([`Campaign::execute`]). A line of another shape is unreadable, as a torn line is.
@@ -54,7 +67,7 @@ impl Shape<'_> {
                         && c.values(r.i)
                             .0
                             .iter()
-                            .map(super::runner::to_json)
+                            .map(to_json)
                             .eq(r.values.iter().cloned())
                 }
             }

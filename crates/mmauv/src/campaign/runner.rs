@@ -6,9 +6,9 @@ use std::sync::Mutex;
 use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
 
 use rayon::prelude::*;
-use toml::Value;
 
 use super::finish::Records;
+use super::journal;
 use super::spec::Campaign;
 use super::stats;
 use super::{Engine, Progress};
@@ -17,17 +17,6 @@ use crate::metrics::Metrics;
 use crate::record::{EnvelopeRecorder, RunRecord};
 use crate::scenario::Scenario;
 use crate::sim;
-
-/// A varied key's value as the journal writes it.
-pub(crate) fn to_json(v: &Value) -> serde_json::Value {
-    match v {
-        Value::Float(x) => serde_json::json!(x),
-        Value::Integer(i) => serde_json::json!(i),
-        Value::Boolean(b) => serde_json::json!(b),
-        Value::String(s) => serde_json::json!(s),
-        other => serde_json::Value::String(other.to_string()),
-    }
-}
 
 impl Campaign {
     /// Runs run `i` (without keeping its time series): its metrics, counters and envelope bins
@@ -43,7 +32,7 @@ impl Campaign {
     /// Run `i`'s values (as the journal writes them) and its scenario, or why it has none.
     pub(crate) fn prepare(&self, i: u64) -> (Vec<serde_json::Value>, Result<Scenario, String>) {
         let (values, scenario) = self.scenario(i);
-        (values.iter().map(to_json).collect(), scenario)
+        (values.iter().map(journal::to_json).collect(), scenario)
     }
 }
 

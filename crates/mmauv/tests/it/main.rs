@@ -6,12 +6,15 @@
 //! - `runs`: determinism, divergence, open-loop and other trajectories through the library.
 //! - `controllers`: the baseline controllers, `compare` and `tune`.
 //! - `batch`: the batched campaign engine gives every run exactly the scalar path's record.
+//! - `layers`: the library's modules import each other in layers, without circles (a scan of
+//!   its source).
 //! - `props`: property tests that no input panics: random `--set` overrides run or fail cleanly,
 //!   mutated preset files parse or fail with key paths (the fuzz targets in `fuzz/` go further).
 
 mod batch;
 mod campaign;
 mod controllers;
+mod layers;
 mod paper;
 mod props;
 mod regress;
