@@ -212,11 +212,6 @@ impl ScenarioEnvironment {
             .chain(&self.current)
             .all(|c| c.empty.is_some())
     }
-
-    /// True when the current has no term (the water is at rest).
-    pub fn still_water(&self) -> bool {
-        self.current.iter().all(|c| c.empty.is_some())
-    }
 }
 
 impl Environment for ScenarioEnvironment {

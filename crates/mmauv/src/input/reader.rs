@@ -257,11 +257,6 @@ impl<'a> Section<'a> {
         &self.path
     }
 
-    /// True when the section is present in the file.
-    pub fn is_present(&self) -> bool {
-        self.table.is_some()
-    }
-
     /// True when `key` is present.
     pub fn has(&self, key: &str) -> bool {
         self.table.is_some_and(|t| t.contains_key(key))
