@@ -13,7 +13,6 @@ use crate::metrics::Summary;
 use crate::output::OutputError;
 use crate::plot::colors::{BLUE, GREY, VERMILLION};
 use crate::plot::{Band, Cells, Figure, Panel, Series, save};
-use crate::scenario;
 
 /// The shading of sweep points where a run fails the success criterion.
 const FAILED: RGBColor = RGBColor(250, 222, 210);
@@ -211,18 +210,12 @@ fn short(key: &str) -> &str {
     }
 }
 
-/// The unit of each key the campaign varies, from the base scenario's own descriptions of its
-/// keys (`"the slot length, m"`); `""` for a key without one.
+/// The unit of a key the campaign varies, from where the key is declared (what it is, `"the
+/// slot length, m"`: [`crate::scenario::Scenario::meaning`]); `""` for a key without one.
 fn key_unit(c: &Campaign, key: &str) -> String {
-    // An item of an array of numbers (`controller.delta[0]`) has its array's unit.
-    let key = match key.strip_suffix(']').and_then(|k| k.rsplit_once('[')) {
-        Some((array, _)) => array,
-        None => key,
-    };
-    scenario::load::key_meanings(&c.base_table, Path::new("."))
-        .iter()
-        .find(|(path, _)| path == key)
-        .and_then(|(_, what)| crate::input::reader::unit_of(what))
+    c.base
+        .meaning(key)
+        .and_then(crate::input::reader::unit_of)
         .unwrap_or("")
         .to_string()
 }

@@ -15,7 +15,7 @@ use super::servo::{self, ServoSpec};
 use super::{ControllerKind, ControllerSpec, model_error};
 use crate::base::{CheckContext, Setup, SetupError};
 use crate::input::ReadContext;
-use crate::input::reader::{Diagnostics, Rule, Section};
+use crate::input::reader::{self, Diagnostics, Key, Rule, Section};
 use crate::input::write::float;
 
 /// The backstepping controller's settings.
@@ -39,6 +39,12 @@ pub const KIND: Kind = Kind;
 
 const ALPHA_DOT: [&str; 2] = ["analytic", "finite-difference"];
 
+const K_E: Key = Key::new("k_e", "a gain, kg/s");
+const K_Z: Key = Key::new("k_z", "a gain, kg^2/s");
+const K_S: Key = Key::new("k_s", "a gain, kg m^2/s");
+const DELTA: Key = Key::new("delta", "[delta1, delta2], m/s");
+const A_MIN: Key = Key::new("a_min", "the least |A| in eq. (14), N");
+
 impl ControllerKind for Kind {
     fn name(&self) -> &'static str {
         "backstepping"
@@ -56,6 +62,12 @@ impl ControllerKind for Kind {
         super::SHARED_KEYS
     }
 
+    fn meaning(&self, key: &str) -> Option<&'static str> {
+        reader::meaning(&[K_E, K_Z, K_S, DELTA, A_MIN], key)
+            .or_else(|| servo::meaning(key))
+            .or_else(|| model_error::meaning(key))
+    }
+
     fn read(
         &self,
         sec: &mut Section,
@@ -63,30 +75,23 @@ impl ControllerKind for Kind {
         d: &mut Diagnostics,
     ) -> Arc<dyn ControllerSpec> {
         let g = BacksteppingGains::paper_nominal();
-        let gain = |sec: &mut Section, d: &mut Diagnostics, key, default, what| {
-            sec.num(d, key, Some(default), Rule::Positive, what)
+        let gain = |sec: &mut Section, d: &mut Diagnostics, key, default| {
+            sec.number(d, key, Some(default), Rule::Positive)
         };
         // 0.1 m g, rounded to ten significant digits so that the resolved file shows
         // 0.981 rather than 0.9810000000000001.
         let mg = cx.model.moving_mass.mass * cx.model.vehicle.g;
         let tenth_mg = format!("{:.9e}", mg / 10.0).parse().unwrap_or(mg / 10.0);
-        let k_e = gain(sec, d, "k_e", g.k_e, "a gain, kg/s");
-        let k_z = gain(sec, d, "k_z", g.k_z, "a gain, kg^2/s");
-        let k_s = gain(sec, d, "k_s", g.k_s, "a gain, kg m^2/s");
+        let k_e = gain(sec, d, K_E, g.k_e);
+        let k_z = gain(sec, d, K_Z, g.k_z);
+        let k_s = gain(sec, d, K_S, g.k_s);
         let servo = servo::read(sec, d, ServoGains::paper_nominal());
-        let delta = sec.numbers(
-            d,
-            "delta",
-            Some(g.delta),
-            Rule::Finite,
-            "[delta1, delta2], m/s",
-        );
+        let delta = sec.numbers(d, DELTA.name, Some(g.delta), Rule::Finite, DELTA.what);
         let a_min = gain(
             sec,
             d,
-            "a_min",
+            A_MIN,
             if tenth_mg > 0.0 { tenth_mg } else { g.a_min },
-            "the least |A| in eq. (14), N",
         );
         let alpha_dot = match sec.choice(d, "alpha_dot", Some("analytic"), &ALPHA_DOT) {
             Some("finite-difference") => AlphaDotMode::FiniteDifference,

@@ -13,7 +13,7 @@ use super::servo::{self, ServoSpec};
 use super::{ControllerKind, ControllerSpec, SHARED_KEYS, model_error};
 use crate::base::{CheckContext, Setup, SetupError};
 use crate::input::ReadContext;
-use crate::input::reader::{Diagnostics, Rule, Section};
+use crate::input::reader::{self, Diagnostics, Key, Rule, Section};
 use crate::input::write::float;
 
 /// The LQR's settings.
@@ -38,6 +38,16 @@ pub const KIND: Kind = Kind;
 /// The default `reschedule`, rad (and relative change of speed).
 pub const RESCHEDULE: f64 = 0.02;
 
+const Q: Key = Key::new(
+    "q",
+    "the diagonal of Q for [e_at, e_ct, e_th, e_u, v, e_r, s, s_dot], 1/m^2, 1/m^2, 1/rad^2, s^2/m^2, s^2/m^2, s^2/rad^2, 1/m^2, s^2/m^2",
+);
+const R: Key = Key::new("r", "the diagonal of R for [F - F0, s_c], 1/N^2, 1/m^2");
+const RESCHEDULE_KEY: Key = Key::new(
+    "reschedule",
+    "a change of path angle, rad, after which the gain is designed again (or \"fixed\": designed once)",
+);
+
 impl ControllerKind for Kind {
     fn name(&self) -> &'static str {
         "lqr"
@@ -55,6 +65,12 @@ impl ControllerKind for Kind {
         SHARED_KEYS
     }
 
+    fn meaning(&self, key: &str) -> Option<&'static str> {
+        reader::meaning(&[Q, R, RESCHEDULE_KEY], key)
+            .or_else(|| servo::meaning(key))
+            .or_else(|| model_error::meaning(key))
+    }
+
     fn read(
         &self,
         sec: &mut Section,
@@ -62,32 +78,14 @@ impl ControllerKind for Kind {
         d: &mut Diagnostics,
     ) -> Arc<dyn ControllerSpec> {
         let w = LqrWeights::baseline();
-        let q = sec.numbers(
-            d,
-            "q",
-            Some(w.q),
-            Rule::NonNegative,
-            "the diagonal of Q for [e_at, e_ct, e_th, e_u, v, e_r, s, s_dot], 1/m^2, 1/m^2, 1/rad^2, s^2/m^2, s^2/m^2, s^2/rad^2, 1/m^2, s^2/m^2",
-        );
-        let r = sec.numbers(
-            d,
-            "r",
-            Some(w.r),
-            Rule::Positive,
-            "the diagonal of R for [F - F0, s_c], 1/N^2, 1/m^2",
-        );
-        let schedule = match sec.get("reschedule") {
+        let q = sec.numbers(d, Q.name, Some(w.q), Rule::NonNegative, Q.what);
+        let r = sec.numbers(d, R.name, Some(w.r), Rule::Positive, R.what);
+        let schedule = match sec.get(RESCHEDULE_KEY.name) {
             None => LqrSchedule::Recompute(RESCHEDULE),
             Some(Value::String(s)) if s == "fixed" => LqrSchedule::Fixed,
             Some(v) => {
-                let path = sec.key_path("reschedule");
-                match crate::input::reader::check_number(
-                    d,
-                    &path,
-                    v,
-                    Rule::Positive,
-                    "a change of path angle, rad, after which the gain is designed again (or \"fixed\": designed once)",
-                ) {
+                let path = sec.key_path(RESCHEDULE_KEY.name);
+                match reader::check_number(d, &path, v, Rule::Positive, RESCHEDULE_KEY.what) {
                     Some(x) => LqrSchedule::Recompute(x),
                     None => LqrSchedule::Fixed,
                 }

@@ -55,6 +55,11 @@ pub trait ControllerKind: Sync {
     fn shared_keys(&self) -> &'static [&'static str] {
         &[]
     }
+    /// What the number at `key` of its `[controller]` table (`model_error.m11` in its sub-table) is (`"a gain, kg/s"`; an array's, for its
+    /// items), as the kind's reader declares it; `None` for any other key.
+    fn meaning(&self, _key: &str) -> Option<&'static str> {
+        None
+    }
     /// Reads the `[controller]` table (its `kind` is read already). Invalid values are recorded
     /// in `d`; the spec returned then holds placeholders and is never run.
     fn read(

@@ -12,7 +12,7 @@ use toml::Table;
 use super::{ControllerKind, ControllerSpec};
 use crate::base::{Setup, SetupError};
 use crate::input::ReadContext;
-use crate::input::reader::{Diagnostics, Rule, Section};
+use crate::input::reader::{self, Diagnostics, Key, Rule, Section};
 use crate::input::tables;
 use crate::input::write::{float, rows};
 
@@ -36,6 +36,9 @@ pub struct Kind;
 /// The kind, for [`super::KINDS`].
 pub const KIND: Kind = Kind;
 
+const F: Key = Key::new("F", "a thrust demand, N (or give `inputs`)");
+const W1C: Key = Key::new("w1c", "a servo command, N");
+
 impl ControllerKind for Kind {
     fn name(&self) -> &'static str {
         "open-loop"
@@ -43,6 +46,10 @@ impl ControllerKind for Kind {
 
     fn description(&self) -> &'static str {
         "prescribed thrust and servo command, constant or from a table"
+    }
+
+    fn meaning(&self, key: &str) -> Option<&'static str> {
+        reader::meaning(&[F, W1C], key)
     }
 
     fn closed_loop(&self) -> bool {
@@ -71,14 +78,8 @@ impl ControllerKind for Kind {
         } else {
             sec.get("inputs");
             Arc::new(OpenLoopSpec::Constant {
-                thrust: sec.num(
-                    d,
-                    "F",
-                    None,
-                    Rule::Finite,
-                    "a thrust demand, N (or give `inputs`)",
-                ),
-                w1c: sec.num(d, "w1c", Some(0.0), Rule::Finite, "a servo command, N"),
+                thrust: sec.number(d, F, None, Rule::Finite),
+                w1c: sec.number(d, W1C, Some(0.0), Rule::Finite),
             })
         }
     }

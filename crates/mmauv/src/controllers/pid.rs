@@ -12,7 +12,7 @@ use super::servo::{self, ServoSpec};
 use super::{ControllerKind, ControllerSpec, SHARED_KEYS, model_error};
 use crate::base::{CheckContext, Setup, SetupError};
 use crate::input::ReadContext;
-use crate::input::reader::{Diagnostics, Rule, Section};
+use crate::input::reader::{self, Diagnostics, Key, Rule, Section};
 use crate::input::write::float;
 
 /// The PID's settings.
@@ -32,6 +32,24 @@ pub struct Kind;
 /// The kind, for [`super::KINDS`].
 pub const KIND: Kind = Kind;
 
+const K_X: Key = Key::new("k_x", "a gain, 1/s");
+const K_PU: Key = Key::new("k_pu", "a gain, N s/m");
+const K_IU: Key = Key::new("k_iu", "a gain, N/m");
+const K_PY: Key = Key::new("k_py", "a gain, rad/m");
+const K_IY: Key = Key::new("k_iy", "a gain, rad/(m s)");
+const K_DY: Key = Key::new("k_dy", "a gain, rad s/m");
+const K_PTH: Key = Key::new("k_pth", "a gain, N m/rad");
+const K_ITH: Key = Key::new("k_ith", "a gain, N m/(rad s)");
+const K_DTH: Key = Key::new("k_dth", "a gain, N m s/rad");
+const THETA_MAX: Key = Key::new(
+    "theta_max",
+    "the largest pitch offset from the path angle, rad",
+);
+/// The kind's own numbers.
+const KEYS: [Key; 10] = [
+    K_X, K_PU, K_IU, K_PY, K_IY, K_DY, K_PTH, K_ITH, K_DTH, THETA_MAX,
+];
+
 impl ControllerKind for Kind {
     fn name(&self) -> &'static str {
         "pid"
@@ -45,6 +63,12 @@ impl ControllerKind for Kind {
         SHARED_KEYS
     }
 
+    fn meaning(&self, key: &str) -> Option<&'static str> {
+        reader::meaning(&KEYS, key)
+            .or_else(|| servo::meaning(key))
+            .or_else(|| model_error::meaning(key))
+    }
+
     fn read(
         &self,
         sec: &mut Section,
@@ -52,22 +76,21 @@ impl ControllerKind for Kind {
         d: &mut Diagnostics,
     ) -> Arc<dyn ControllerSpec> {
         let g = PidGains::baseline();
-        let mut gain = |key, default, what| sec.num(d, key, Some(default), Rule::NonNegative, what);
-        let k_x = gain("k_x", g.k_x, "a gain, 1/s");
-        let k_pu = gain("k_pu", g.k_pu, "a gain, N s/m");
-        let k_iu = gain("k_iu", g.k_iu, "a gain, N/m");
-        let k_py = gain("k_py", g.k_py, "a gain, rad/m");
-        let k_iy = gain("k_iy", g.k_iy, "a gain, rad/(m s)");
-        let k_dy = gain("k_dy", g.k_dy, "a gain, rad s/m");
-        let k_pth = gain("k_pth", g.k_pth, "a gain, N m/rad");
-        let k_ith = gain("k_ith", g.k_ith, "a gain, N m/(rad s)");
-        let k_dth = gain("k_dth", g.k_dth, "a gain, N m s/rad");
-        let theta_max = sec.num(
+        let mut gain = |key, default| sec.number(d, key, Some(default), Rule::NonNegative);
+        let k_x = gain(K_X, g.k_x);
+        let k_pu = gain(K_PU, g.k_pu);
+        let k_iu = gain(K_IU, g.k_iu);
+        let k_py = gain(K_PY, g.k_py);
+        let k_iy = gain(K_IY, g.k_iy);
+        let k_dy = gain(K_DY, g.k_dy);
+        let k_pth = gain(K_PTH, g.k_pth);
+        let k_ith = gain(K_ITH, g.k_ith);
+        let k_dth = gain(K_DTH, g.k_dth);
+        let theta_max = sec.number(
             d,
-            "theta_max",
+            THETA_MAX,
             Some(g.theta_max),
             Rule::Inside(0.0, std::f64::consts::FRAC_PI_2),
-            "the largest pitch offset from the path angle, rad",
         );
         let servo = servo::read(sec, d, ServoGains::paper_nominal());
         let model_error = model_error::read(sec, d);

@@ -6,7 +6,7 @@ use mmauv_core::{Model, PointMassServo, ServoGains};
 use toml::{Table, Value};
 
 use crate::base::CheckContext;
-use crate::input::reader::{Diagnostics, Rule, Section};
+use crate::input::reader::{self, Diagnostics, Key, Rule, Section};
 use crate::input::write::float;
 
 /// The servo as a scenario gives it.
@@ -27,13 +27,23 @@ impl ServoSpec {
 
 const LAWS: [&str; 2] = ["paper", "full"];
 
+/// The servo's gains.
+const K_D: Key = Key::new("k_d", "a gain, 1/s");
+const K_P: Key = Key::new("k_p", "a gain, 1/s^2");
+const K_W: Key = Key::new("k_w", "a gain, 1/s");
+
+/// What the servo's number at `key` of `[controller]` is.
+pub fn meaning(key: &str) -> Option<&'static str> {
+    reader::meaning(&[K_D, K_P, K_W], key)
+}
+
 /// Reads `k_d`, `k_p`, `k_w` (defaults: `defaults`) and `servo` (default `"paper"`).
 pub fn read(sec: &mut Section, d: &mut Diagnostics, defaults: ServoGains) -> ServoSpec {
-    let mut gain = |key, default, what| sec.num(d, key, Some(default), Rule::Positive, what);
+    let mut gain = |key, default| sec.number(d, key, Some(default), Rule::Positive);
     let gains = ServoGains {
-        k_d: gain("k_d", defaults.k_d, "a gain, 1/s"),
-        k_p: gain("k_p", defaults.k_p, "a gain, 1/s^2"),
-        k_w: gain("k_w", defaults.k_w, "a gain, 1/s"),
+        k_d: gain(K_D, defaults.k_d),
+        k_p: gain(K_P, defaults.k_p),
+        k_w: gain(K_W, defaults.k_w),
     };
     let law = match sec.choice(d, "servo", Some("paper"), &LAWS) {
         Some("full") => ServoLaw::Full,

@@ -14,7 +14,7 @@ use toml::Table;
 use super::{ControllerKind, ControllerSpec, servo};
 use crate::base::{Setup, SetupError};
 use crate::input::ReadContext;
-use crate::input::reader::{Diagnostics, Rule, Section};
+use crate::input::reader::{self, Diagnostics, Key, Rule, Section};
 use crate::input::write::float;
 
 #[derive(Clone, Debug, PartialEq)]
@@ -27,12 +27,18 @@ struct HoldSpec {
 pub struct Kind;
 pub const KIND: Kind = Kind;
 
+const F: Key = Key::new("F", "a thrust, N");
+const S_C: Key = Key::new("s_c", "an offset, m");
+
 impl ControllerKind for Kind {
     fn name(&self) -> &'static str {
         "test-hold"
     }
     fn description(&self) -> &'static str {
         "tests only: constant thrust, a fixed offset through the point-mass servo"
+    }
+    fn meaning(&self, key: &str) -> Option<&'static str> {
+        reader::meaning(&[F, S_C], key).or_else(|| servo::meaning(key))
     }
     fn read(
         &self,
@@ -41,8 +47,8 @@ impl ControllerKind for Kind {
         d: &mut Diagnostics,
     ) -> Arc<dyn ControllerSpec> {
         Arc::new(HoldSpec {
-            thrust: sec.num(d, "F", None, Rule::Finite, "a thrust, N"),
-            offset: sec.num(d, "s_c", Some(0.0), Rule::Finite, "an offset, m"),
+            thrust: sec.number(d, F, None, Rule::Finite),
+            offset: sec.number(d, S_C, Some(0.0), Rule::Finite),
             servo: servo::read(sec, d, ServoGains::paper_nominal()),
         })
     }

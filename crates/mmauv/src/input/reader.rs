@@ -39,29 +39,9 @@ pub struct Diagnostics {
     pub errors: Vec<Problem>,
     /// Problems worth knowing about that do not stop a run.
     pub warnings: Vec<Problem>,
-    /// When recording ([`Diagnostics::recording`]): what each numeric key read is, as
-    /// `(path, what)`, in reading order, the first description of a path only.
-    pub meanings: Option<Vec<(String, String)>>,
 }
 
 impl Diagnostics {
-    /// Diagnostics that also record what each numeric key is ([`Diagnostics::meanings`]).
-    pub fn recording() -> Self {
-        Diagnostics {
-            meanings: Some(Vec::new()),
-            ..Diagnostics::default()
-        }
-    }
-
-    /// Records, when recording, that the key at `path` is `what` ("the slot length, m").
-    pub fn describe(&mut self, path: &str, what: &str) {
-        if let Some(m) = &mut self.meanings
-            && !m.iter().any(|(p, _)| p == path)
-        {
-            m.push((path.to_string(), what.to_string()));
-        }
-    }
-
     /// Records an error at `path`.
     pub fn error(&mut self, path: impl Into<String>, message: impl Into<String>) {
         self.errors.push(Problem {
@@ -79,6 +59,29 @@ impl Diagnostics {
             location: None,
         });
     }
+}
+
+/// A numeric key as its reader declares it: its name and what it is, the unit last (`"the
+/// slot length, m"`, [`unit_of`]). The reader's messages say `what`; an axis label takes the
+/// unit from the same declaration ([`meaning`]), without reading anything.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Key {
+    /// The key, in its table.
+    pub name: &'static str,
+    /// What it is.
+    pub what: &'static str,
+}
+
+impl Key {
+    /// The key `name`, which is `what`.
+    pub const fn new(name: &'static str, what: &'static str) -> Self {
+        Key { name, what }
+    }
+}
+
+/// What the key called `name` among `keys` is.
+pub fn meaning(keys: &[Key], name: &str) -> Option<&'static str> {
+    keys.iter().find(|k| k.name == name).map(|k| k.what)
 }
 
 /// The unit at the end of a key's description, `"the slot length, m"` -> `"m"`: the text after
@@ -244,14 +247,6 @@ impl<'a> Section<'a> {
         }
     }
 
-    /// Records, when `d` records meanings, what `key` is. (A key's path is made only for that
-    /// or for a problem: reading a valid file makes none, and a campaign reads one per run.)
-    fn describe(&self, d: &mut Diagnostics, key: &str, what: &str) {
-        if d.meanings.is_some() {
-            d.describe(&self.key_path(key), what);
-        }
-    }
-
     /// This section's own path.
     pub fn path(&self) -> &str {
         &self.path
@@ -268,6 +263,18 @@ impl<'a> Section<'a> {
         self.table.and_then(|t| t.get(key))
     }
 
+    /// A required-or-defaulted number declared as `key`: [`Section::num`] with its name and
+    /// what it is.
+    pub fn number(
+        &mut self,
+        d: &mut Diagnostics,
+        key: Key,
+        default: Option<f64>,
+        rule: Rule,
+    ) -> f64 {
+        self.num(d, key.name, default, rule, key.what)
+    }
+
     /// A required-or-defaulted number. On error, records it and returns NaN (the scenario is
     /// rejected anyway).
     pub fn num(
@@ -278,7 +285,6 @@ impl<'a> Section<'a> {
         rule: Rule,
         what: &str,
     ) -> f64 {
-        self.describe(d, key, what);
         match self.get(key) {
             Some(v) => valid_number(v, rule).unwrap_or_else(|| {
                 check_number(d, &self.key_path(key), v, rule, what);
@@ -301,7 +307,6 @@ impl<'a> Section<'a> {
         max: u64,
         what: &str,
     ) -> u64 {
-        self.describe(d, key, what);
         let Some(v) = self.get(key) else {
             return default;
         };
@@ -483,7 +488,6 @@ impl<'a> Section<'a> {
         what: &str,
     ) -> [f64; N] {
         let path = self.key_path(key);
-        d.describe(&path, what);
         match self.get(key) {
             None => default.unwrap_or_else(|| {
                 d.error(path, format!("missing; expected {N} numbers ({what})"));

@@ -30,6 +30,11 @@ pub trait PlantKind: Sync {
     fn name(&self) -> &'static str;
     /// One line on what it is.
     fn description(&self) -> &'static str;
+    /// What the number at `key` of its own keys of `[vehicle]` is (`"a mass, kg"`; an array's, for its
+    /// items), as the kind's reader declares it; `None` for any other key.
+    fn meaning(&self, _key: &str) -> Option<&'static str> {
+        None
+    }
     /// Reads the model's own keys of `[vehicle]` (its `model` is read already).
     fn read(&self, sec: &mut Section, d: &mut Diagnostics) -> Arc<dyn PlantSpec>;
 }

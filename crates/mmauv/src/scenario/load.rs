@@ -459,15 +459,6 @@ pub fn from_table(root: &Table, base: &Path) -> Result<(Scenario, Vec<Problem>),
     }
 }
 
-/// What each numeric key of a scenario tree is, `(path, what)` ("the slot length, m"), for the
-/// keys its reader asks for (see [`reader::unit_of`] for the unit); empty for a tree that
-/// does not read.
-pub fn key_meanings(root: &Table, base: &Path) -> Vec<(String, String)> {
-    let mut d = Diagnostics::recording();
-    let _ = super::read::read(root, base, &mut d);
-    d.meanings.unwrap_or_default()
-}
-
 /// True when a problem at `problem` concerns the key set by an override at `set`.
 fn covers(set: &str, problem: &str) -> bool {
     problem == set

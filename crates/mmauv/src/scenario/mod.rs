@@ -172,6 +172,15 @@ impl Scenario {
         ScenarioEnvironment::new(&self.disturbance, &self.current, sim.duration, sim.seed)
     }
 
+    /// What the number at key path `path` is (`"the slot length, m"`, with the unit last:
+    /// [`crate::input::reader::unit_of`]), from where its key is declared: the common
+    /// sections' readers, and this scenario's kinds for `[vehicle]`'s model keys,
+    /// `[trajectory]` and `[controller]`; an item of an array is what its array is. `None` for
+    /// a path that is no number of the scenario.
+    pub fn meaning(&self, path: &str) -> Option<&'static str> {
+        read::meaning(self, path)
+    }
+
     /// True when any disturbance or current term is random.
     pub fn has_random_terms(&self) -> bool {
         let (d, c) = (&self.disturbance, &self.current);

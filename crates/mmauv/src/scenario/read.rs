@@ -11,11 +11,114 @@ use toml::Table;
 use super::{Hull, Scenario, SimulationSettings};
 use crate::environment::{CurrentSpec, DisturbanceSpec, Term};
 use crate::input::ReadContext;
-use crate::input::reader::{Diagnostics, Rule, Section};
+use crate::input::reader::{self, Diagnostics, Key, Rule, Section};
 use crate::noise::GaussMarkov;
 use crate::{controllers, plants, trajectories};
 
 const TERM_KINDS: [&str; 3] = ["constant", "sine", "gauss-markov"];
+
+/// `[simulation]`'s numbers.
+const DURATION: Key = Key::new("duration", "the simulated time, s");
+const STEP: Key = Key::new("step", "the RK4 step, s");
+const CONTROL_PERIOD: Key = Key::new("control_period", "the control period, s");
+const SETTLE_TIME: Key = Key::new("settle_time", "a time, s");
+const SEED: Key = Key::new("seed", "a seed");
+const CONVERGENCE_BAND: Key = Key::new("convergence_band", "an error bound, m");
+const SIMULATION: &[Key] = &[
+    DURATION,
+    STEP,
+    CONTROL_PERIOD,
+    SETTLE_TIME,
+    SEED,
+    CONVERGENCE_BAND,
+];
+
+/// `[vehicle]`'s numbers that every model shares.
+const M11: Key = Key::new("m11", "a mass, kg");
+const M22: Key = Key::new("m22", "a mass, kg");
+const M33: Key = Key::new("m33", "an inertia, kg m^2");
+const X_U: Key = Key::new("x_u", "a damping coefficient, kg/s");
+const X_UU: Key = Key::new("x_uu", "a damping coefficient, kg/m");
+const Y_V: Key = Key::new("y_v", "a damping coefficient, kg/s");
+const Y_VV: Key = Key::new("y_vv", "a damping coefficient, kg/m");
+const N_R: Key = Key::new("n_r", "a damping coefficient, kg m^2/s");
+const N_RR: Key = Key::new("n_rr", "a damping coefficient, kg m^2");
+const G: Key = Key::new("g", "the gravitational acceleration, m/s^2");
+const BG: Key = Key::new(
+    "bg",
+    "the hull's centre of gravity below its centre of buoyancy, m",
+);
+const HULL_MASS: Key = Key::new("hull_mass", "the hull's own mass, kg");
+const LENGTH: Key = Key::new("length", "the hull length, m (for drawing only)");
+const DIAMETER: Key = Key::new("diameter", "the hull diameter, m (for drawing only)");
+const VEHICLE: &[Key] = &[
+    M11, M22, M33, X_U, X_UU, Y_V, Y_VV, N_R, N_RR, G, BG, HULL_MASS, LENGTH, DIAMETER,
+];
+
+/// `[moving_mass]`'s numbers.
+const MASS: Key = Key::new("mass", "the point mass, kg");
+const SLOT_LENGTH: Key = Key::new("slot_length", "the slot length, m");
+const LAG: Key = Key::new("lag", "the servo time constant T, s");
+const W1_MAX: Key = Key::new("w1_max", "the servo's force limit, N");
+const RESTITUTION: Key = Key::new("restitution", "a restitution coefficient");
+const MOVING_MASS: &[Key] = &[MASS, SLOT_LENGTH, LAG, W1_MAX, RESTITUTION];
+
+/// `[thruster]`'s numbers.
+const F_MIN: Key = Key::new("f_min", "a thrust, N");
+const F_MAX: Key = Key::new("f_max", "a thrust, N");
+const THRUSTER: &[Key] = &[F_MIN, F_MAX];
+
+/// `[initial]`: the state, in the order of [`State::NAMES`].
+const INITIAL: [Key; 9] = [
+    Key::new("x", "a number, m"),
+    Key::new("y", "a number, m"),
+    Key::new("theta", "a number, rad"),
+    Key::new("u", "a number, m/s"),
+    Key::new("v", "a number, m/s"),
+    Key::new("r", "a number, rad/s"),
+    Key::new("s", "a number, m"),
+    Key::new("s_dot", "a number, m/s"),
+    Key::new("w1", "a number, N"),
+];
+
+/// The numbers of a channel's terms (`[[disturbance.surge]]`, `[[current.x]]`): the three in
+/// the channel's unit, and the rest.
+#[derive(Clone, Copy, Debug)]
+struct TermKeys {
+    value: Key,
+    amplitude: Key,
+    sigma: Key,
+}
+
+const FORCE_TERMS: TermKeys = TermKeys::in_unit("N (N m in pitch)");
+const CURRENT_TERMS: TermKeys = TermKeys::in_unit("a velocity, m/s");
+const OMEGA: Key = Key::new("omega", "an angular frequency, rad/s");
+const PHASE: Key = Key::new("phase", "a phase, rad");
+const TAU: Key = Key::new("tau", "a correlation time, s");
+const DT: Key = Key::new("dt", "a grid spacing, s");
+
+impl TermKeys {
+    const fn in_unit(what: &'static str) -> Self {
+        TermKeys {
+            value: Key::new("value", what),
+            amplitude: Key::new("amplitude", what),
+            sigma: Key::new("sigma", what),
+        }
+    }
+
+    /// Every number of a term.
+    fn all(&self) -> [Key; 7] {
+        [
+            self.value,
+            self.amplitude,
+            self.sigma,
+            OMEGA,
+            PHASE,
+            TAU,
+            DT,
+        ]
+    }
+}
 
 /// Reads every section; invalid numbers come back as NaN with an error recorded.
 pub(super) fn read(root: &Table, base: &Path, d: &mut Diagnostics) -> Option<Scenario> {
@@ -24,36 +127,17 @@ pub(super) fn read(root: &Table, base: &Path, d: &mut Diagnostics) -> Option<Sce
     let description = top.string(d, "description", Some("")).unwrap_or_default();
 
     let mut sec = top.section(d, "simulation");
-    let duration = sec.num(
+    let duration = sec.number(d, DURATION, Some(1000.0), Rule::Positive);
+    let step = sec.number(d, STEP, Some(0.1), Rule::Positive);
+    let control_period = sec.number(
         d,
-        "duration",
-        Some(1000.0),
-        Rule::Positive,
-        "the simulated time, s",
-    );
-    let step = sec.num(d, "step", Some(0.1), Rule::Positive, "the RK4 step, s");
-    let control_period = sec.num(
-        d,
-        "control_period",
+        CONTROL_PERIOD,
         Some(if step.is_nan() { 0.1 } else { step }),
         Rule::Positive,
-        "the control period, s",
     );
-    let settle_time = sec.num(
-        d,
-        "settle_time",
-        Some(100.0),
-        Rule::NonNegative,
-        "a time, s",
-    );
-    let seed = sec.count(d, "seed", 0, i64::MAX as u64, "a seed");
-    let convergence_band = sec.num(
-        d,
-        "convergence_band",
-        Some(0.3),
-        Rule::Positive,
-        "an error bound, m",
-    );
+    let settle_time = sec.number(d, SETTLE_TIME, Some(100.0), Rule::NonNegative);
+    let seed = sec.count(d, SEED.name, 0, i64::MAX as u64, SEED.what);
+    let convergence_band = sec.number(d, CONVERGENCE_BAND, Some(0.3), Rule::Positive);
     sec.finish(d);
     let simulation = SimulationSettings {
         duration,
@@ -75,43 +159,25 @@ pub(super) fn read(root: &Table, base: &Path, d: &mut Diagnostics) -> Option<Sce
     )
     .map(|kind| kind.read(&mut sec, d));
     let p = VehicleParams::default();
-    let mass = |sec: &mut Section, d: &mut Diagnostics, key, default, unit| {
-        sec.num(d, key, Some(default), Rule::Positive, unit)
+    let mass = |sec: &mut Section, d: &mut Diagnostics, key, default| {
+        sec.number(d, key, Some(default), Rule::Positive)
     };
-    let damping = |sec: &mut Section, d: &mut Diagnostics, key, default, unit| {
-        sec.num(d, key, Some(default), Rule::NonNegative, unit)
+    let damping = |sec: &mut Section, d: &mut Diagnostics, key, default| {
+        sec.number(d, key, Some(default), Rule::NonNegative)
     };
     let vehicle = VehicleParams {
-        m11: mass(&mut sec, d, "m11", p.m11, "a mass, kg"),
-        m22: mass(&mut sec, d, "m22", p.m22, "a mass, kg"),
-        m33: mass(&mut sec, d, "m33", p.m33, "an inertia, kg m^2"),
-        x_u: damping(&mut sec, d, "x_u", p.x_u, "a damping coefficient, kg/s"),
-        x_uu: damping(&mut sec, d, "x_uu", p.x_uu, "a damping coefficient, kg/m"),
-        y_v: damping(&mut sec, d, "y_v", p.y_v, "a damping coefficient, kg/s"),
-        y_vv: damping(&mut sec, d, "y_vv", p.y_vv, "a damping coefficient, kg/m"),
-        n_r: damping(&mut sec, d, "n_r", p.n_r, "a damping coefficient, kg m^2/s"),
-        n_rr: damping(&mut sec, d, "n_rr", p.n_rr, "a damping coefficient, kg m^2"),
-        g: sec.num(
-            d,
-            "g",
-            Some(p.g),
-            Rule::NonNegative,
-            "the gravitational acceleration, m/s^2",
-        ),
-        bg: sec.num(
-            d,
-            "bg",
-            Some(p.bg),
-            Rule::NonNegative,
-            "the hull's centre of gravity below its centre of buoyancy, m",
-        ),
-        hull_mass: sec.num(
-            d,
-            "hull_mass",
-            Some(p.hull_mass),
-            Rule::NonNegative,
-            "the hull's own mass, kg",
-        ),
+        m11: mass(&mut sec, d, M11, p.m11),
+        m22: mass(&mut sec, d, M22, p.m22),
+        m33: mass(&mut sec, d, M33, p.m33),
+        x_u: damping(&mut sec, d, X_U, p.x_u),
+        x_uu: damping(&mut sec, d, X_UU, p.x_uu),
+        y_v: damping(&mut sec, d, Y_V, p.y_v),
+        y_vv: damping(&mut sec, d, Y_VV, p.y_vv),
+        n_r: damping(&mut sec, d, N_R, p.n_r),
+        n_rr: damping(&mut sec, d, N_RR, p.n_rr),
+        g: sec.number(d, G, Some(p.g), Rule::NonNegative),
+        bg: sec.number(d, BG, Some(p.bg), Rule::NonNegative),
+        hull_mass: sec.number(d, HULL_MASS, Some(p.hull_mass), Rule::NonNegative),
     };
     let assumed = [
         ("length", "vehicle.length"),
@@ -122,20 +188,8 @@ pub(super) fn read(root: &Table, base: &Path, d: &mut Diagnostics) -> Option<Sce
     .map(|(_, path)| path)
     .collect();
     let hull = Hull {
-        length: sec.num(
-            d,
-            "length",
-            Some(Hull::DEFAULT_LENGTH),
-            Rule::Positive,
-            "the hull length, m (for drawing only)",
-        ),
-        diameter: sec.num(
-            d,
-            "diameter",
-            Some(Hull::DEFAULT_DIAMETER),
-            Rule::Positive,
-            "the hull diameter, m (for drawing only)",
-        ),
+        length: sec.number(d, LENGTH, Some(Hull::DEFAULT_LENGTH), Rule::Positive),
+        diameter: sec.number(d, DIAMETER, Some(Hull::DEFAULT_DIAMETER), Rule::Positive),
         assumed,
     };
     sec.finish(d);
@@ -143,59 +197,25 @@ pub(super) fn read(root: &Table, base: &Path, d: &mut Diagnostics) -> Option<Sce
     let mut sec = top.section(d, "moving_mass");
     let mm = MovingMassParams::default();
     let moving_mass = MovingMassParams {
-        mass: sec.num(
-            d,
-            "mass",
-            Some(mm.mass),
-            Rule::Positive,
-            "the point mass, kg",
-        ),
-        slot_length: sec.num(
-            d,
-            "slot_length",
-            Some(mm.slot_length),
-            Rule::Positive,
-            "the slot length, m",
-        ),
-        lag: sec.num(
-            d,
-            "lag",
-            Some(mm.lag),
-            Rule::Positive,
-            "the servo time constant T, s",
-        ),
+        mass: sec.number(d, MASS, Some(mm.mass), Rule::Positive),
+        slot_length: sec.number(d, SLOT_LENGTH, Some(mm.slot_length), Rule::Positive),
+        lag: sec.number(d, LAG, Some(mm.lag), Rule::Positive),
     };
     let end_stops = sec.boolean(d, "end_stops", true);
-    let w1_max = read_limit(&mut sec, d, "w1_max", "the servo's force limit, N");
-    let restitution = sec.num(
-        d,
-        "restitution",
-        Some(0.0),
-        Rule::Between(0.0, 1.0),
-        "a restitution coefficient",
-    );
+    let w1_max = read_limit(&mut sec, d, W1_MAX);
+    let restitution = sec.number(d, RESTITUTION, Some(0.0), Rule::Between(0.0, 1.0));
     sec.finish(d);
 
     let mut sec = top.section(d, "thruster");
     let th = ThrusterLimits::default();
     let thruster = ThrusterLimits {
-        f_min: sec.num(d, "f_min", Some(th.f_min), Rule::Finite, "a thrust, N"),
-        f_max: sec.num(d, "f_max", Some(th.f_max), Rule::Finite, "a thrust, N"),
+        f_min: sec.number(d, F_MIN, Some(th.f_min), Rule::Finite),
+        f_max: sec.number(d, F_MAX, Some(th.f_max), Rule::Finite),
     };
     sec.finish(d);
 
     let mut sec = top.section(d, "initial");
-    let units = ["m", "m", "rad", "m/s", "m/s", "rad/s", "m", "m/s", "N"];
-    let mut values = [0.0; 9];
-    for (i, key) in State::NAMES.iter().enumerate() {
-        values[i] = sec.num(
-            d,
-            key,
-            Some(0.0),
-            Rule::Finite,
-            &format!("a number, {}", units[i]),
-        );
-    }
+    let values = INITIAL.map(|key| sec.number(d, key, Some(0.0), Rule::Finite));
     sec.finish(d);
     let initial = State::from_array(values);
 
@@ -232,17 +252,16 @@ pub(super) fn read(root: &Table, base: &Path, d: &mut Diagnostics) -> Option<Sce
     sec.finish(d);
 
     let mut sec = top.section(d, "disturbance");
-    let force = "N (N m in pitch)";
     let disturbance = DisturbanceSpec {
-        surge: read_channel(&mut sec, d, "surge", force),
-        heave: read_channel(&mut sec, d, "heave", force),
-        pitch: read_channel(&mut sec, d, "pitch", force),
+        surge: read_channel(&mut sec, d, "surge", &FORCE_TERMS),
+        heave: read_channel(&mut sec, d, "heave", &FORCE_TERMS),
+        pitch: read_channel(&mut sec, d, "pitch", &FORCE_TERMS),
     };
     sec.finish(d);
     let mut sec = top.section(d, "current");
     let current = CurrentSpec {
-        x: read_channel(&mut sec, d, "x", "a velocity, m/s"),
-        y: read_channel(&mut sec, d, "y", "a velocity, m/s"),
+        x: read_channel(&mut sec, d, "x", &CURRENT_TERMS),
+        y: read_channel(&mut sec, d, "y", &CURRENT_TERMS),
     };
     sec.finish(d);
     top.finish(d);
@@ -266,17 +285,50 @@ pub(super) fn read(root: &Table, base: &Path, d: &mut Diagnostics) -> Option<Sce
     })
 }
 
+/// What the number at key path `path` of `s` is, from where its key is declared: the common
+/// sections' declarations here, and the scenario's own kinds' for theirs. An item of an array
+/// (`controller.delta[0]`) is what its array is.
+pub(super) fn meaning(s: &Scenario, path: &str) -> Option<&'static str> {
+    let path = match path.strip_suffix(']').and_then(|p| p.rsplit_once('[')) {
+        Some((array, _)) => array,
+        None => path,
+    };
+    let (section, key) = path.split_once('.')?;
+    match section {
+        "simulation" => reader::meaning(SIMULATION, key),
+        "vehicle" => {
+            reader::meaning(VEHICLE, key).or_else(|| plants::find(s.plant.kind())?.meaning(key))
+        }
+        "moving_mass" => reader::meaning(MOVING_MASS, key),
+        "thruster" => reader::meaning(THRUSTER, key),
+        "initial" => reader::meaning(&INITIAL, key),
+        "trajectory" => trajectories::find(s.trajectory.kind())?.meaning(key),
+        "controller" => controllers::find(s.controller.kind())?.meaning(key),
+        "disturbance" | "current" => {
+            // `surge[0].phase`: a key of a channel's term.
+            let (term, key) = key.split_once("].")?;
+            term.contains('[').then_some(())?;
+            let terms = if section == "disturbance" {
+                FORCE_TERMS
+            } else {
+                CURRENT_TERMS
+            };
+            reader::meaning(&terms.all(), key)
+        }
+        _ => None,
+    }
+}
+
 /// A limit that is a number `> 0` or `inf` (none, the default).
-fn read_limit(sec: &mut Section, d: &mut Diagnostics, key: &'static str, what: &str) -> f64 {
-    d.describe(&sec.key_path(key), what);
-    match sec.get(key) {
+fn read_limit(sec: &mut Section, d: &mut Diagnostics, key: Key) -> f64 {
+    match sec.get(key.name) {
         Some(toml::Value::Float(x)) if *x == f64::INFINITY => f64::INFINITY,
         Some(_) => sec.num(
             d,
-            key,
+            key.name,
             None,
             Rule::Positive,
-            &format!("{what}: a number > 0, or inf for none"),
+            &format!("{}: a number > 0, or inf for none", key.what),
         ),
         None => f64::INFINITY,
     }
@@ -306,11 +358,11 @@ fn read_channel(
     sec: &mut Section,
     d: &mut Diagnostics,
     key: &'static str,
-    unit: &str,
+    keys: &TermKeys,
 ) -> Vec<Term> {
     let mut terms = Vec::new();
     for mut t in sec.tables(d, key) {
-        if let Some(term) = read_term(&mut t, d, unit) {
+        if let Some(term) = read_term(&mut t, d, keys) {
             terms.push(term);
         }
         t.finish(d);
@@ -318,33 +370,21 @@ fn read_channel(
     terms
 }
 
-fn read_term(t: &mut Section, d: &mut Diagnostics, unit: &str) -> Option<Term> {
+fn read_term(t: &mut Section, d: &mut Diagnostics, keys: &TermKeys) -> Option<Term> {
     match t.choice(d, "kind", None, &TERM_KINDS)? {
         "constant" => Some(Term::Fixed(DisturbanceTerm::Constant {
-            value: t.num(d, "value", None, Rule::Finite, unit),
+            value: t.number(d, keys.value, None, Rule::Finite),
         })),
         "sine" => Some(Term::Fixed(DisturbanceTerm::Sine {
-            amplitude: t.num(d, "amplitude", None, Rule::Finite, unit),
-            omega: t.num(
-                d,
-                "omega",
-                None,
-                Rule::Finite,
-                "an angular frequency, rad/s",
-            ),
-            phase: t.num(d, "phase", Some(0.0), Rule::Finite, "a phase, rad"),
+            amplitude: t.number(d, keys.amplitude, None, Rule::Finite),
+            omega: t.number(d, OMEGA, None, Rule::Finite),
+            phase: t.number(d, PHASE, Some(0.0), Rule::Finite),
         })),
         _ => {
-            let sigma = t.num(d, "sigma", None, Rule::NonNegative, unit);
-            let tau = t.num(d, "tau", None, Rule::Positive, "a correlation time, s");
+            let sigma = t.number(d, keys.sigma, None, Rule::NonNegative);
+            let tau = t.number(d, TAU, None, Rule::Positive);
             let default_dt = if tau > 0.0 { tau / 10.0 } else { 1.0 };
-            let dt = t.num(
-                d,
-                "dt",
-                Some(default_dt),
-                Rule::Positive,
-                "a grid spacing, s",
-            );
+            let dt = t.number(d, DT, Some(default_dt), Rule::Positive);
             Some(Term::GaussMarkov(GaussMarkov { sigma, tau, dt }))
         }
     }

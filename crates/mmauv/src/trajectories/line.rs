@@ -10,7 +10,7 @@ use toml::Table;
 
 use super::{TrajectoryKind, TrajectorySpec};
 use crate::input::ReadContext;
-use crate::input::reader::{Diagnostics, Rule, Section};
+use crate::input::reader::{self, Diagnostics, Key, Rule, Section};
 use crate::input::write::{float, table};
 
 /// The `line` kind.
@@ -23,13 +23,21 @@ pub const LINE: LineKind = LineKind;
 /// The `sine` kind, for [`super::KINDS`].
 pub const SINE: SineKind = SineKind;
 
+const X0: Key = Key::new("x0", "a position, m");
+const Y0: Key = Key::new("y0", "a position, m");
+const VX: Key = Key::new("vx", "a velocity, m/s");
+const VY: Key = Key::new("vy", "a velocity, m/s");
+const LINE_KEYS: [Key; 4] = [X0, Y0, VX, VY];
+const AMPLITUDE: Key = Key::new("amplitude", "an amplitude, m");
+const OMEGA: Key = Key::new("omega", "an angular frequency, rad/s");
+const PHASE: Key = Key::new("phase", "a phase, rad");
+
 fn read_line(sec: &mut Section, d: &mut Diagnostics) -> Line {
-    let (length, speed) = ("a position, m", "a velocity, m/s");
     Line {
-        x0: sec.num(d, "x0", Some(0.0), Rule::Finite, length),
-        y0: sec.num(d, "y0", Some(0.0), Rule::Finite, length),
-        vx: sec.num(d, "vx", None, Rule::Finite, speed),
-        vy: sec.num(d, "vy", None, Rule::Finite, speed),
+        x0: sec.number(d, X0, Some(0.0), Rule::Finite),
+        y0: sec.number(d, Y0, Some(0.0), Rule::Finite),
+        vx: sec.number(d, VX, None, Rule::Finite),
+        vy: sec.number(d, VY, None, Rule::Finite),
     }
 }
 
@@ -50,6 +58,10 @@ impl TrajectoryKind for LineKind {
 
     fn description(&self) -> &'static str {
         "a straight line q_d = [x0 + vx t, y0 + vy t]"
+    }
+
+    fn meaning(&self, key: &str) -> Option<&'static str> {
+        reader::meaning(&LINE_KEYS, key)
     }
 
     fn read(
@@ -89,6 +101,11 @@ impl TrajectoryKind for SineKind {
         "a line with y_d += amplitude sin(omega t + phase)"
     }
 
+    fn meaning(&self, key: &str) -> Option<&'static str> {
+        reader::meaning(&LINE_KEYS, key)
+            .or_else(|| reader::meaning(&[AMPLITUDE, OMEGA, PHASE], key))
+    }
+
     fn read(
         &self,
         sec: &mut Section,
@@ -97,15 +114,9 @@ impl TrajectoryKind for SineKind {
     ) -> Arc<dyn TrajectorySpec> {
         Arc::new(Sine {
             line: read_line(sec, d),
-            amplitude: sec.num(d, "amplitude", None, Rule::Finite, "an amplitude, m"),
-            omega: sec.num(
-                d,
-                "omega",
-                None,
-                Rule::NonNegative,
-                "an angular frequency, rad/s",
-            ),
-            phase: sec.num(d, "phase", Some(0.0), Rule::Finite, "a phase, rad"),
+            amplitude: sec.number(d, AMPLITUDE, None, Rule::Finite),
+            omega: sec.number(d, OMEGA, None, Rule::NonNegative),
+            phase: sec.number(d, PHASE, Some(0.0), Rule::Finite),
         })
     }
 }

@@ -28,6 +28,11 @@ pub trait TrajectoryKind: Sync {
     fn name(&self) -> &'static str;
     /// One line on what it is.
     fn description(&self) -> &'static str;
+    /// What the number at `key` of its `[trajectory]` table is (`"a velocity, m/s"`; an array's, for its
+    /// items), as the kind's reader declares it; `None` for any other key.
+    fn meaning(&self, _key: &str) -> Option<&'static str> {
+        None
+    }
     /// Reads the `[trajectory]` table (its `kind` is read already).
     fn read(
         &self,

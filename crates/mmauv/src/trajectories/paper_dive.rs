@@ -10,7 +10,7 @@ use toml::Table;
 
 use super::{TrajectoryKind, TrajectorySpec};
 use crate::input::ReadContext;
-use crate::input::reader::{Diagnostics, Rule, Section};
+use crate::input::reader::{self, Diagnostics, Key, Rule, Section};
 use crate::input::write::float;
 
 /// The kind.
@@ -18,6 +18,13 @@ pub struct Kind;
 
 /// The kind, for [`super::KINDS`].
 pub const KIND: Kind = Kind;
+
+const X0: Key = Key::new("x0", "a position, m");
+const SPEED: Key = Key::new("speed", "a velocity, m/s");
+const Y0: Key = Key::new("y0", "a position, m");
+const AMPLITUDE: Key = Key::new("amplitude", "an amplitude, m");
+const OMEGA: Key = Key::new("omega", "an angular frequency, rad/s");
+const T_START: Key = Key::new("t_start", "a time, s");
 
 impl TrajectoryKind for Kind {
     fn name(&self) -> &'static str {
@@ -28,6 +35,10 @@ impl TrajectoryKind for Kind {
         "the dive of Section 4: x_d = x0 + speed t, a smooth 2 a deep dive starting at t_start"
     }
 
+    fn meaning(&self, key: &str) -> Option<&'static str> {
+        reader::meaning(&[X0, SPEED, Y0, AMPLITUDE, OMEGA, T_START], key)
+    }
+
     fn read(
         &self,
         sec: &mut Section,
@@ -35,26 +46,13 @@ impl TrajectoryKind for Kind {
         d: &mut Diagnostics,
     ) -> Arc<dyn TrajectorySpec> {
         let p = PaperDive::default();
-        let length = "a position, m";
         Arc::new(PaperDive {
-            x0: sec.num(d, "x0", Some(p.x0), Rule::Finite, length),
-            speed: sec.num(d, "speed", Some(p.speed), Rule::Finite, "a velocity, m/s"),
-            y0: sec.num(d, "y0", Some(p.y0), Rule::Finite, length),
-            amplitude: sec.num(
-                d,
-                "amplitude",
-                Some(p.amplitude),
-                Rule::Finite,
-                "an amplitude, m",
-            ),
-            omega: sec.num(
-                d,
-                "omega",
-                Some(p.omega),
-                Rule::Positive,
-                "an angular frequency, rad/s",
-            ),
-            t_start: sec.num(d, "t_start", Some(p.t_start), Rule::Finite, "a time, s"),
+            x0: sec.number(d, X0, Some(p.x0), Rule::Finite),
+            speed: sec.number(d, SPEED, Some(p.speed), Rule::Finite),
+            y0: sec.number(d, Y0, Some(p.y0), Rule::Finite),
+            amplitude: sec.number(d, AMPLITUDE, Some(p.amplitude), Rule::Finite),
+            omega: sec.number(d, OMEGA, Some(p.omega), Rule::Positive),
+            t_start: sec.number(d, T_START, Some(p.t_start), Rule::Finite),
         })
     }
 }

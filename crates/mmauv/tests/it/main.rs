@@ -8,6 +8,7 @@
 //! - `batch`: the batched campaign engine gives every run exactly the scalar path's record.
 //! - `layers`: the library's modules import each other in layers, without circles (a scan of
 //!   its source).
+//! - `meanings`: every number of a scenario has the meaning (and unit) its reader gave it.
 //! - `props`: property tests that no input panics: random `--set` overrides run or fail cleanly,
 //!   mutated preset files parse or fail with key paths (the fuzz targets in `fuzz/` go further).
 
@@ -15,6 +16,7 @@ mod batch;
 mod campaign;
 mod controllers;
 mod layers;
+mod meanings;
 mod paper;
 mod props;
 mod regress;
