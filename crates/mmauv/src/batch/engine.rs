@@ -2,17 +2,19 @@
 //! [`LANES`] slots and its tick. Compiled once per width ([`crate::batch::x4`],
 //! [`crate::batch::x8`]); the design is in [`crate::batch`].
 
-use super::width::prelude::*;
-use super::width::{
-    BacksteppingLanes, CommandLanes, EnvCache, EnvLanes, F, InputLanes, LANES, M, PaperDiveLanes,
-    PaperLanes, RefLanes, Simd, StateLanes, is_set, lanes, mask, saturate, splat,
-};
+use super::width::prelude::{SimdFloat, SimdMask};
+use super::width::{F, LANES, M, Simd, is_set, lanes, mask, splat};
 use super::{MetricsLanes, SampleLanes};
-use mmauv_core::{DisturbanceTerm, Dynamics, PaperModel, Plant, PlantInput, RefSample, SlotContact};
+use mmauv_core::batch::{EnvCache, EnvLanes};
+use mmauv_core::kinds::MAX_COUNTERS;
+use mmauv_core::{
+    AnyLaw, AnyModel, AnyPath, DisturbanceTerm, Dynamics, Plant, PlantInput, Real, RefSample, SlotContact,
+    Soa, State, rk4_in, saturate,
+};
 
-use crate::batch::{Counts, Lane, Worker, same_shape};
-use crate::record::RunRecord;
 use crate::base::{Limits, TimeStamps, step_index};
+use crate::batch::{Counts, Lane, LaneShape, Worker};
+use crate::record::RunRecord;
 use crate::sim::StopStats;
 
 /// [`TimeStamps::stamp`] of every lane, bit for bit: `round` as the scalar stamp computes it
@@ -25,12 +27,16 @@ fn stamp_lanes<S: Simd>(stamps: &TimeStamps, t: F<S>) -> F<S> {
             let n = t * scale;
             let whole = n.trunc();
             let frac = n - whole;
-            let rounded = frac
-                .simd_ge(0.5)
-                .select(whole + 1.0, frac.simd_le(-0.5).select(whole - 1.0, whole));
-            n.abs()
-                .simd_lt(9.0e15)
-                .select(rounded.copysign(n) / scale, t)
+            let rounded = F::select(
+                frac.ge(frac.c(0.5)),
+                whole + 1.0,
+                F::select(frac.le(frac.c(-0.5)), whole - 1.0, whole),
+            );
+            F::select(
+                Real::abs(n).lt(n.c(9.0e15)),
+                rounded.copysign(n) / scale,
+                t,
+            )
         }
         None => t,
     }
@@ -42,18 +48,19 @@ fn stamp_lanes<S: Simd>(stamps: &TimeStamps, t: F<S>) -> F<S> {
 /// own: each run's are loaded into them when the slots are filled and stored back before the
 /// slots change ([`Vectors::store`]).
 struct Vectors<S: Simd> {
-    plant: PaperLanes<S>,
-    controller: BacksteppingLanes<S>,
-    env: EnvLanes<S>,
+    plant: AnyModel<F<S>>,
+    controller: AnyLaw<F<S>>,
+    env: EnvLanes<F<S>>,
     limits: LimitLanes<S>,
     actuators: ActuatorLanes<S>,
     slot: SlotLanes<S>,
     metrics: MetricsLanes<S>,
-    /// The lanes' trajectory, when every lane's is the paper's (else sampled lane by lane).
-    reference: Option<PaperDiveLanes<S>>,
-    state: StateLanes<S>,
+    /// The lanes' reference, when every lane's has the same closed form (else sampled lane by
+    /// lane).
+    reference: Option<AnyPath<F<S>>>,
+    state: State<F<S>>,
     /// The reference samples of the current control sample.
-    current: RefLanes<S>,
+    current: RefSample<F<S>>,
     /// Each lane's step index `k * substeps + sub`, as [`step_index`] gives it.
     steps: F<S>,
     /// The lanes whose mass rests at the upper and at the lower end (a bit per lane).
@@ -61,14 +68,15 @@ struct Vectors<S: Simd> {
 }
 
 impl<S: Simd> Vectors<S> {
-    /// Each run's metrics, state and reference sample from the lanes back into its own.
+    /// Each run's metrics, state, reference sample and what its controller keeps from the
+    /// lanes back into its own.
     fn store(&self, slots: &mut [Option<Lane<'_>>; LANES]) {
-        let (states, current) = (self.state.to_states(), self.current.to_samples());
         for (j, slot) in slots.iter_mut().enumerate() {
             if let Some(lane) = slot {
                 self.metrics.store(j, &mut lane.recorders.0);
-                lane.state = states[j];
-                lane.current = current[j];
+                lane.state = State::lane(&self.state, j);
+                lane.current = RefSample::lane(&self.current, j);
+                lane.controller.set_law(&AnyLaw::lane(&self.controller, j));
             }
         }
     }
@@ -97,8 +105,8 @@ struct ActuatorLanes<S: Simd> {
 }
 
 impl<S: Simd> ActuatorLanes<S> {
-    fn new(simd: S, plants: [&Plant<PaperModel>; LANES]) -> Self {
-        let f = |g: fn(&Plant<PaperModel>) -> f64| lanes(simd, plants.map(g));
+    fn new(simd: S, plants: [&Plant<AnyModel>; LANES]) -> Self {
+        let f = |g: fn(&Plant<AnyModel>) -> f64| lanes(simd, plants.map(g));
         ActuatorLanes {
             f_min: f(|p| p.thruster.f_min),
             f_max: f(|p| p.thruster.f_max),
@@ -110,10 +118,10 @@ impl<S: Simd> ActuatorLanes<S> {
 
     /// The input every lane's actuators apply for its command: the same saturations.
     #[inline(always)]
-    fn apply(&self, cmd: &CommandLanes<S>) -> InputLanes<S> {
-        InputLanes {
-            thrust: saturate(cmd.thrust, self.f_min, self.f_max),
-            w1c: saturate(cmd.w1c, self.w1_min, self.w1_max),
+    fn apply(&self, thrust: F<S>, w1c: F<S>) -> PlantInput<F<S>> {
+        PlantInput {
+            thrust: saturate(thrust, self.f_min, self.f_max),
+            w1c: saturate(w1c, self.w1_min, self.w1_max),
         }
     }
 }
@@ -129,7 +137,7 @@ struct SlotLanes<S: Simd> {
 }
 
 impl<S: Simd> SlotLanes<S> {
-    fn new(simd: S, plants: [&Plant<PaperModel>; LANES]) -> Self {
+    fn new(simd: S, plants: [&Plant<AnyModel>; LANES]) -> Self {
         let half = plants.map(|p| p.dynamics.half_slot());
         SlotLanes {
             stops: mask(simd, plants.map(|p| p.end_stops.is_some())),
@@ -141,8 +149,8 @@ impl<S: Simd> SlotLanes<S> {
     /// The lanes whose step ends at `next` itself in [`Plant::step_from`]: without end stops,
     /// or free (`resting` clear) and not carried past an end (its `crossing` is `None`).
     #[inline(always)]
-    fn unhindered(&self, next: &StateLanes<S>, resting: M<S>) -> M<S> {
-        let crossing = next.s.simd_gt(self.upper) | next.s.simd_lt(self.lower);
+    fn unhindered(&self, next: &State<F<S>>, resting: M<S>) -> M<S> {
+        let crossing = next.s.gt(self.upper) | next.s.lt(self.lower);
         !self.stops | !(resting | crossing)
     }
 }
@@ -175,9 +183,9 @@ impl<S: Simd> LimitLanes<S> {
 
     /// [`Limits::admits`] in every lane: the same comparisons.
     #[inline(always)]
-    fn admits(&self, st: &StateLanes<S>) -> M<S> {
-        let finite = |v: F<S>| v.abs().simd_lt(f64::INFINITY);
-        let within = |v: F<S>, limit: F<S>| v.abs().simd_le(limit) & finite(v);
+    fn admits(&self, st: &State<F<S>>) -> M<S> {
+        let finite = |v: F<S>| Real::abs(v).lt(v.c(f64::INFINITY));
+        let within = |v: F<S>, limit: F<S>| Real::abs(v).le(limit) & finite(v);
         within(st.x, self.position)
             & within(st.y, self.position)
             & finite(st.theta)
@@ -196,8 +204,8 @@ pub struct Batch<'t, S: Simd> {
     slots: [Option<Lane<'t>>; LANES],
     /// The vectors of the slots' runs; `None` after a slot changed.
     vectors: Option<Box<Vectors<S>>>,
-    /// The lanes' disturbance at the end of the last step.
-    last: EnvCache<S>,
+    /// The lanes' disturbance at the last stage of the last step.
+    last: EnvCache<F<S>>,
     /// A slot emptied during the current tick.
     changed: bool,
 }
@@ -224,12 +232,15 @@ impl<'t, S: Simd> Batch<'t, S> {
         self.slots.iter().any(Option::is_none)
     }
 
-    /// Puts `lane` into a free slot; gives it back when the lanes' disturbance terms differ in
-    /// shape from its own (it then runs on the scalar path).
+    /// The shape of the runs in the slots (`None` when empty): only runs of this shape join.
+    pub fn shape(&self) -> Option<&LaneShape> {
+        self.slots.iter().flatten().next().map(|l| &l.shape)
+    }
+
+    /// Puts `lane` into a free slot; gives it back when the batch is full or holds runs of
+    /// another shape ([`LaneShape`]).
     pub fn insert(&mut self, lane: Lane<'t>) -> Result<(), Box<Lane<'t>>> {
-        if let Some(other) = self.slots.iter().flatten().next()
-            && !same_shape(&other.terms, &lane.terms)
-        {
+        if self.shape().is_some_and(|s| *s != lane.shape) {
             return Err(Box::new(lane));
         }
         let Some(free) = self.slots.iter().position(Option::is_none) else {
@@ -258,23 +269,26 @@ impl<'t, S: Simd> Batch<'t, S> {
             let terms: [[&[DisturbanceTerm]; 3]; LANES] =
                 lanes.map(|l| [&l.terms[0][..], &l.terms[1][..], &l.terms[2][..]]);
             let plants = lanes.map(|l| &l.plant);
+            let laws = lanes.map(|l| l.controller.law());
+            let path = lanes[0].path.filter(|p| {
+                lanes
+                    .iter()
+                    .all(|l| l.path.is_some_and(|q| q.shape() == p.shape()))
+            });
             let vectors = Vectors {
-                plant: PaperLanes::new(simd, &lanes.map(|l| l.model)),
-                controller: BacksteppingLanes::new(simd, &lanes.map(|l| l.controller))
-                    .expect("every lane's controller runs in lanes"),
-                env: EnvLanes::new(simd, &terms).expect("lanes of the same shape"),
+                plant: AnyModel::gather::<F<S>>(simd, |j| lanes[j].plant.dynamics),
+                controller: AnyLaw::gather::<F<S>>(simd, |j| laws[j]),
+                env: EnvLanes::new(simd, |j| terms[j]).expect("lanes of the same shape"),
                 limits: LimitLanes::new(simd, lanes.map(|l| (l.limits, l.slot_length))),
                 actuators: ActuatorLanes::new(simd, plants),
                 slot: SlotLanes::new(simd, plants),
                 metrics: MetricsLanes::new(simd, lanes.map(|l| &l.recorders.0)),
-                reference: lanes
-                    .iter()
-                    .map(|l| l.dive)
-                    .collect::<Option<Vec<_>>>()
-                    .map(|d| PaperDiveLanes::new(simd, &std::array::from_fn(|j| d[j]))),
-                state: StateLanes::from_states(simd, lanes.map(|l| &l.state)),
-                current: RefLanes::from_samples(simd, lanes.map(|l| &l.current)),
-                steps: F::simd_from(simd, lanes.map(|l| step_index(l.k * l.substeps))),
+                reference: path.map(|_| {
+                    AnyPath::gather::<F<S>>(simd, |j| lanes[j].path.expect("a closed form"))
+                }),
+                state: State::gather::<F<S>>(simd, |j| lanes[j].state),
+                current: RefSample::gather::<F<S>>(simd, |j| lanes[j].current),
+                steps: super::width::lanes(simd, lanes.map(|l| step_index(l.k * l.substeps))),
                 resting: resting_bits(&self.slots),
             };
             self.vectors = Some(Box::new(vectors));
@@ -321,28 +335,29 @@ impl<'t, S: Simd> Batch<'t, S> {
         let live = self.slots.iter().flatten().next().expect("a live lane");
         let (substeps, h, stamps) = (live.substeps, splat(simd, live.h), live.stamps);
         let stamps = stamp_lanes(&stamps, *steps * h);
-        let cmd = controller.command(state, current);
-        let input = actuators.apply(&cmd);
+        let trig = state.theta.sin_cos();
+        let cmd = controller.command(*steps * h, state, current, trig);
+        let input = actuators.apply(cmd.thrust, cmd.w1c);
         let error = [state.x - current.q[0], state.y - current.q[1]];
         metrics.record(&SampleLanes {
             t: stamps,
             error,
-            e_q: cmd.e_q,
+            e_q: state.body_error_with(trig, current.q),
             s: state.s,
             w1: state.w1,
             thrust: cmd.thrust,
             applied_thrust: input.thrust,
             w1c: cmd.w1c,
             applied_w1c: input.w1c,
-            demand: cmd.s_raw,
+            demand: cmd.demand,
             s_c: cmd.s_c,
         });
         let stamps = <[f64; LANES]>::from(stamps);
         let error = error.map(<[f64; LANES]>::from);
-        let guarded = cmd.guarded.to_bitmask();
+        let counted: [u64; MAX_COUNTERS] = cmd.counted.map(|m| m.to_bitmask());
         for (j, slot) in self.slots.iter_mut().enumerate() {
             let Some(lane) = slot else { continue };
-            lane.guarded += (guarded >> j) & 1;
+            lane.controller.count(counted.map(|bits| (bits >> j) & 1 == 1));
             lane.record(stamps[j], || [error[0][j], error[1][j]]);
             if lane.k >= lane.periods {
                 metrics.store(j, &mut lane.recorders.0);
@@ -359,15 +374,15 @@ impl<'t, S: Simd> Batch<'t, S> {
         for sub in 0..substeps {
             let [upper, lower] = resting.map(|bits| M::from_bitmask(simd, bits));
             // The first step starts from the states the controller saw (and their trig).
-            let trig = (sub == 0).then_some(cmd.trig);
-            let next = plant.rk4(
+            let trig = (sub == 0).then_some(trig);
+            let last = &mut self.last;
+            let next = rk4_in(
+                plant,
                 state,
-                trig,
+                trig.unwrap_or_else(|| state.theta.sin_cos()),
                 &input,
-                env,
-                &mut self.last,
-                upper,
-                lower,
+                |t| env.sample_cached(t, last),
+                [upper, lower],
                 *steps * h,
                 h,
             );
@@ -377,7 +392,7 @@ impl<'t, S: Simd> Batch<'t, S> {
             let ends_at_next = admitted & slot.unhindered(&next, upper | lower);
             let by_lane = running & !ends_at_next.to_bitmask();
             if by_lane == 0 {
-                *state = StateLanes::select(ends_at_next, &next, state);
+                *state = select_state(ends_at_next, &next, state);
             } else {
                 self.step_by_lane(
                     (by_lane, ends_at_next),
@@ -409,8 +424,8 @@ impl<'t, S: Simd> Batch<'t, S> {
         }
         if !self.is_empty() {
             *current = match reference {
-                Some(reference) => reference.sample(*steps * h),
-                None => RefLanes::from_samples(simd, self.references()),
+                Some(reference) => reference.sample_in(*steps * h),
+                None => RefSample::gather::<F<S>>(simd, |j| *self.references()[j]),
             };
         }
     }
@@ -424,16 +439,17 @@ impl<'t, S: Simd> Batch<'t, S> {
     fn step_by_lane(
         &mut self,
         (by_lane, ends_at_next): (u64, M<S>),
-        (next, admitted): (&StateLanes<S>, M<S>),
-        input: &InputLanes<S>,
+        (next, admitted): (&State<F<S>>, M<S>),
+        input: &PlantInput<F<S>>,
         sub: usize,
         period: &mut [StopStats; LANES],
         running: &mut u64,
-        state: &mut StateLanes<S>,
+        state: &mut State<F<S>>,
     ) {
-        let before = state.to_states();
-        let mut states = StateLanes::select(ends_at_next, next, state).to_states();
-        let next = next.to_states();
+        let before: [State; LANES] = std::array::from_fn(|j| State::lane(state, j));
+        let chosen = select_state(ends_at_next, next, state);
+        let mut states: [State; LANES] = std::array::from_fn(|j| State::lane(&chosen, j));
+        let next: [State; LANES] = std::array::from_fn(|j| State::lane(next, j));
         let [thrust, w1c] = [input.thrust, input.w1c].map(<[f64; LANES]>::from);
         for (j, slot) in self.slots.iter_mut().enumerate() {
             let Some(lane) = slot.as_mut().filter(|_| by_lane & (1 << j) != 0) else {
@@ -450,7 +466,7 @@ impl<'t, S: Simd> Batch<'t, S> {
             }
             states[j] = lane.state;
         }
-        *state = StateLanes::from_states(self.simd, states.each_ref());
+        *state = State::gather::<F<S>>(self.simd, |j| states[j]);
     }
 
     /// The lanes in the slots (a live one in an empty slot); at least one slot holds a run.
@@ -467,6 +483,17 @@ impl<'t, S: Simd> Batch<'t, S> {
     }
 }
 
+/// Per lane: `a`'s state where `mask` is set, `b`'s elsewhere.
+#[inline(always)]
+fn select_state<S: Simd>(mask: M<S>, a: &State<F<S>>, b: &State<F<S>>) -> State<F<S>> {
+    let (a, b) = (a.to_array(), b.to_array());
+    State::from_array(std::array::from_fn(|i| F::select(mask, a[i], b[i])))
+}
+
+/// Batches a worker keeps at once, one per shape of its runs ([`LaneShape`]): a campaign that
+/// varies a law's mode (or its disturbance's kinds) fills one batch per mode.
+const BATCHES: usize = 4;
+
 /// [`crate::batch::work`] in instruction set `S`, on this width's lanes.
 pub fn work<S: Simd>(simd: S, worker: Worker<'_>) -> Counts {
     let Worker {
@@ -478,35 +505,68 @@ pub fn work<S: Simd>(simd: S, worker: Worker<'_>) -> Counts {
         done,
     } = worker;
     let mut counts = Counts::default();
-    let mut batch = Batch::new(simd);
+    let mut batches: Vec<Batch<'_, S>> = Vec::new();
+    // A run whose shape's batch is full: it waits for the next tick.
+    let mut waiting: Option<Lane<'_>> = None;
     let mut queue_open = true;
     loop {
-        while queue_open && batch.has_room() {
-            let Some(i) = next() else {
-                queue_open = false;
-                break;
-            };
-            let (values, scenario) = prepare(i);
-            let lane = match &scenario {
-                Ok(s) => Lane::new(i, values, s, timing, times),
-                Err(_) => Err(values),
-            };
-            match lane.map(|lane| batch.insert(lane)) {
-                Ok(Ok(())) => counts.lanes += 1,
-                Ok(Err(lane)) => {
-                    counts.scalar += 1;
-                    done(scalar(i, lane.values, scenario));
+        loop {
+            let lane = match waiting.take() {
+                Some(lane) => lane,
+                None => {
+                    if !queue_open {
+                        break;
+                    }
+                    let Some(i) = next() else {
+                        queue_open = false;
+                        break;
+                    };
+                    let (values, scenario) = prepare(i);
+                    let lane = match &scenario {
+                        Ok(s) => Lane::new(i, values, s, timing, times),
+                        Err(_) => Err((values, "a scenario that does not load".into())),
+                    };
+                    match lane {
+                        Ok(lane) => lane,
+                        Err((values, why)) => {
+                            counts.fell_back(why);
+                            done(scalar(i, values, scenario));
+                            continue;
+                        }
+                    }
                 }
-                Err(values) => {
-                    counts.scalar += 1;
-                    done(scalar(i, values, scenario));
+            };
+            // Its shape's batch, else an empty one, else a new one.
+            let same = batches.iter().position(|b| b.shape() == Some(&lane.shape));
+            let target = same
+                .or_else(|| batches.iter().position(Batch::is_empty))
+                .or_else(|| {
+                    (batches.len() < BATCHES).then(|| {
+                        batches.push(Batch::new(simd));
+                        batches.len() - 1
+                    })
+                });
+            let Some(target) = target else {
+                counts.fell_back(format!("a shape of run beside {BATCHES} others at once (plant, law and mode)"));
+                let Lane { i, values, .. } = lane;
+                done(scalar(i, values, prepare(i).1));
+                continue;
+            };
+            match batches[target].insert(lane) {
+                Ok(()) => counts.lanes += 1,
+                Err(lane) => {
+                    // Its batch is full.
+                    waiting = Some(*lane);
+                    break;
                 }
             }
         }
-        if batch.is_empty() {
+        if batches.iter().all(Batch::is_empty) {
             return counts;
         }
-        batch.tick(done);
+        for batch in &mut batches {
+            batch.tick(done);
+        }
     }
 }
 
@@ -567,7 +627,9 @@ mod tests {
 
     fn check_apply<S: Simd>(simd: S) {
         let plant = |f_min, f_max, w1_max| Plant {
-            dynamics: PaperModel::new(mmauv_core::Model::new(mmauv_core::ModelParams::default())),
+            dynamics: AnyModel::Paper(mmauv_core::PaperModel::new(mmauv_core::Model::new(
+                mmauv_core::ModelParams::default(),
+            ))),
             thruster: mmauv_core::ThrusterLimits { f_min, f_max },
             w1_max,
             end_stops: None,
@@ -586,24 +648,16 @@ mod tests {
         for v in [500.0_f64, 10.0, 3.0, 5.0, 1e-3, 250.0] {
             values.extend([v, -v, v.next_up(), v.next_down(), -v.next_up(), 0.5 * v]);
         }
-        let zero = splat(simd, 0.0);
         for (i, &thrust) in values.iter().enumerate() {
             // Each lane's commands differ: the values shifted by lane.
             let pick = |j: usize| values[(i + 3 * j) % values.len()];
-            let cmd = CommandLanes {
-                thrust: lanes(
-                    simd,
-                    std::array::from_fn(|j| if j == 0 { thrust } else { pick(j) }),
-                ),
-                w1c: lanes(simd, std::array::from_fn(|j| pick(j + 1))),
-                s_raw: zero,
-                s_c: zero,
-                e_q: [zero; 2],
-                guarded: mask(simd, [false; LANES]),
-                trig: (zero, zero),
-            };
-            let got = actuators.apply(&cmd);
-            let [thrust, w1c] = [cmd.thrust, cmd.w1c].map(<[f64; LANES]>::from);
+            let thrust = lanes(
+                simd,
+                std::array::from_fn(|j| if j == 0 { thrust } else { pick(j) }),
+            );
+            let w1c = lanes(simd, std::array::from_fn(|j| pick(j + 1)));
+            let got = actuators.apply(thrust, w1c);
+            let [thrust, w1c] = [thrust, w1c].map(<[f64; LANES]>::from);
             let [got_thrust, got_w1c] = [got.thrust, got.w1c].map(<[f64; LANES]>::from);
             for (j, p) in plants.iter().enumerate() {
                 let want = p.apply(&mmauv_core::Command {
@@ -687,7 +741,7 @@ mod tests {
                     ..start
                 });
                 let resting = mask(simd, [contact != SlotContact::Free; LANES]);
-                let got = slot.unhindered(&StateLanes::from_states(simd, next.each_ref()), resting);
+                let got = slot.unhindered(&State::gather::<F<S>>(simd, |j| next[j]), resting);
                 for (j, p) in plants.iter().enumerate() {
                     let reaches_no_end = !(next[j].s > half || next[j].s < -half);
                     let expected =
@@ -774,7 +828,7 @@ mod tests {
         }
         for chunk in states.chunks(LANES) {
             let four: [State; LANES] = std::array::from_fn(|j| chunk[j % chunk.len()]);
-            let got = limits.admits(&StateLanes::from_states(simd, four.each_ref()));
+            let got = limits.admits(&State::gather::<F<S>>(simd, |j| four[j]));
             for j in 0..LANES {
                 let (l, slot) = of[j];
                 assert_eq!(

@@ -2,14 +2,18 @@
 //! ([`mmauv_core::batch`]), each run's results bit-identical to the same run done alone.
 //!
 //! # Design
-//! Each worker thread of a campaign owns a batch ([`x8::Batch`] or [`x4::Batch`]) of `LANES`
-//! slots and takes runs from a shared queue. A run whose scenario the lanes can compute
-//! ([`Lane::new`]: the paper's plant, the backstepping controller with the analytic
-//! `alpha_dot` on the paper's point-mass law, constant and sine disturbance terms, still water,
-//! the campaign's step and control period) takes a free slot; any other run is done at once on
-//! the scalar path ([`crate::sim::Simulation`]), by the same worker. A slot whose run ends (its
-//! duration reached, or diverged) is filled with the next run at the next control sample, so
-//! that runs of different lengths, or that diverge early, never hold the others back; slots
+//! Each worker thread of a campaign keeps up to four batches ([`x8::Batch`] or [`x4::Batch`]) of
+//! `LANES` slots, one per shape of run ([`LaneShape`]: which plant, which law in which mode,
+//! which kinds of disturbance terms), and takes runs from a shared queue. A run whose scenario
+//! the lanes can compute ([`Lane::new`]: a plant and a controller whose specs give a model and a
+//! law in lanes, [`mmauv_core::kinds`]; constant and sine disturbance terms; still water; the
+//! campaign's step and control period) takes a free slot of its shape's batch (waiting for the
+//! next control sample when that batch is full); any other run, or one of a fifth shape while
+//! four batches hold runs, is done at once on the scalar path ([`crate::sim::Simulation`]), by
+//! the same worker, which counts why ([`Counts::why`]: the CLI prints the reasons). A slot
+//! whose run ends (its duration reached, or diverged) is filled with the next run at the next
+//! control sample, so that runs of different lengths, or that diverge early, never hold the
+//! others back; slots
 //! left empty at the end of the queue compute a copy of a live lane and their results are
 //! dropped.
 //!
@@ -25,12 +29,13 @@
 //! The runs' states, current reference samples and [`Metrics`] live in the vectors while the
 //! slots stay the same: each run's are loaded when the slots are filled and stored back before
 //! they change (a run finishes, or one is put in). At every control sample of the batch:
-//! 1. the controllers, in lanes (`BacksteppingLanes::command`), and the actuators'
+//! 1. the controllers, in lanes ([`mmauv_core::kinds::AnyLaw::command`]), and the actuators'
 //!    saturations ([`Plant::apply`]);
 //! 2. the sample is recorded as [`crate::sim::Simulation::record`] does: its time stamp and
 //!    [`Metrics`] in lanes (the stamps of [`crate::base::TimeStamps`], `MetricsLanes`), the
 //!    envelope ([`EnvelopeRecorder`]) lane by lane; a run at its last sample is finished;
-//! 3. each RK4 step of the control period in lanes (`PaperLanes::rk4`, each lane in its own
+//! 3. each RK4 step of the control period in lanes ([`mmauv_core::rk4_in`] of the lanes'
+//!    [`mmauv_core::kinds::AnyModel`], each lane in its own
 //!    slot mode), and the divergence check on its end state ([`Limits::admits`]). A lane whose
 //!    step meets no end of the slot, free or without end stops, and stays within the limits
 //!    ends at that state, in lanes. The others (2.7% of the steps of `paper-robustness-mc`) take
@@ -38,21 +43,21 @@
 //!    ([`mmauv_core::Plant::step_from`], the scalar code: the impact located when the step
 //!    would carry the mass past an end of its slot, a mass resting at an end held or
 //!    released), and the scalar check and the divergence's record;
-//! 4. the next sample's reference: in lanes when every lane's is the paper's
-//!    (`PaperDiveLanes`), else lane by lane (any trajectory kind).
+//! 4. the next sample's reference: in lanes when every lane's has the same closed form
+//!    ([`mmauv_core::kinds::AnyPath`]), else lane by lane (the waypoints' spline, a mix).
 //!
-//! Everything a lane computes is the scalar path's arithmetic in the scalar path's order (see
-//! [`mmauv_core::batch`]), and the bookkeeping around it (times as `index * h`, the end-stop
+//! Everything a lane computes is the scalar path's arithmetic in the scalar path's order, the
+//! same generic code (see [`mmauv_core::batch`]), and the bookkeeping around it (times as `index * h`, the end-stop
 //! statistics summed per period then per run, the divergence's time and message) is the scalar
 //! path's too; `tests/it/batch.rs` compares every record with the scalar path's.
 
 use std::sync::Mutex;
 
 use mmauv_core::batch::{Isa, MAX_TERMS, OnWidths, Simd};
-use mmauv_core::reference::PaperDive;
+use mmauv_core::kinds::Shape;
 use mmauv_core::{
-    Backstepping, DisturbanceTerm, Model, PaperModel, Plant, PlantInput, RefSample, Reference,
-    SlotContact, State,
+    AnyLaw, AnyModel, AnyPath, DisturbanceTerm, Dynamics, InLanes, Plant, PlantInput, RefSample,
+    Reference, SlotContact, State,
 };
 
 use crate::base::{Limits, TimeStamps, step_time};
@@ -116,14 +121,14 @@ impl Timing {
 pub struct Lane<'t> {
     i: u64,
     values: Vec<serde_json::Value>,
-    model: Model,
-    controller: Backstepping,
+    shape: LaneShape,
+    controller: Box<dyn InLanes>,
     terms: [Vec<DisturbanceTerm>; 3],
-    plant: Plant<PaperModel>,
+    plant: Plant<AnyModel>,
     env: ScenarioEnvironment,
     reference: Box<dyn Reference + Send>,
     /// The reference, when the lanes can sample it.
-    dive: Option<PaperDive>,
+    path: Option<AnyPath>,
     recorders: (Metrics, EnvelopeRecorder<'t>),
     limits: Limits,
     slot_length: f64,
@@ -140,44 +145,56 @@ pub struct Lane<'t> {
     samples: usize,
     t_end: f64,
     stamps: TimeStamps,
-    guarded: u64,
     divergence: Option<Divergence>,
 }
 
 impl<'t> Lane<'t> {
-    /// Run `i` of scenario `s` in lanes of `timing`, or `None` when the lanes cannot compute it
-    /// (it then runs on the scalar path).
+    /// Run `i` of scenario `s` in lanes of `timing`, or why the lanes cannot compute it (it
+    /// then runs on the scalar path), with its values back.
     pub fn new(
         i: u64,
         values: Vec<serde_json::Value>,
         s: &Scenario,
         timing: Timing,
         times: &'t [f64],
-    ) -> Result<Self, Vec<serde_json::Value>> {
+    ) -> Result<Self, (Vec<serde_json::Value>, String)> {
         let setup = s.setup();
-        let dynamics = s.plant.lanes_model(&setup);
-        let controller = s.controller.lanes_controller(&setup);
-        let terms = lane_terms(s);
-        let (Some(dynamics), Some(controller), Some(terms), true) =
-            (dynamics, controller, terms, Timing::of(s) == timing)
-        else {
-            return Err(values);
+        let Some(dynamics) = s.plant.lanes(&setup) else {
+            let kind = s.plant.kind();
+            return Err((
+                values,
+                format!("a plant (`{kind}`) without a model in lanes"),
+            ));
         };
+        let Some(controller) = s.controller.lanes(&setup) else {
+            let kind = s.controller.kind();
+            return Err((
+                values,
+                format!("a controller (`{kind}`) without a law in lanes"),
+            ));
+        };
+        let terms = match lane_terms(s) {
+            Ok(terms) => terms,
+            Err(reason) => return Err((values, reason.into())),
+        };
+        if Timing::of(s) != timing {
+            return Err((values, "a step or control period of its own".into()));
+        }
         let reference = s.trajectory.build();
         let current = reference.sample(0.0);
         Ok(Lane {
             i,
             values,
-            model: dynamics.model,
+            shape: LaneShape::of(&dynamics, &controller.law(), &terms),
             controller,
             terms,
             plant: plants::plant(&setup, dynamics),
             env: s.environment(),
             reference,
-            dive: s.trajectory.lanes_reference(),
+            path: s.trajectory.lanes(),
             recorders: (Metrics::new(s), EnvelopeRecorder::new(times)),
             limits: Limits::default(),
-            slot_length: 2.0 * dynamics.model.half_slot(),
+            slot_length: 2.0 * dynamics.half_slot(),
             h: s.simulation.step,
             substeps: s.simulation.substeps(),
             periods: s.simulation.periods(),
@@ -189,7 +206,6 @@ impl<'t> Lane<'t> {
             samples: 0,
             t_end: 0.0,
             stamps: TimeStamps::new(s.simulation.step),
-            guarded: 0,
             divergence: None,
         })
     }
@@ -266,11 +282,12 @@ impl<'t> Lane<'t> {
             t_end: self.t_end,
             samples: self.samples,
             stops: self.stops,
-            counters: Backstepping::COUNTERS
-                .iter()
-                .map(|c| c.name)
-                .zip([self.guarded])
-                .collect(),
+            counters: {
+                let names = self.controller.counters();
+                let mut counts = vec![0; names.len()];
+                self.controller.read_counters(&mut counts);
+                names.iter().map(|c| c.name).zip(counts).collect()
+            },
         };
         let (metrics, envelope) = self.recorders;
         RunRecord::of_run(self.i, self.values, &metrics, &outcome, envelope.bins)
@@ -278,41 +295,68 @@ impl<'t> Lane<'t> {
 }
 
 /// The scenario's disturbance as the lanes take it: constant and sine terms only, at most
-/// [`MAX_TERMS`] per channel, and no current.
-fn lane_terms(s: &Scenario) -> Option<[Vec<DisturbanceTerm>; 3]> {
+/// [`MAX_TERMS`] per channel, and no current; else why not.
+fn lane_terms(s: &Scenario) -> Result<[Vec<DisturbanceTerm>; 3], &'static str> {
     let (d, c) = (&s.disturbance, &s.current);
     if !c.x.is_empty() || !c.y.is_empty() {
-        return None;
+        return Err("a water current");
     }
-    let fixed = |terms: &[Term]| -> Option<Vec<DisturbanceTerm>> {
-        (terms.len() <= MAX_TERMS).then_some(())?;
+    let fixed = |terms: &[Term]| -> Result<Vec<DisturbanceTerm>, &'static str> {
+        if terms.len() > MAX_TERMS {
+            return Err("more than 4 terms in a disturbance channel");
+        }
         terms
             .iter()
             .map(|t| match t {
-                Term::Fixed(f) => Some(*f),
-                Term::GaussMarkov(_) => None,
+                Term::Fixed(f) => Ok(*f),
+                Term::GaussMarkov(_) => Err("a Gauss-Markov disturbance term"),
             })
             .collect()
     };
-    Some([fixed(&d.surge)?, fixed(&d.heave)?, fixed(&d.pitch)?])
+    Ok([fixed(&d.surge)?, fixed(&d.heave)?, fixed(&d.pitch)?])
 }
 
-/// True when the terms of two runs are of the same kinds in the same places.
-fn same_shape(a: &[Vec<DisturbanceTerm>; 3], b: &[Vec<DisturbanceTerm>; 3]) -> bool {
-    a.iter().zip(b).all(|(a, b)| {
-        a.len() == b.len()
-            && a.iter()
-                .zip(b)
-                .all(|(x, y)| std::mem::discriminant(x) == std::mem::discriminant(y))
-    })
+/// What runs must share to share a batch: their plant's and their controller's law's variant
+/// and mode (the `alpha_dot` mode, the servo law), and the kinds of their disturbance terms in
+/// their places.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct LaneShape {
+    plant: Shape,
+    law: Shape,
+    terms: [Vec<u8>; 3],
+}
+
+impl LaneShape {
+    fn of(plant: &AnyModel, law: &AnyLaw, terms: &[Vec<DisturbanceTerm>; 3]) -> Self {
+        let kind = |t: &DisturbanceTerm| match t {
+            DisturbanceTerm::Constant { .. } => 0,
+            DisturbanceTerm::Sine { .. } => 1,
+        };
+        LaneShape {
+            plant: plant.shape(),
+            law: law.shape(),
+            terms: terms.each_ref().map(|c| c.iter().map(kind).collect()),
+        }
+    }
 }
 /// What one worker did.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
 pub struct Counts {
     /// Runs done in SIMD lanes.
     pub lanes: u64,
     /// Runs done on the scalar path.
     pub scalar: u64,
+    /// Why runs were done on the scalar path, and how many for each reason (none for the
+    /// scalar engine, which was asked for).
+    pub why: std::collections::BTreeMap<String, u64>,
+}
+
+impl Counts {
+    /// One more run on the scalar path, for `reason`.
+    pub fn fell_back(&mut self, reason: String) {
+        self.scalar += 1;
+        *self.why.entry(reason).or_default() += 1;
+    }
 }
 
 /// One worker's part of a campaign, for [`work`].
@@ -360,11 +404,14 @@ impl Tally {
         let mut t = self.0.lock().unwrap_or_else(|e| e.into_inner());
         t.lanes += c.lanes;
         t.scalar += c.scalar;
+        for (reason, n) in c.why {
+            *t.why.entry(reason).or_default() += n;
+        }
     }
 
     /// The sum.
     pub fn total(&self) -> Counts {
-        *self.0.lock().unwrap_or_else(|e| e.into_inner())
+        self.0.lock().unwrap_or_else(|e| e.into_inner()).clone()
     }
 }
 

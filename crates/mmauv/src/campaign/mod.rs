@@ -138,6 +138,17 @@ pub trait Progress: Sync {
 /// Reports nothing.
 impl Progress for () {}
 
+/// Why runs were left to the scalar path ([`Ended::Complete`]'s `fallback`), for a person: "3
+/// with a water current, 1 with a controller (`python`) without a law in lanes"; empty when
+/// none was.
+pub fn fallback_note(fallback: &std::collections::BTreeMap<String, u64>) -> String {
+    fallback
+        .iter()
+        .map(|(reason, n)| format!("{n} with {reason}"))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
 /// Options of [`run`].
 #[derive(Clone, Debug)]
 pub struct Options {
@@ -186,6 +197,9 @@ pub enum Ended {
         /// How many of them were done in SIMD lanes ([`Engine::Lanes`]); the others on the
         /// scalar path.
         in_lanes: u64,
+        /// Why the lanes left runs to the scalar path, with how many for each reason (empty
+        /// for [`Engine::Scalar`], which was asked for).
+        fallback: std::collections::BTreeMap<String, u64>,
         /// The aggregate (for a whole campaign).
         aggregate: Option<Aggregate>,
     },
@@ -301,6 +315,7 @@ pub fn run(
         return Ok(Ended::Complete {
             ran,
             in_lanes: counts.lanes,
+            fallback: counts.why,
             aggregate: None,
         });
     };
@@ -319,6 +334,7 @@ pub fn run(
     Ok(Ended::Complete {
         ran,
         in_lanes: counts.lanes,
+        fallback: counts.why,
         aggregate: Some(aggregate),
     })
 }

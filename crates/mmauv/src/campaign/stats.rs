@@ -39,7 +39,7 @@ impl Envelope {
         }
     }
 
-    /// Adds one run's bins (as recorded by [`EnvelopeRecorder`]).
+    /// Adds one run's bins (as recorded by [`crate::record::EnvelopeRecorder`]).
     pub fn add(&mut self, bins: &[u16]) {
         let n = self.times.len();
         for signal in 0..2 {

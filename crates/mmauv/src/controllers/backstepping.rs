@@ -7,7 +7,7 @@ use std::sync::Arc;
 
 use mmauv_core::control::AlphaDotMode;
 use mmauv_core::{
-    Backstepping, BacksteppingGains, Controller, Model, ModelError, ServoGains, Signal,
+    Backstepping, BacksteppingGains, Controller, InLanes, Model, ModelError, ServoGains, Signal,
 };
 use toml::{Table, Value};
 
@@ -174,12 +174,12 @@ impl ControllerSpec for BacksteppingSpec {
         ))
     }
 
-    fn lanes_controller(&self, s: &Setup) -> Option<Backstepping> {
+    fn lanes(&self, s: &Setup) -> Option<Box<dyn InLanes>> {
         let model = Model::new(s.model.perturbed(&self.model_error));
         let c = Backstepping::new(model, self.gains, self.servo.gains, self.alpha_dot)
             .ok()?
             .with_servo_law(self.servo.law);
-        c.runs_in_lanes().then_some(c)
+        Some(Box::new(c))
     }
 
     fn as_any(&self) -> &dyn Any {

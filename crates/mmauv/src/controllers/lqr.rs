@@ -6,7 +6,7 @@ use std::any::Any;
 use std::sync::Arc;
 
 use mmauv_core::control::{LqrSchedule, LqrWeights};
-use mmauv_core::{Controller, Lqr, Model, ModelError, ServoGains, Signal};
+use mmauv_core::{Controller, InLanes, Lqr, Model, ModelError, ServoGains, Signal};
 use toml::{Table, Value};
 
 use super::servo::{self, ServoSpec};
@@ -152,6 +152,10 @@ impl ControllerSpec for LqrSpec {
 
     fn build(&self, s: &Setup) -> Result<Box<dyn Controller + Send>, SetupError> {
         Ok(Box::new(self.lqr(s)?))
+    }
+
+    fn lanes(&self, s: &Setup) -> Option<Box<dyn InLanes>> {
+        Some(Box::new(self.lqr(s).ok()?))
     }
 
     fn as_any(&self) -> &dyn Any {

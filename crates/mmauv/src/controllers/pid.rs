@@ -5,7 +5,7 @@
 use std::any::Any;
 use std::sync::Arc;
 
-use mmauv_core::{Controller, Model, ModelError, Pid, PidGains, ServoGains};
+use mmauv_core::{Controller, InLanes, Model, ModelError, Pid, PidGains, ServoGains};
 use toml::Table;
 
 use super::servo::{self, ServoSpec};
@@ -160,17 +160,28 @@ impl ControllerSpec for PidSpec {
     }
 
     fn build(&self, s: &Setup) -> Result<Box<dyn Controller + Send>, SetupError> {
+        Ok(Box::new(self.pid(s)?))
+    }
+
+    fn lanes(&self, s: &Setup) -> Option<Box<dyn InLanes>> {
+        Some(Box::new(self.pid(s).ok()?))
+    }
+
+    fn as_any(&self) -> &dyn Any {
+        self
+    }
+}
+
+impl PidSpec {
+    /// The core controller for setup `s`.
+    fn pid(&self, s: &Setup) -> Result<Pid, SetupError> {
         let model = Model::new(s.model.perturbed(&self.model_error));
-        Ok(Box::new(Pid::new(
+        Ok(Pid::new(
             model,
             s.thruster,
             self.gains,
             self.servo.gains,
             self.servo.law,
-        )?))
-    }
-
-    fn as_any(&self) -> &dyn Any {
-        self
+        )?)
     }
 }

@@ -17,7 +17,7 @@ use std::any::Any;
 use std::fmt::Debug;
 use std::sync::Arc;
 
-use mmauv_core::{Command, Dynamics, PaperModel, PitchTrig, Plant, PlantInput, SlotContact, State};
+use mmauv_core::{AnyModel, Command, Dynamics, PitchTrig, Plant, PlantInput, SlotContact, State};
 use toml::Table;
 
 use crate::base::{CheckContext, Limits, Setup};
@@ -49,10 +49,9 @@ pub trait PlantSpec: Debug + Send + Sync + 'static {
     fn write(&self, _table: &mut Table) {}
     /// The plant, ready to run.
     fn build(&self, setup: &Setup) -> Box<dyn Stepper>;
-    /// The paper's model of the scenario, when this kind is it: the batched campaign engine
-    /// ([`crate::batch`]) runs only that model in SIMD lanes; other kinds (`None`, the
-    /// default) run on the scalar path.
-    fn lanes_model(&self, _setup: &Setup) -> Option<PaperModel> {
+    /// The model as the batched campaign engine ([`crate::batch`]) computes it in SIMD lanes
+    /// ([`mmauv_core::kinds`]). Kinds without one (`None`, the default) run on the scalar path.
+    fn lanes(&self, _setup: &Setup) -> Option<AnyModel> {
         None
     }
     /// The spec as `Any`, to reach the kind's own type.

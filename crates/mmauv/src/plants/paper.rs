@@ -4,7 +4,7 @@
 use std::any::Any;
 use std::sync::Arc;
 
-use mmauv_core::{Model, PaperModel};
+use mmauv_core::{AnyModel, Model, PaperModel};
 
 use super::{PlantKind, PlantSpec, Stepper, plant};
 use crate::base::Setup;
@@ -43,8 +43,8 @@ impl PlantSpec for PaperSpec {
         Box::new(plant(s, PaperModel::new(Model::new(s.model))))
     }
 
-    fn lanes_model(&self, s: &Setup) -> Option<PaperModel> {
-        Some(PaperModel::new(Model::new(s.model)))
+    fn lanes(&self, s: &Setup) -> Option<AnyModel> {
+        Some(AnyModel::Paper(PaperModel::new(Model::new(s.model))))
     }
 
     fn as_any(&self) -> &dyn Any {

@@ -5,7 +5,7 @@
 use std::any::Any;
 use std::sync::Arc;
 
-use mmauv_core::{Model, RigidBody};
+use mmauv_core::{AnyModel, Model, RigidBody};
 
 use super::{PlantKind, PlantSpec, Stepper, plant};
 use crate::base::{CheckContext, Setup};
@@ -54,6 +54,10 @@ impl PlantSpec for RigidBodySpec {
 
     fn build(&self, s: &Setup) -> Box<dyn Stepper> {
         Box::new(plant(s, RigidBody::new(Model::new(s.model))))
+    }
+
+    fn lanes(&self, s: &Setup) -> Option<AnyModel> {
+        Some(AnyModel::Rigid(RigidBody::new(Model::new(s.model))))
     }
 
     fn as_any(&self) -> &dyn Any {

@@ -6,8 +6,10 @@
 //! - [`Scenario`] and its parts (this file): the typed, validated scenario;
 //! - [`load`](mod@load): reading a preset or file, `--set` overrides ([`Override`]), locating
 //!   problems in the source, [`ScenarioError`];
-//! - [`reader`]: the checked walk over a TOML tree that reports every problem at once;
-//! - `read`: the common sections into a [`Scenario`], each kind's table to its own reader;
+//! - `read`: the common sections into a [`Scenario`], each kind's table to its own reader, with
+//!   the checked walk over a TOML tree that reports every problem at once
+//!   ([`crate::input::reader`]); each number's key is declared once, with what it is
+//!   ([`crate::input::reader::Key`], [`Scenario::meaning`]);
 //! - `validate`: checks between fields;
 //! - `write`: the fully resolved scenario back as TOML ([`Scenario::to_toml`]), so that any run
 //!   can be repeated.
