@@ -36,6 +36,7 @@
 
 #[cfg(feature = "plots")]
 pub mod animate;
+pub mod base;
 pub mod batch;
 pub mod buffer;
 pub mod campaign;
@@ -43,6 +44,7 @@ pub mod columns;
 pub mod compare;
 pub mod controllers;
 pub mod environment;
+pub mod input;
 pub mod metrics;
 pub mod noise;
 pub mod outdir;
@@ -50,6 +52,8 @@ pub mod output;
 pub mod plants;
 #[cfg(feature = "plots")]
 pub mod plot;
+pub mod presets;
+pub mod record;
 pub mod report;
 pub mod scenario;
 pub mod sim;
@@ -134,7 +138,7 @@ pub struct RunResult {
     /// Temporary files of an interrupted mmauv that were cleared from the folder.
     pub leftovers: Vec<String>,
     /// The run as its report plays it, when the report was written: what a campaign's or a
-    /// comparison's page shows of it ([`report::campaign`], [`report::compare`]).
+    /// comparison's page shows of it (`campaign::page`, [`report::compare`]).
     pub report: Option<report::Run>,
 }
 

@@ -12,9 +12,10 @@ use mmauv_core::{
     Soa, State, rk4_in, saturate,
 };
 
+use crate::base::{Limits, TimeStamps, step_index};
 use crate::batch::{Counts, Lane, LaneShape, Worker};
-use crate::campaign::RunRecord;
-use crate::sim::{Limits, StopStats, TimeStamps, step_index};
+use crate::record::RunRecord;
+use crate::sim::StopStats;
 
 /// [`TimeStamps::stamp`] of every lane, bit for bit: `round` as the scalar stamp computes it
 /// (`trunc` for its integer part, which differs from `as i64 as f64` only in the sign of a

@@ -32,7 +32,7 @@
 //! 1. the controllers, in lanes ([`mmauv_core::kinds::AnyLaw::command`]), and the actuators'
 //!    saturations ([`Plant::apply`]);
 //! 2. the sample is recorded as [`crate::sim::Simulation::record`] does: its time stamp and
-//!    [`Metrics`] in lanes (the stamps of [`crate::sim::TimeStamps`], `MetricsLanes`), the
+//!    [`Metrics`] in lanes (the stamps of [`crate::base::TimeStamps`], `MetricsLanes`), the
 //!    envelope ([`EnvelopeRecorder`]) lane by lane; a run at its last sample is finished;
 //! 3. each RK4 step of the control period in lanes ([`mmauv_core::rk4_in`] of the lanes'
 //!    [`mmauv_core::kinds::AnyModel`], each lane in its own
@@ -60,13 +60,13 @@ use mmauv_core::{
     Reference, SlotContact, State,
 };
 
-use crate::campaign::RunRecord;
-use crate::campaign::stats::EnvelopeRecorder;
-use crate::environment::ScenarioEnvironment;
+use crate::base::{Limits, TimeStamps, step_time};
+use crate::environment::{ScenarioEnvironment, Term};
 use crate::metrics::Metrics;
 use crate::plants;
-use crate::scenario::{Scenario, Term};
-use crate::sim::{Divergence, Limits, Outcome, StopStats, TimeStamps, step_time};
+use crate::record::{EnvelopeRecorder, RunRecord};
+use crate::scenario::Scenario;
+use crate::sim::{Divergence, Outcome, StopStats};
 
 /// The engine for one number of lanes ([`mmauv_core::batch::x4`], [`mmauv_core::batch::x8`]):
 /// `engine.rs` compiled once per width, with that width's lane code and metrics in lanes.
@@ -158,14 +158,15 @@ impl<'t> Lane<'t> {
         timing: Timing,
         times: &'t [f64],
     ) -> Result<Self, (Vec<serde_json::Value>, String)> {
-        let Some(dynamics) = s.plant.lanes(s) else {
+        let setup = s.setup();
+        let Some(dynamics) = s.plant.lanes(&setup) else {
             let kind = s.plant.kind();
             return Err((
                 values,
                 format!("a plant (`{kind}`) without a model in lanes"),
             ));
         };
-        let Some(controller) = s.controller.lanes(s) else {
+        let Some(controller) = s.controller.lanes(&setup) else {
             let kind = s.controller.kind();
             return Err((
                 values,
@@ -187,8 +188,8 @@ impl<'t> Lane<'t> {
             shape: LaneShape::of(&dynamics, &controller.law(), &terms),
             controller,
             terms,
-            plant: plants::plant(s, dynamics),
-            env: ScenarioEnvironment::new(s),
+            plant: plants::plant(&setup, dynamics),
+            env: s.environment(),
             reference,
             path: s.trajectory.lanes(),
             recorders: (Metrics::new(s), EnvelopeRecorder::new(times)),

@@ -7,17 +7,16 @@ use std::sync::Arc;
 
 use mmauv_core::control::AlphaDotMode;
 use mmauv_core::{
-    Backstepping, BacksteppingGains, Controller, InLanes, Model, ModelError, ModelParams,
-    ServoGains, Signal,
+    Backstepping, BacksteppingGains, Controller, InLanes, Model, ModelError, ServoGains, Signal,
 };
 use toml::{Table, Value};
 
 use super::servo::{self, ServoSpec};
 use super::{ControllerKind, ControllerSpec, model_error};
-use crate::scenario::reader::{Diagnostics, Rule, Section};
-use crate::scenario::write::float;
-use crate::scenario::{ReadContext, Scenario};
-use crate::sim::SetupError;
+use crate::base::{CheckContext, Setup, SetupError};
+use crate::input::ReadContext;
+use crate::input::reader::{self, Diagnostics, Key, Rule, Section};
+use crate::input::write::float;
 
 /// The backstepping controller's settings.
 #[derive(Clone, Debug, PartialEq)]
@@ -40,6 +39,12 @@ pub const KIND: Kind = Kind;
 
 const ALPHA_DOT: [&str; 2] = ["analytic", "finite-difference"];
 
+const K_E: Key = Key::new("k_e", "a gain, kg/s");
+const K_Z: Key = Key::new("k_z", "a gain, kg^2/s");
+const K_S: Key = Key::new("k_s", "a gain, kg m^2/s");
+const DELTA: Key = Key::new("delta", "[delta1, delta2], m/s");
+const A_MIN: Key = Key::new("a_min", "the least |A| in eq. (14), N");
+
 impl ControllerKind for Kind {
     fn name(&self) -> &'static str {
         "backstepping"
@@ -57,6 +62,12 @@ impl ControllerKind for Kind {
         super::SHARED_KEYS
     }
 
+    fn meaning(&self, key: &str) -> Option<&'static str> {
+        reader::meaning(&[K_E, K_Z, K_S, DELTA, A_MIN], key)
+            .or_else(|| servo::meaning(key))
+            .or_else(|| model_error::meaning(key))
+    }
+
     fn read(
         &self,
         sec: &mut Section,
@@ -64,30 +75,23 @@ impl ControllerKind for Kind {
         d: &mut Diagnostics,
     ) -> Arc<dyn ControllerSpec> {
         let g = BacksteppingGains::paper_nominal();
-        let gain = |sec: &mut Section, d: &mut Diagnostics, key, default, what| {
-            sec.num(d, key, Some(default), Rule::Positive, what)
+        let gain = |sec: &mut Section, d: &mut Diagnostics, key, default| {
+            sec.number(d, key, Some(default), Rule::Positive)
         };
         // 0.1 m g, rounded to ten significant digits so that the resolved file shows
         // 0.981 rather than 0.9810000000000001.
         let mg = cx.model.moving_mass.mass * cx.model.vehicle.g;
         let tenth_mg = format!("{:.9e}", mg / 10.0).parse().unwrap_or(mg / 10.0);
-        let k_e = gain(sec, d, "k_e", g.k_e, "a gain, kg/s");
-        let k_z = gain(sec, d, "k_z", g.k_z, "a gain, kg^2/s");
-        let k_s = gain(sec, d, "k_s", g.k_s, "a gain, kg m^2/s");
+        let k_e = gain(sec, d, K_E, g.k_e);
+        let k_z = gain(sec, d, K_Z, g.k_z);
+        let k_s = gain(sec, d, K_S, g.k_s);
         let servo = servo::read(sec, d, ServoGains::paper_nominal());
-        let delta = sec.numbers(
-            d,
-            "delta",
-            Some(g.delta),
-            Rule::Finite,
-            "[delta1, delta2], m/s",
-        );
+        let delta = sec.numbers(d, DELTA.name, Some(g.delta), Rule::Finite, DELTA.what);
         let a_min = gain(
             sec,
             d,
-            "a_min",
+            A_MIN,
             if tenth_mg > 0.0 { tenth_mg } else { g.a_min },
-            "the least |A| in eq. (14), N",
         );
         let alpha_dot = match sec.choice(d, "alpha_dot", Some("analytic"), &ALPHA_DOT) {
             Some("finite-difference") => AlphaDotMode::FiniteDifference,
@@ -114,7 +118,7 @@ impl ControllerSpec for BacksteppingSpec {
         KIND.name()
     }
 
-    fn check(&self, s: &Scenario, d: &mut Diagnostics) {
+    fn check(&self, cx: &CheckContext, d: &mut Diagnostics) {
         let delta1 = self.gains.delta[0];
         if delta1 == 0.0 {
             d.error(
@@ -127,7 +131,7 @@ impl ControllerSpec for BacksteppingSpec {
                 format!("delta[0] = {delta1} > 0: the closed loop is known to fail for positive delta1 (docs/model.md §6); the paper uses -0.01"),
             );
         }
-        servo::check(s, d, &self.servo, self.model_error.lag);
+        servo::check(cx, d, &self.servo, self.model_error.lag);
     }
 
     fn write(&self, t: &mut Table) {
@@ -162,7 +166,7 @@ impl ControllerSpec for BacksteppingSpec {
         model_error::write(t, error);
     }
 
-    fn build(&self, s: &Scenario) -> Result<Box<dyn Controller + Send>, SetupError> {
+    fn build(&self, s: &Setup) -> Result<Box<dyn Controller + Send>, SetupError> {
         let model = Model::new(s.model.perturbed(&self.model_error));
         Ok(Box::new(
             Backstepping::new(model, self.gains, self.servo.gains, self.alpha_dot)?
@@ -170,11 +174,7 @@ impl ControllerSpec for BacksteppingSpec {
         ))
     }
 
-    fn model(&self, s: &Scenario) -> Option<ModelParams> {
-        Some(s.model.perturbed(&self.model_error))
-    }
-
-    fn lanes(&self, s: &Scenario) -> Option<Box<dyn InLanes>> {
+    fn lanes(&self, s: &Setup) -> Option<Box<dyn InLanes>> {
         let model = Model::new(s.model.perturbed(&self.model_error));
         let c = Backstepping::new(model, self.gains, self.servo.gains, self.alpha_dot)
             .ok()?

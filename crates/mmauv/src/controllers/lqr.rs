@@ -6,15 +6,15 @@ use std::any::Any;
 use std::sync::Arc;
 
 use mmauv_core::control::{LqrSchedule, LqrWeights};
-use mmauv_core::{Controller, InLanes, Lqr, Model, ModelError, ModelParams, ServoGains, Signal};
+use mmauv_core::{Controller, InLanes, Lqr, Model, ModelError, ServoGains, Signal};
 use toml::{Table, Value};
 
 use super::servo::{self, ServoSpec};
 use super::{ControllerKind, ControllerSpec, SHARED_KEYS, model_error};
-use crate::scenario::reader::{Diagnostics, Rule, Section};
-use crate::scenario::write::float;
-use crate::scenario::{ReadContext, Scenario};
-use crate::sim::SetupError;
+use crate::base::{CheckContext, Setup, SetupError};
+use crate::input::ReadContext;
+use crate::input::reader::{self, Diagnostics, Key, Rule, Section};
+use crate::input::write::float;
 
 /// The LQR's settings.
 #[derive(Clone, Debug, PartialEq)]
@@ -38,6 +38,16 @@ pub const KIND: Kind = Kind;
 /// The default `reschedule`, rad (and relative change of speed).
 pub const RESCHEDULE: f64 = 0.02;
 
+const Q: Key = Key::new(
+    "q",
+    "the diagonal of Q for [e_at, e_ct, e_th, e_u, v, e_r, s, s_dot], 1/m^2, 1/m^2, 1/rad^2, s^2/m^2, s^2/m^2, s^2/rad^2, 1/m^2, s^2/m^2",
+);
+const R: Key = Key::new("r", "the diagonal of R for [F - F0, s_c], 1/N^2, 1/m^2");
+const RESCHEDULE_KEY: Key = Key::new(
+    "reschedule",
+    "a change of path angle, rad, after which the gain is designed again (or \"fixed\": designed once)",
+);
+
 impl ControllerKind for Kind {
     fn name(&self) -> &'static str {
         "lqr"
@@ -55,6 +65,12 @@ impl ControllerKind for Kind {
         SHARED_KEYS
     }
 
+    fn meaning(&self, key: &str) -> Option<&'static str> {
+        reader::meaning(&[Q, R, RESCHEDULE_KEY], key)
+            .or_else(|| servo::meaning(key))
+            .or_else(|| model_error::meaning(key))
+    }
+
     fn read(
         &self,
         sec: &mut Section,
@@ -62,32 +78,14 @@ impl ControllerKind for Kind {
         d: &mut Diagnostics,
     ) -> Arc<dyn ControllerSpec> {
         let w = LqrWeights::baseline();
-        let q = sec.numbers(
-            d,
-            "q",
-            Some(w.q),
-            Rule::NonNegative,
-            "the diagonal of Q for [e_at, e_ct, e_th, e_u, v, e_r, s, s_dot], 1/m^2, 1/m^2, 1/rad^2, s^2/m^2, s^2/m^2, s^2/rad^2, 1/m^2, s^2/m^2",
-        );
-        let r = sec.numbers(
-            d,
-            "r",
-            Some(w.r),
-            Rule::Positive,
-            "the diagonal of R for [F - F0, s_c], 1/N^2, 1/m^2",
-        );
-        let schedule = match sec.get("reschedule") {
+        let q = sec.numbers(d, Q.name, Some(w.q), Rule::NonNegative, Q.what);
+        let r = sec.numbers(d, R.name, Some(w.r), Rule::Positive, R.what);
+        let schedule = match sec.get(RESCHEDULE_KEY.name) {
             None => LqrSchedule::Recompute(RESCHEDULE),
             Some(Value::String(s)) if s == "fixed" => LqrSchedule::Fixed,
             Some(v) => {
-                let path = sec.key_path("reschedule");
-                match crate::scenario::reader::check_number(
-                    d,
-                    &path,
-                    v,
-                    Rule::Positive,
-                    "a change of path angle, rad, after which the gain is designed again (or \"fixed\": designed once)",
-                ) {
+                let path = sec.key_path(RESCHEDULE_KEY.name);
+                match reader::check_number(d, &path, v, Rule::Positive, RESCHEDULE_KEY.what) {
                     Some(x) => LqrSchedule::Recompute(x),
                     None => LqrSchedule::Fixed,
                 }
@@ -109,12 +107,12 @@ impl ControllerSpec for LqrSpec {
         KIND.name()
     }
 
-    fn check(&self, s: &Scenario, d: &mut Diagnostics) {
-        servo::check(s, d, &self.servo, self.model_error.lag);
+    fn check(&self, cx: &CheckContext, d: &mut Diagnostics) {
+        servo::check(cx, d, &self.servo, self.model_error.lag);
         // The design at the first sample's operating point must exist.
-        if let Ok(lqr) = self.lqr(s) {
-            let rf = s.trajectory.build().sample(0.0);
-            let pe = mmauv_core::PathErrors::new(&s.initial, &rf);
+        if let Ok(lqr) = self.lqr(&cx.setup) {
+            let rf = (cx.reference)().sample(0.0);
+            let pe = mmauv_core::PathErrors::new(&cx.initial, &rf);
             if let Err(e) = lqr.design_at(pe.chi, pe.speed) {
                 d.error(
                     "controller.q",
@@ -152,16 +150,12 @@ impl ControllerSpec for LqrSpec {
         model_error::write(t, error);
     }
 
-    fn build(&self, s: &Scenario) -> Result<Box<dyn Controller + Send>, SetupError> {
+    fn build(&self, s: &Setup) -> Result<Box<dyn Controller + Send>, SetupError> {
         Ok(Box::new(self.lqr(s)?))
     }
 
-    fn lanes(&self, s: &Scenario) -> Option<Box<dyn InLanes>> {
+    fn lanes(&self, s: &Setup) -> Option<Box<dyn InLanes>> {
         Some(Box::new(self.lqr(s).ok()?))
-    }
-
-    fn model(&self, s: &Scenario) -> Option<ModelParams> {
-        Some(s.model.perturbed(&self.model_error))
     }
 
     fn as_any(&self) -> &dyn Any {
@@ -170,8 +164,8 @@ impl ControllerSpec for LqrSpec {
 }
 
 impl LqrSpec {
-    /// The core controller for scenario `s`.
-    pub fn lqr(&self, s: &Scenario) -> Result<Lqr, SetupError> {
+    /// The core controller for setup `s`.
+    pub fn lqr(&self, s: &Setup) -> Result<Lqr, SetupError> {
         let model = Model::new(s.model.perturbed(&self.model_error));
         Ok(Lqr::new(
             model,
@@ -179,7 +173,7 @@ impl LqrSpec {
             self.schedule,
             self.servo.gains,
             self.servo.law,
-            s.simulation.control_period,
+            s.control_period,
         )?)
     }
 }

@@ -26,12 +26,12 @@ use std::any::Any;
 use std::fmt::Debug;
 use std::sync::Arc;
 
-use mmauv_core::{Controller, InLanes, ModelParams, Signal};
+use mmauv_core::{Controller, InLanes, Signal};
 use toml::Table;
 
-use crate::scenario::reader::{Diagnostics, Section};
-use crate::scenario::{ReadContext, Scenario};
-use crate::sim::SetupError;
+use crate::base::{CheckContext, Setup, SetupError};
+use crate::input::ReadContext;
+use crate::input::reader::{Diagnostics, Section};
 
 /// A controller kind, as scenario files name it.
 pub trait ControllerKind: Sync {
@@ -55,6 +55,11 @@ pub trait ControllerKind: Sync {
     fn shared_keys(&self) -> &'static [&'static str] {
         &[]
     }
+    /// What the number at `key` of its `[controller]` table (`model_error.m11` in its sub-table) is (`"a gain, kg/s"`; an array's, for its
+    /// items), as the kind's reader declares it; `None` for any other key.
+    fn meaning(&self, _key: &str) -> Option<&'static str> {
+        None
+    }
     /// Reads the `[controller]` table (its `kind` is read already). Invalid values are recorded
     /// in `d`; the spec returned then holds placeholders and is never run.
     fn read(
@@ -70,19 +75,15 @@ pub trait ControllerSpec: Debug + Send + Sync + 'static {
     /// The kind's name.
     fn kind(&self) -> &'static str;
     /// Checks against the rest of the scenario, once every field is valid on its own.
-    fn check(&self, _scenario: &Scenario, _d: &mut Diagnostics) {}
+    fn check(&self, _cx: &CheckContext, _d: &mut Diagnostics) {}
     /// Writes the kind's keys into the resolved `[controller]` table (after `kind`).
     fn write(&self, table: &mut Table);
     /// The controller, ready to run.
-    fn build(&self, scenario: &Scenario) -> Result<Box<dyn Controller + Send>, SetupError>;
+    fn build(&self, setup: &Setup) -> Result<Box<dyn Controller + Send>, SetupError>;
     /// The controller as the batched campaign engine ([`crate::batch`]) runs it: one whose law
     /// the SIMD lanes compute ([`mmauv_core::kinds`]). Kinds without one (`None`, the default)
     /// run on the scalar path.
-    fn lanes(&self, _scenario: &Scenario) -> Option<Box<dyn InLanes>> {
-        None
-    }
-    /// The controller's own copy of the vehicle's parameters, for kinds that have one.
-    fn model(&self, _scenario: &Scenario) -> Option<ModelParams> {
+    fn lanes(&self, _setup: &Setup) -> Option<Box<dyn InLanes>> {
         None
     }
     /// The spec as `Any`, to reach the kind's own type.

@@ -5,9 +5,9 @@ use mmauv_core::control::ServoLaw;
 use mmauv_core::{Model, PointMassServo, ServoGains};
 use toml::{Table, Value};
 
-use crate::scenario::Scenario;
-use crate::scenario::reader::{Diagnostics, Rule, Section};
-use crate::scenario::write::float;
+use crate::base::CheckContext;
+use crate::input::reader::{self, Diagnostics, Key, Rule, Section};
+use crate::input::write::float;
 
 /// The servo as a scenario gives it.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -27,13 +27,23 @@ impl ServoSpec {
 
 const LAWS: [&str; 2] = ["paper", "full"];
 
+/// The servo's gains.
+const K_D: Key = Key::new("k_d", "a gain, 1/s");
+const K_P: Key = Key::new("k_p", "a gain, 1/s^2");
+const K_W: Key = Key::new("k_w", "a gain, 1/s");
+
+/// What the servo's number at `key` of `[controller]` is.
+pub fn meaning(key: &str) -> Option<&'static str> {
+    reader::meaning(&[K_D, K_P, K_W], key)
+}
+
 /// Reads `k_d`, `k_p`, `k_w` (defaults: `defaults`) and `servo` (default `"paper"`).
 pub fn read(sec: &mut Section, d: &mut Diagnostics, defaults: ServoGains) -> ServoSpec {
-    let mut gain = |key, default, what| sec.num(d, key, Some(default), Rule::Positive, what);
+    let mut gain = |key, default| sec.number(d, key, Some(default), Rule::Positive);
     let gains = ServoGains {
-        k_d: gain("k_d", defaults.k_d, "a gain, 1/s"),
-        k_p: gain("k_p", defaults.k_p, "a gain, 1/s^2"),
-        k_w: gain("k_w", defaults.k_w, "a gain, 1/s"),
+        k_d: gain(K_D, defaults.k_d),
+        k_p: gain(K_P, defaults.k_p),
+        k_w: gain(K_W, defaults.k_w),
     };
     let law = match sec.choice(d, "servo", Some("paper"), &LAWS) {
         Some("full") => ServoLaw::Full,
@@ -63,9 +73,9 @@ pub fn write_law(table: &mut Table, spec: &ServoSpec) {
 /// the lag (21) under a zero-order hold is multiplied by `1 - k_w T' (1 - exp(-period / T))`,
 /// with `T` the true lag and `T'` the controller's belief of it (`docs/model.md` §5); and when
 /// the paper's law drives the first-principles plant, which it cannot hold (`docs/model.md` §11).
-pub fn check(s: &Scenario, d: &mut Diagnostics, spec: &ServoSpec, lag_error: f64) {
-    let lag = s.model.moving_mass.lag;
-    let period = s.simulation.control_period;
+pub fn check(cx: &CheckContext, d: &mut Diagnostics, spec: &ServoSpec, lag_error: f64) {
+    let lag = cx.setup.model.moving_mass.lag;
+    let period = cx.setup.control_period;
     let believed = lag * (1.0 + lag_error);
     let gains = &spec.gains;
     let factor = 1.0 - gains.k_w * believed * (1.0 - (-period / lag).exp());
@@ -78,7 +88,7 @@ pub fn check(s: &Scenario, d: &mut Diagnostics, spec: &ServoSpec, lag_error: f64
             ),
         );
     }
-    if spec.law == ServoLaw::Paper && s.plant.kind() == "rigid-body" {
+    if spec.law == ServoLaw::Paper && cx.plant == "rigid-body" {
         d.warn(
             "controller.servo",
             "= \"paper\" on vehicle.model = \"rigid-body\": the paper's servo ignores the weight of the mass along the slot and cannot hold it once the hull pitches (docs/model.md §11); servo = \"full\" is designed for this plant",

@@ -17,15 +17,12 @@ use std::any::Any;
 use std::fmt::Debug;
 use std::sync::Arc;
 
-use mmauv_core::{
-    AnyModel, Command, Dynamics, EndStops, PitchTrig, Plant, PlantInput, SlotContact, State,
-};
+use mmauv_core::{AnyModel, Command, Dynamics, PitchTrig, Plant, PlantInput, SlotContact, State};
 use toml::Table;
 
+use crate::base::{CheckContext, Limits, Setup};
 use crate::environment::ScenarioEnvironment;
-use crate::scenario::Scenario;
-use crate::scenario::reader::{Diagnostics, Section};
-use crate::sim::Limits;
+use crate::input::reader::{Diagnostics, Section};
 
 /// A vehicle model, as scenario files name it.
 pub trait PlantKind: Sync {
@@ -33,6 +30,11 @@ pub trait PlantKind: Sync {
     fn name(&self) -> &'static str;
     /// One line on what it is.
     fn description(&self) -> &'static str;
+    /// What the number at `key` of its own keys of `[vehicle]` is (`"a mass, kg"`; an array's, for its
+    /// items), as the kind's reader declares it; `None` for any other key.
+    fn meaning(&self, _key: &str) -> Option<&'static str> {
+        None
+    }
     /// Reads the model's own keys of `[vehicle]` (its `model` is read already).
     fn read(&self, sec: &mut Section, d: &mut Diagnostics) -> Arc<dyn PlantSpec>;
 }
@@ -42,14 +44,14 @@ pub trait PlantSpec: Debug + Send + Sync + 'static {
     /// The kind's name.
     fn kind(&self) -> &'static str;
     /// Checks against the rest of the scenario.
-    fn check(&self, _scenario: &Scenario, _d: &mut Diagnostics) {}
+    fn check(&self, _cx: &CheckContext, _d: &mut Diagnostics) {}
     /// Writes the model's own keys into the resolved `[vehicle]` table (after `model`).
     fn write(&self, _table: &mut Table) {}
     /// The plant, ready to run.
-    fn build(&self, scenario: &Scenario) -> Box<dyn Stepper>;
+    fn build(&self, setup: &Setup) -> Box<dyn Stepper>;
     /// The model as the batched campaign engine ([`crate::batch`]) computes it in SIMD lanes
     /// ([`mmauv_core::kinds`]). Kinds without one (`None`, the default) run on the scalar path.
-    fn lanes(&self, _scenario: &Scenario) -> Option<AnyModel> {
+    fn lanes(&self, _setup: &Setup) -> Option<AnyModel> {
         None
     }
     /// The spec as `Any`, to reach the kind's own type.
@@ -129,7 +131,7 @@ impl<D: Dynamics + Send + Sync> Stepper for Plant<D> {
         let slot_length = 2.0 * self.dynamics.half_slot();
         for j in 0..steps {
             let step = first_step + j;
-            let t = crate::sim::step_time(step, h);
+            let t = crate::base::step_time(step, h);
             let report = match j {
                 0 => self.step_at(state, contact, input, env, (t, h), trig),
                 _ => self.step(state, contact, input, env, t, h),
@@ -146,14 +148,12 @@ impl<D: Dynamics + Send + Sync> Stepper for Plant<D> {
     }
 }
 
-/// The plant of `scenario` over `dynamics`: its thruster and end stops.
-pub fn plant<D>(scenario: &Scenario, dynamics: D) -> Plant<D> {
+/// The plant of `setup` over `dynamics`: its thruster and end stops.
+pub fn plant<D>(setup: &Setup, dynamics: D) -> Plant<D> {
     Plant {
         dynamics,
-        thruster: scenario.thruster,
-        w1_max: scenario.w1_max,
-        end_stops: scenario.end_stops.then_some(EndStops {
-            restitution: scenario.restitution,
-        }),
+        thruster: setup.thruster,
+        w1_max: setup.w1_max,
+        end_stops: setup.end_stops,
     }
 }

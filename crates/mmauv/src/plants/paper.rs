@@ -7,8 +7,8 @@ use std::sync::Arc;
 use mmauv_core::{AnyModel, Model, PaperModel};
 
 use super::{PlantKind, PlantSpec, Stepper, plant};
-use crate::scenario::Scenario;
-use crate::scenario::reader::{Diagnostics, Section};
+use crate::base::Setup;
+use crate::input::reader::{Diagnostics, Section};
 
 /// The paper's model: no keys of its own.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -39,11 +39,11 @@ impl PlantSpec for PaperSpec {
         KIND.name()
     }
 
-    fn build(&self, s: &Scenario) -> Box<dyn Stepper> {
+    fn build(&self, s: &Setup) -> Box<dyn Stepper> {
         Box::new(plant(s, PaperModel::new(Model::new(s.model))))
     }
 
-    fn lanes(&self, s: &Scenario) -> Option<AnyModel> {
+    fn lanes(&self, s: &Setup) -> Option<AnyModel> {
         Some(AnyModel::Paper(PaperModel::new(Model::new(s.model))))
     }
 

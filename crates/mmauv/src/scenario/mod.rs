@@ -1,13 +1,15 @@
 //! Scenario files: the contract with users.
 //!
-//! A scenario is a TOML file (or an embedded preset, [`presets`]) that says everything a run
+//! A scenario is a TOML file (or an embedded preset, [`crate::presets`]) that says everything a run
 //! needs: simulation settings, vehicle, moving mass, thruster, initial state, trajectory,
 //! controller and disturbance. One module per concern:
 //! - [`Scenario`] and its parts (this file): the typed, validated scenario;
 //! - [`load`](mod@load): reading a preset or file, `--set` overrides ([`Override`]), locating
 //!   problems in the source, [`ScenarioError`];
-//! - [`reader`]: the checked walk over a TOML tree that reports every problem at once;
-//! - `read`: the common sections into a [`Scenario`], each kind's table to its own reader;
+//! - `read`: the common sections into a [`Scenario`], each kind's table to its own reader, with
+//!   the checked walk over a TOML tree that reports every problem at once
+//!   ([`crate::input::reader`]); each number's key is declared once, with what it is
+//!   ([`crate::input::reader::Key`], [`Scenario::meaning`]);
 //! - `validate`: checks between fields;
 //! - `write`: the fully resolved scenario back as TOML ([`Scenario::to_toml`]), so that any run
 //!   can be repeated.
@@ -19,29 +21,26 @@
 //! The keys and their defaults are documented in the README's scenario reference.
 
 pub mod load;
-pub mod presets;
 mod read;
-pub mod reader;
-pub(crate) mod tables;
 mod validate;
 pub(crate) mod write;
 
 use std::sync::Arc;
 
-use mmauv_core::{DisturbanceTerm, ModelParams, State, ThrusterLimits};
+use mmauv_core::{EndStops, ModelParams, State, ThrusterLimits};
 
+use crate::base::Setup;
 use crate::controllers::ControllerSpec;
-use crate::noise::GaussMarkov;
+use crate::environment::{CurrentSpec, DisturbanceSpec, ScenarioEnvironment, Term};
 use crate::plants::PlantSpec;
 use crate::trajectories::TrajectorySpec;
 
+pub use crate::input::Override;
+pub use crate::input::reader::{Diagnostics, Problem};
 pub use load::{
-    InputKind, Loaded, MAX_INPUT_BYTES, MAX_PATH_PARTS, Origin, Override, ScenarioError,
-    apply_override, check_file_kind, check_input_file, from_table, kind_problem, load, parse,
-    parse_table, read_input_file,
+    InputKind, Loaded, MAX_PATH_PARTS, Origin, ScenarioError, apply_override, check_file_kind,
+    from_table, kind_problem, load, parse, parse_table,
 };
-pub use read::ReadContext;
-pub use reader::{Diagnostics, Problem};
 pub use validate::{MAX_NOISE_POINTS, MAX_STEPS, RK4_STABILITY_LIMIT, is_folder_name};
 
 /// Time settings of a run.
@@ -73,35 +72,6 @@ impl SimulationSettings {
     pub fn periods(&self) -> usize {
         (self.duration / self.control_period).round() as usize
     }
-}
-
-/// One term of a disturbance or current channel.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum Term {
-    /// A deterministic term (constant or sine).
-    Fixed(DisturbanceTerm),
-    /// Band-limited noise, drawn per run from `simulation.seed`.
-    GaussMarkov(GaussMarkov),
-}
-
-/// `tau_d` per channel as sums of terms.
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct DisturbanceSpec {
-    /// Surge, N.
-    pub surge: Vec<Term>,
-    /// Heave, N.
-    pub heave: Vec<Term>,
-    /// Pitch, N m.
-    pub pitch: Vec<Term>,
-}
-
-/// The water current, inertial frame, per axis as sums of terms.
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct CurrentSpec {
-    /// Horizontal component, m/s.
-    pub x: Vec<Term>,
-    /// Vertical component, m/s.
-    pub y: Vec<Term>,
 }
 
 /// The hull's outline: what the report's animation and `mmauv animate` draw. It does not enter
@@ -181,6 +151,36 @@ impl Scenario {
         use sha2::Digest;
         let digest = sha2::Sha256::digest(self.to_toml().as_bytes());
         digest.iter().map(|b| format!("{b:02x}")).collect()
+    }
+
+    /// What its kinds build from: the vehicle, its actuators and end stops, and the timing.
+    pub fn setup(&self) -> Setup {
+        Setup {
+            model: self.model,
+            thruster: self.thruster,
+            w1_max: self.w1_max,
+            end_stops: self.end_stops.then_some(EndStops {
+                restitution: self.restitution,
+            }),
+            step: self.simulation.step,
+            control_period: self.simulation.control_period,
+        }
+    }
+
+    /// The scenario's disturbance and current for a run, its random terms drawn from
+    /// `simulation.seed`.
+    pub fn environment(&self) -> ScenarioEnvironment {
+        let sim = &self.simulation;
+        ScenarioEnvironment::new(&self.disturbance, &self.current, sim.duration, sim.seed)
+    }
+
+    /// What the number at key path `path` is (`"the slot length, m"`, with the unit last:
+    /// [`crate::input::reader::unit_of`]), from where its key is declared: the common
+    /// sections' readers, and this scenario's kinds for `[vehicle]`'s model keys,
+    /// `[trajectory]` and `[controller]`; an item of an array is what its array is. `None` for
+    /// a path that is no number of the scenario.
+    pub fn meaning(&self, path: &str) -> Option<&'static str> {
+        read::meaning(self, path)
     }
 
     /// True when any disturbance or current term is random.

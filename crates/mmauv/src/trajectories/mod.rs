@@ -18,8 +18,9 @@ use mmauv_core::AnyPath;
 use mmauv_core::Reference;
 use toml::Table;
 
-use crate::scenario::reader::{Diagnostics, Section};
-use crate::scenario::{ReadContext, Scenario};
+use crate::base::CheckContext;
+use crate::input::ReadContext;
+use crate::input::reader::{Diagnostics, Section};
 
 /// A trajectory kind, as scenario files name it.
 pub trait TrajectoryKind: Sync {
@@ -27,6 +28,11 @@ pub trait TrajectoryKind: Sync {
     fn name(&self) -> &'static str;
     /// One line on what it is.
     fn description(&self) -> &'static str;
+    /// What the number at `key` of its `[trajectory]` table is (`"a velocity, m/s"`; an array's, for its
+    /// items), as the kind's reader declares it; `None` for any other key.
+    fn meaning(&self, _key: &str) -> Option<&'static str> {
+        None
+    }
     /// Reads the `[trajectory]` table (its `kind` is read already).
     fn read(
         &self,
@@ -41,7 +47,7 @@ pub trait TrajectorySpec: Debug + Send + Sync + 'static {
     /// The kind's name.
     fn kind(&self) -> &'static str;
     /// Checks against the rest of the scenario.
-    fn check(&self, _scenario: &Scenario, _d: &mut Diagnostics) {}
+    fn check(&self, _cx: &CheckContext, _d: &mut Diagnostics) {}
     /// Writes the kind's keys into the resolved `[trajectory]` table (after `kind`).
     fn write(&self, table: &mut Table);
     /// The reference, ready to sample.
