@@ -104,7 +104,7 @@ impl<R: Real> State<R> {
     pub fn axpy(&self, a: R, k: &State<R>) -> State<R> {
         let (mut x, k) = (self.to_array(), k.to_array());
         for i in 0..9 {
-            x[i] = x[i] + a * k[i];
+            x[i] += a * k[i];
         }
         State::from_array(x)
     }
