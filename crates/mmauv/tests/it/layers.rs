@@ -633,6 +633,45 @@ fn layers_hold_and_no_module_imports_in_a_circle() {
 }
 
 #[test]
+fn the_architecture_states_the_layers_and_rules_of_this_test() {
+    let doc = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../ARCHITECTURE.md"),
+    )
+    .unwrap();
+    let start = doc
+        .find("\n### Layers\n")
+        .expect("ARCHITECTURE.md has a \"### Layers\" section");
+    let section = &doc[start + 1..];
+    let section = &section[..section[1..].find("\n#").map_or(section.len(), |i| i + 1)];
+    // `1. `base`, `presets`: what they are.`: the modules of each layer, in order.
+    let mut layers: Vec<Vec<&str>> = Vec::new();
+    for line in section.lines() {
+        let Some((number, rest)) = line.split_once(". ") else {
+            continue;
+        };
+        if number.is_empty() || !number.chars().all(|c| c.is_ascii_digit()) {
+            continue;
+        }
+        assert_eq!(number, (layers.len() + 1).to_string(), "{line}");
+        let names = rest.split_once(':').map_or(rest, |(names, _)| names);
+        layers.push(names.split('`').skip(1).step_by(2).collect());
+    }
+    let expected: Vec<Vec<&str>> = LAYERS.iter().map(|l| l.to_vec()).collect();
+    assert_eq!(
+        layers, expected,
+        "ARCHITECTURE.md's \"Layers\" against LAYERS"
+    );
+    for (rule, _, _) in RULES {
+        assert!(
+            [".", " ("]
+                .iter()
+                .any(|end| section.contains(&format!("- {rule}{end}"))),
+            "ARCHITECTURE.md's \"Layers\" does not state the rule \"{rule}\""
+        );
+    }
+}
+
+#[test]
 fn the_checker_finds_circles_and_broken_rules_in_a_made_up_graph() {
     // Sound: downward imports only.
     let ok = Graph::of(&[
