@@ -12,6 +12,7 @@ pub(crate) fn sin(x: f64) -> f64 {
     libm::sin(x)
 }
 
+#[cfg(test)]
 #[inline(always)]
 pub(crate) fn cos(x: f64) -> f64 {
     libm::cos(x)

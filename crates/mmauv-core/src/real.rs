@@ -104,6 +104,11 @@ pub trait Real:
     /// `sin` and `cos` alone, bit for bit).
     fn sin_cos(self) -> (Self, Self);
 
+    /// `f()`, compiled for this context's instruction set: code reached from a function that
+    /// is not inlined into the lanes' loop (a rare, large step such as the LQR's design) runs
+    /// its `#[inline(always)]` math inside this call.
+    fn vectorize<T>(cx: Self::Cx, f: impl FnOnce() -> T) -> T;
+
     /// The constant `x` in this value's context.
     #[inline(always)]
     fn c(self, x: f64) -> Self {
@@ -169,6 +174,10 @@ impl Real for f64 {
     #[inline(always)]
     fn sin(self) -> f64 {
         libm::sin(self)
+    }
+    #[inline(always)]
+    fn vectorize<T>((): (), f: impl FnOnce() -> T) -> T {
+        f()
     }
     #[inline(always)]
     fn sin_cos(self) -> (f64, f64) {
@@ -278,6 +287,10 @@ impl Real for F32 {
     #[inline(always)]
     fn sin(self) -> F32 {
         F32(libm::sinf(self.0))
+    }
+    #[inline(always)]
+    fn vectorize<T>((): (), f: impl FnOnce() -> T) -> T {
+        f()
     }
     #[inline(always)]
     fn sin_cos(self) -> (F32, F32) {

@@ -82,6 +82,10 @@ impl<S: Simd> Real for F<S> {
     fn sin_cos(self) -> (Self, Self) {
         trig::sin_cos(self)
     }
+    #[inline(always)]
+    fn vectorize<T>(cx: S, f: impl FnOnce() -> T) -> T {
+        cx.vectorize(f)
+    }
 }
 
 /// The vector of `a`'s values, lane by lane.

@@ -313,3 +313,95 @@ fn the_scalar_pid_and_lqr_are_the_f64_instances_of_their_laws() {
     check_pid::<f64>(());
     check_lqr::<f64>(());
 }
+
+/// Lane `j`'s Riccati problem: the textbook plant with its own weights and sampling, or one
+/// that fails (an unstabilisable mode, a singular `R`, an entry that overflows), so that lanes of
+/// one batch converge after different numbers of doublings or fail for different reasons.
+fn dare_problem(j: usize) -> ([[f64; 3]; 3], [[f64; 1]; 3], [[f64; 3]; 3], [[f64; 1]; 1]) {
+    let f = j as f64;
+    let h = 0.05 + 0.02 * f;
+    let mut a = [[1.0, h, 0.0], [0.0, 1.0, h], [0.0, 0.0, 0.5 + 0.05 * f]];
+    let b = [[0.0], [0.0], [0.5]];
+    let q = [[1.0 + f, 0.0, 0.0], [0.0, 0.1, 0.0], [0.0, 0.0, 0.01 * f]];
+    let mut r = [[0.01 * (1.0 + f)]];
+    match j {
+        3 => a[1] = [0.0, 0.0, 0.0], // the first state is not steered: no convergence
+        5 => r = [[0.0]],
+        6 => a[0][0] = 1e200, // overflows in the doubling
+        _ => {}
+    }
+    (a, b, q, r)
+}
+
+fn check_dare<R: Real>(cx: R::Cx) {
+    use crate::control::riccati::{DareError, DareIn, dare, dare_in};
+    let lanes = |f: &dyn Fn(usize) -> f64| R::from_fn(cx, f);
+    let of = |f: &dyn Fn(&([[f64; 3]; 3], [[f64; 1]; 3], [[f64; 3]; 3], [[f64; 1]; 1])) -> f64| {
+        lanes(&|j| f(&dare_problem(j)))
+    };
+    let a: [[R; 3]; 3] = core::array::from_fn(|i| core::array::from_fn(|k| of(&|p| p.0[i][k])));
+    let b: [[R; 1]; 3] = core::array::from_fn(|i| [of(&|p| p.1[i][0])]);
+    let q: [[R; 3]; 3] = core::array::from_fn(|i| core::array::from_fn(|k| of(&|p| p.2[i][k])));
+    let r: [[R; 1]; 1] = [[of(&|p| p.3[0][0])]];
+    let got = dare_in(&a, &b, &q, &r);
+    let mut steps = Vec::new();
+    let mut errors = Vec::new();
+    for j in 0..R::LANES {
+        let (a, b, q, r) = dare_problem(j);
+        let lane = |m: &[[R; 3]; 3]| m.map(|row| row.map(|x| x.lane(j)));
+        let one = DareIn::<f64, 3, 1> {
+            p: lane(&got.p),
+            k: [got.k[0].map(|x| x.lane(j))],
+            steps: got.steps.lane(j),
+            status: got.status.lane(j),
+        };
+        match (one.result(), dare(&a, &b, &q, &r)) {
+            (Ok(g), Ok(w)) => {
+                assert_eq!(g.steps, w.steps, "lane {j}");
+                let bits = |m: &[f64]| m.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                assert_eq!(bits(g.p.as_flattened()), bits(w.p.as_flattened()), "P, lane {j}");
+                assert_eq!(bits(g.k.as_flattened()), bits(w.k.as_flattened()), "K, lane {j}");
+                steps.push(w.steps);
+            }
+            (Err(g), Err(w)) => {
+                assert_eq!(g, w, "lane {j}");
+                errors.push((j, w));
+            }
+            (g, w) => panic!("lane {j}: {g:?} in lanes, {w:?} alone"),
+        }
+    }
+    // In eight lanes: the converged ones took different numbers of doublings, and each
+    // failure is there for its own reason.
+    if R::LANES == 8 {
+        steps.sort_unstable();
+        steps.dedup();
+        assert!(steps.len() > 1, "{steps:?}");
+        assert_eq!(
+            errors,
+            [
+                (3, DareError::NoConvergence),
+                (5, DareError::Singular),
+                (6, DareError::NotFinite)
+            ]
+        );
+    }
+}
+
+struct DareOp;
+
+impl OnLanes for DareOp {
+    type Output = ();
+    fn run<S: Simd>(self, simd: S) {
+        check_dare::<x4::F<S>>(simd);
+        check_dare::<x8::F<S>>(simd);
+    }
+}
+
+/// Each lane of the Riccati solver stops where its own `f64` doubling stops, with the same
+/// solution bit for bit, or fails for the same reason, whatever the other lanes do.
+#[test]
+fn riccati_lanes_solve_what_the_scalar_doubling_solves_in_every_instruction_set() {
+    for isa in [Isa::Best, Isa::Avx2, Isa::Baseline] {
+        isa.run(DareOp);
+    }
+}

@@ -39,12 +39,11 @@
 //! at the first sample ([`Schedule::Fixed`]).
 
 use crate::control::path::{PathErrors, wrap};
-use crate::control::riccati::{self, DareError, Mat};
+use crate::control::riccati::{self, DareError, DareIn, Mat, MatOf};
 use crate::control::{
     Command, Controller, GainError, Offset, PointMassServo, ServoGains, ServoLaw, Signal, saturate,
 };
-use crate::math::cos;
-use crate::real::{Mask, Real, Soa};
+use crate::real::{Mask, Real};
 use crate::{Model, PitchTrig, RefSample, State};
 
 /// States of the linear model.
@@ -111,36 +110,39 @@ pub struct LqrDesign {
 }
 
 /// The continuous-time linear model `(A, B)` at path angle `chi` and speed `speed`.
-pub fn linear_model(
-    model: &Model,
-    servo: &ServoGains,
-    chi: f64,
-    speed: f64,
-) -> (Mat<NX, NX>, Mat<NX, NU>) {
+#[inline(always)]
+pub fn linear_model<R: Real>(
+    model: &Model<R>,
+    servo: &ServoGains<R>,
+    chi: R,
+    speed: R,
+) -> (MatOf<R, NX, NX>, MatOf<R, NX, NU>) {
     let p = model.vehicle();
     let m = model.mass();
-    let mut a = [[0.0; NX]; NX];
-    let mut b = [[0.0; NU]; NX];
+    let zero = chi.c(0.0);
+    let one = zero + 1.0;
+    let mut a = [[zero; NX]; NX];
+    let mut b = [[zero; NU]; NX];
     let (k_p, k_d) = (servo.k_p, servo.k_d);
-    a[0][3] = 1.0;
+    a[0][3] = one;
     a[1][2] = speed;
-    a[1][4] = 1.0;
-    a[2][5] = 1.0;
+    a[1][4] = one;
+    a[2][5] = one;
     // Surge, with w1 = -m s'' = m (k_d s_dot + k_p s - k_p s_c).
-    let d_u = p.x_u + 2.0 * p.x_uu * speed.abs();
+    let d_u = p.x_u + p.x_uu * 2.0 * speed.abs();
     a[3][3] = -d_u / p.m11;
     a[3][6] = m * k_p / p.m11;
     a[3][7] = m * k_d / p.m11;
-    b[3][0] = 1.0 / p.m11;
+    b[3][0] = one / p.m11;
     b[3][1] = -m * k_p / p.m11;
     // Heave and pitch at s = 0 (the 2x2 coupling through m s vanishes there).
     a[4][4] = -p.y_v / p.m22;
     a[4][5] = -p.m11 * speed / p.m22;
     a[5][4] = (p.m11 - p.m22) * speed / p.m33;
     a[5][5] = -p.n_r / p.m33;
-    a[5][6] = -model.mg * cos(chi) / p.m33;
+    a[5][6] = -model.mg * chi.sin_cos().1 / p.m33;
     // The mass under the servo's PD.
-    a[6][7] = 1.0;
+    a[6][7] = one;
     a[7][6] = -k_p;
     a[7][7] = -k_d;
     b[7][1] = k_p;
@@ -148,9 +150,14 @@ pub fn linear_model(
 }
 
 /// The zero-order-hold discretisation of `(a, b)` over `period`.
-pub fn discretise(a: &Mat<NX, NX>, b: &Mat<NX, NU>, period: f64) -> (Mat<NX, NX>, Mat<NX, NU>) {
+#[inline(always)]
+pub fn discretise<R: Real>(
+    a: &MatOf<R, NX, NX>,
+    b: &MatOf<R, NX, NU>,
+    period: R,
+) -> (MatOf<R, NX, NX>, MatOf<R, NX, NU>) {
     const N: usize = NX + NU;
-    let mut aug = [[0.0; N]; N];
+    let mut aug = [[period.c(0.0); N]; N];
     for i in 0..NX {
         for j in 0..NX {
             aug[i][j] = a[i][j] * period;
@@ -160,10 +167,46 @@ pub fn discretise(a: &Mat<NX, NX>, b: &Mat<NX, NU>, period: f64) -> (Mat<NX, NX>
         }
     }
     let e = riccati::expm(&aug);
-    (
-        core::array::from_fn(|i| core::array::from_fn(|j| e[i][j])),
-        core::array::from_fn(|i| core::array::from_fn(|j| e[i][NX + j])),
-    )
+    let (mut ad, mut bd) = (*a, *b);
+    for i in 0..NX {
+        ad[i].copy_from_slice(&e[i][..NX]);
+        bd[i].copy_from_slice(&e[i][NX..]);
+    }
+    (ad, bd)
+}
+
+/// The design's matrices and its Riccati solution, in each lane.
+struct Designed<R: Real> {
+    a: MatOf<R, NX, NX>,
+    b: MatOf<R, NX, NU>,
+    q: MatOf<R, NX, NX>,
+    r: MatOf<R, NU, NU>,
+    sol: DareIn<R, NX, NU>,
+}
+
+/// [`design`] in each lane.
+#[inline(always)]
+fn design_in<R: Real>(
+    model: &Model<R>,
+    servo: &ServoGains<R>,
+    weights: &LqrWeights<R>,
+    chi: R,
+    speed: R,
+    period: R,
+) -> Designed<R> {
+    let (ac, bc) = linear_model(model, servo, chi, speed);
+    let (a, b) = discretise(&ac, &bc, period);
+    let zero = chi.c(0.0);
+    let mut q = [[zero; NX]; NX];
+    for (i, row) in q.iter_mut().enumerate() {
+        row[i] = weights.q[i];
+    }
+    let mut r = [[zero; NU]; NU];
+    for (i, row) in r.iter_mut().enumerate() {
+        row[i] = weights.r[i];
+    }
+    let sol = riccati::dare_in(&a, &b, &q, &r);
+    Designed { a, b, q, r, sol }
 }
 
 /// The LQR design at path angle `chi` and speed `speed` for a control period `period`.
@@ -175,13 +218,8 @@ pub fn design(
     speed: f64,
     period: f64,
 ) -> Result<LqrDesign, DareError> {
-    let (ac, bc) = linear_model(model, servo, chi, speed);
-    let (a, b) = discretise(&ac, &bc, period);
-    let q: Mat<NX, NX> =
-        core::array::from_fn(|i| core::array::from_fn(|j| if i == j { weights.q[i] } else { 0.0 }));
-    let r: Mat<NU, NU> =
-        core::array::from_fn(|i| core::array::from_fn(|j| if i == j { weights.r[i] } else { 0.0 }));
-    let sol = riccati::dare(&a, &b, &q, &r)?;
+    let Designed { a, b, q, r, sol } = design_in(model, servo, weights, chi, speed, period);
+    let sol = sol.result()?;
     Ok(LqrDesign {
         chi,
         speed,
@@ -443,12 +481,6 @@ impl LqrLaw {
     }
 }
 
-/// `x` with lane `j` replaced by `v`.
-#[inline(always)]
-fn with_lane<R: Real>(x: R, j: usize, v: f64) -> R {
-    R::from_fn(x.cx(), |i| if i == j { v } else { x.lane(i) })
-}
-
 /// `a[0] b[0] + a[1] b[1] + ...`, added in that order (as `Iterator::sum`, whose `-0.0` start
 /// adds nothing).
 #[inline(always)]
@@ -475,32 +507,43 @@ impl<R: Real> LqrLaw<R> {
             | (pe.speed - self.speed_k).abs().gt(tol * v0)
     }
 
-    /// Designs lane `j`'s gain at path angle `chi` and speed `speed` on its own model, weights
-    /// and period; on failure keeps its gain (zero, at this operating point, if it had none).
-    /// True when the design succeeded.
+    /// Designs the gain of the lanes in `at` at their path angle `chi` and speed `speed`, on
+    /// their own model, weights and period; a lane whose design failed keeps its gain (zero,
+    /// at this operating point, if it had none). The lanes where the design failed.
     #[cold]
     #[inline(never)]
-    fn redesign(&mut self, j: usize, chi: f64, speed: f64) -> bool {
-        let lane = LqrLaw::lane::<R>(self, j);
-        let (ok, k, p) = match lane.design_at(chi, speed) {
-            Ok(d) => (true, d.k, d.p),
-            Err(_) if lane.in_use != 0.0 => return false,
-            Err(_) => (false, [[0.0; NX]; NU], [[0.0; NX]; NX]),
-        };
-        self.in_use = with_lane(self.in_use, j, 1.0);
-        self.chi_k = with_lane(self.chi_k, j, chi);
-        self.speed_k = with_lane(self.speed_k, j, speed);
-        for (row, new) in self.k.iter_mut().zip(&k) {
-            for (x, &v) in row.iter_mut().zip(new) {
-                *x = with_lane(*x, j, v);
-            }
-        }
-        for (row, new) in self.p.iter_mut().zip(&p) {
-            for (x, &v) in row.iter_mut().zip(new) {
-                *x = with_lane(*x, j, v);
-            }
-        }
-        ok
+    fn redesign(&mut self, at: R::Mask, chi: R, speed: R) -> R::Mask {
+        R::vectorize(
+            chi.cx(),
+            #[inline(always)]
+            || {
+                let sol = design_in(
+                    &self.model,
+                    &self.servo.gains,
+                    &self.weights,
+                    chi,
+                    speed,
+                    self.period,
+                )
+                .sol;
+                let (zero, solved) = (chi.c(0.0), sol.solved());
+                let take = at & (solved | self.in_use.eq(zero));
+                for (row, new) in self.k.iter_mut().zip(&sol.k) {
+                    for (x, &v) in row.iter_mut().zip(new) {
+                        *x = R::select(take, R::select(solved, v, zero), *x);
+                    }
+                }
+                for (row, new) in self.p.iter_mut().zip(&sol.p) {
+                    for (x, &v) in row.iter_mut().zip(new) {
+                        *x = R::select(take, R::select(solved, v, zero), *x);
+                    }
+                }
+                self.in_use = R::select(take, zero + 1.0, self.in_use);
+                self.chi_k = R::select(take, chi, self.chi_k);
+                self.speed_k = R::select(take, speed, self.speed_k);
+                at & !solved
+            },
+        )
     }
 
     /// The law at one sample, from the measured state `st` with `(sin(theta), cos(theta))` of
@@ -510,17 +553,11 @@ impl<R: Real> LqrLaw<R> {
     pub fn signals(&mut self, st: &State<R>, rf: &RefSample<R>, trig: (R, R)) -> LqrSignals<R> {
         let pe = PathErrors::with_trig(st, trig, rf);
         let designed = self.needs_design(&pe);
-        let mut failed = 0u64;
-        if designed.any() {
-            for j in 0..R::LANES {
-                if R::mask_lane(designed, j) && !self.redesign(j, pe.chi.lane(j), pe.speed.lane(j))
-                {
-                    failed |= 1 << j;
-                }
-            }
-        }
-        let cx = st.theta.cx();
-        let failed = R::mask_from_fn(cx, |j| failed & (1 << j) != 0);
+        let failed = if designed.any() {
+            self.redesign(designed, pe.chi, pe.speed)
+        } else {
+            designed
+        };
         let e_th = wrap(st.theta - pe.chi);
         let x = [
             pe.along,

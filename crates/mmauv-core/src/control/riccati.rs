@@ -16,33 +16,57 @@
 //! `K = (R + B^T P B)^-1 B^T P A` and the control `u = -K x`.
 //!
 //! No allocation: every matrix is an array; `N x N` systems are solved by Gaussian elimination
-//! with partial pivoting.
+//! with partial pivoting. Written once over [`Real`], so each SIMD lane designs its own gain
+//! as the `f64` code does.
+
+use crate::real::{Mask, Real};
+
+/// A matrix of `R` rows and `C` columns of `T` (one number, or one per SIMD lane).
+pub type MatOf<T, const R: usize, const C: usize> = [[T; C]; R];
 
 /// A matrix of `R` rows and `C` columns.
-pub type Mat<const R: usize, const C: usize> = [[f64; C]; R];
+pub type Mat<const R: usize, const C: usize> = MatOf<f64, R, C>;
 
-/// `a b`.
-pub fn mul<const R: usize, const K: usize, const C: usize>(
-    a: &Mat<R, K>,
-    b: &Mat<K, C>,
-) -> Mat<R, C> {
-    let mut out = [[0.0; C]; R];
-    for i in 0..R {
-        for k in 0..K {
-            let aik = a[i][k];
-            if aik != 0.0 {
-                for j in 0..C {
-                    out[i][j] += aik * b[k][j];
+// Every function below is written once over [`Real`]: the design of the LQR runs in the SIMD
+// lanes (each lane its own design, bit for bit the `f64` one) as well as for one run. A
+// branch on a value is taken per lane: a lane's `if` becomes a `select`, and a loop runs
+// while some lane still needs it (for `f64` exactly the `f64` code's branches and loops).
+// They are `#[inline(always)]` so that the lanes' instruction set reaches them.
+
+/// `a b`; the entries of `a` that are zero (in a lane) add nothing (`0 * inf` would).
+#[inline(always)]
+pub fn mul<T: Real, const R: usize, const K: usize, const C: usize>(
+    a: &MatOf<T, R, K>,
+    b: &MatOf<T, K, C>,
+) -> MatOf<T, R, C> {
+    let zero = a[0][0].c(0.0);
+    let mut out = [[zero; C]; R];
+    for (row, a) in out.iter_mut().zip(a) {
+        // The row summed in a local (kept in registers), `k` in order.
+        let mut acc = [zero; C];
+        for (&aik, b) in a.iter().zip(b) {
+            let nonzero = !aik.eq(zero);
+            // A lane's `if`, with the common case (no lane zero) taken whole: LLVM makes a
+            // select into the same place a masked store, slow on some CPUs.
+            if nonzero.all() {
+                for (x, &bkj) in acc.iter_mut().zip(b) {
+                    *x += aik * bkj;
+                }
+            } else if nonzero.any() {
+                for (x, &bkj) in acc.iter_mut().zip(b) {
+                    *x = T::select(nonzero, *x + aik * bkj, *x);
                 }
             }
         }
+        *row = acc;
     }
     out
 }
 
 /// `a^T`.
-pub fn transpose<const R: usize, const C: usize>(a: &Mat<R, C>) -> Mat<C, R> {
-    let mut out = [[0.0; R]; C];
+#[inline(always)]
+pub fn transpose<T: Real, const R: usize, const C: usize>(a: &MatOf<T, R, C>) -> MatOf<T, C, R> {
+    let mut out = [[a[0][0]; R]; C];
     for i in 0..R {
         for j in 0..C {
             out[j][i] = a[i][j];
@@ -52,58 +76,148 @@ pub fn transpose<const R: usize, const C: usize>(a: &Mat<R, C>) -> Mat<C, R> {
 }
 
 /// `a + b`.
-pub fn add<const R: usize, const C: usize>(a: &Mat<R, C>, b: &Mat<R, C>) -> Mat<R, C> {
-    core::array::from_fn(|i| core::array::from_fn(|j| a[i][j] + b[i][j]))
+#[inline(always)]
+pub fn add<T: Real, const R: usize, const C: usize>(
+    a: &MatOf<T, R, C>,
+    b: &MatOf<T, R, C>,
+) -> MatOf<T, R, C> {
+    let mut out = *a;
+    for (row, b) in out.iter_mut().zip(b) {
+        for (x, &y) in row.iter_mut().zip(b) {
+            *x = *x + y;
+        }
+    }
+    out
 }
 
-/// The `N x N` identity.
-pub fn identity<const N: usize>() -> Mat<N, N> {
-    core::array::from_fn(|i| core::array::from_fn(|j| if i == j { 1.0 } else { 0.0 }))
+/// `-a`.
+#[inline(always)]
+fn neg<T: Real, const R: usize, const C: usize>(a: &MatOf<T, R, C>) -> MatOf<T, R, C> {
+    let mut out = *a;
+    for row in out.iter_mut() {
+        for x in row.iter_mut() {
+            *x = -*x;
+        }
+    }
+    out
+}
+
+/// Per lane: `a` where `m` is set, `b` elsewhere.
+#[inline(always)]
+fn select<T: Real, const R: usize, const C: usize>(
+    m: T::Mask,
+    a: &MatOf<T, R, C>,
+    b: &MatOf<T, R, C>,
+) -> MatOf<T, R, C> {
+    if m.all() {
+        return *a;
+    }
+    let mut out = *b;
+    for (row, a) in out.iter_mut().zip(a) {
+        for (x, &y) in row.iter_mut().zip(a) {
+            *x = T::select(m, y, *x);
+        }
+    }
+    out
+}
+
+/// The `N x N` identity (in the context `cx`; `identity::<f64, N>(())` for one run).
+#[inline(always)]
+pub fn identity<T: Real, const N: usize>(cx: T::Cx) -> MatOf<T, N, N> {
+    let mut out = [[T::splat(cx, 0.0); N]; N];
+    for (i, row) in out.iter_mut().enumerate() {
+        row[i] = T::splat(cx, 1.0);
+    }
+    out
 }
 
 /// `(a + a^T) / 2`.
-pub fn symmetrize<const N: usize>(a: &Mat<N, N>) -> Mat<N, N> {
-    core::array::from_fn(|i| core::array::from_fn(|j| 0.5 * (a[i][j] + a[j][i])))
+#[inline(always)]
+pub fn symmetrize<T: Real, const N: usize>(a: &MatOf<T, N, N>) -> MatOf<T, N, N> {
+    let mut out = *a;
+    for i in 0..N {
+        for j in 0..N {
+            out[i][j] = (a[i][j] + a[j][i]) * 0.5;
+        }
+    }
+    out
 }
 
-/// The largest absolute entry.
-pub fn max_abs<const R: usize, const C: usize>(a: &Mat<R, C>) -> f64 {
-    a.iter()
-        .flat_map(|row| row.iter())
-        .fold(0.0, |m: f64, v| m.max(v.abs()))
+/// The largest absolute entry (NaNs left out, as `f64::max` does; zero when all are NaN).
+#[inline(always)]
+pub fn max_abs<T: Real, const R: usize, const C: usize>(a: &MatOf<T, R, C>) -> T {
+    let mut m = a[0][0].c(0.0);
+    for row in a {
+        for v in row {
+            let v = v.abs();
+            m = T::select(v.gt(m), v, m);
+        }
+    }
+    m
 }
 
-/// `X` with `a X = b`, by Gaussian elimination with partial pivoting; `None` when `a` is
-/// singular to working precision.
+/// `X` with `a X = b` by Gaussian elimination with partial pivoting, and where (per lane) it
+/// is solved: not where `a` is singular to working precision (there `X` is meaningless).
+#[inline(always)]
 #[allow(clippy::needless_range_loop)] // row operations read two rows of `a` and `b` by index
-pub fn solve<const N: usize, const C: usize>(a: &Mat<N, N>, b: &Mat<N, C>) -> Option<Mat<N, C>> {
+pub fn solve_in<T: Real, const N: usize, const C: usize>(
+    a: &MatOf<T, N, N>,
+    b: &MatOf<T, N, C>,
+) -> (MatOf<T, N, C>, T::Mask) {
     let mut a = *a;
     let mut b = *b;
     let scale = max_abs(&a);
-    if !(scale > 0.0 && scale.is_finite()) {
-        return None;
-    }
+    let zero = scale.c(0.0);
+    let mut solved = scale.gt(zero) & scale.lt(scale.c(f64::INFINITY));
     for col in 0..N {
-        let pivot = (col..N).fold(col, |best, r| {
-            if a[r][col].abs() > a[best][col].abs() {
-                r
-            } else {
-                best
-            }
-        });
-        if a[pivot][col].abs() <= 1e-14 * scale {
-            return None;
+        if !solved.any() {
+            return (b, solved);
         }
-        a.swap(col, pivot);
-        b.swap(col, pivot);
+        // The pivot: the first row of the largest `|a[r][col]|` from `col` on.
+        let mut best = a[col][col].abs();
+        let mut pivot = scale.c(col as f64);
         for r in col + 1..N {
-            let f = a[r][col] / a[col][col];
-            if f != 0.0 {
+            let v = a[r][col].abs();
+            let larger = v.gt(best);
+            best = T::select(larger, v, best);
+            pivot = T::select(larger, scale.c(r as f64), pivot);
+        }
+        solved = solved & !best.le(scale * 1e-14);
+        if !solved.any() {
+            return (b, solved);
+        }
+        // Rows `col` and `pivot` swapped (the columns before `col` are read no more).
+        for r in col + 1..N {
+            let here = pivot.eq(scale.c(r as f64));
+            if here.any() {
                 for j in col..N {
-                    a[r][j] -= f * a[col][j];
+                    let (x, y) = (a[col][j], a[r][j]);
+                    a[col][j] = T::select(here, y, x);
+                    a[r][j] = T::select(here, x, y);
                 }
                 for j in 0..C {
-                    b[r][j] -= f * b[col][j];
+                    let (x, y) = (b[col][j], b[r][j]);
+                    b[col][j] = T::select(here, y, x);
+                    b[r][j] = T::select(here, x, y);
+                }
+            }
+        }
+        for r in col + 1..N {
+            let f = a[r][col] / a[col][col];
+            let nonzero = !f.eq(zero);
+            if nonzero.all() {
+                for j in col..N {
+                    a[r][j] = a[r][j] - f * a[col][j];
+                }
+                for j in 0..C {
+                    b[r][j] = b[r][j] - f * b[col][j];
+                }
+            } else if nonzero.any() {
+                for j in col..N {
+                    a[r][j] = T::select(nonzero, a[r][j] - f * a[col][j], a[r][j]);
+                }
+                for j in 0..C {
+                    b[r][j] = T::select(nonzero, b[r][j] - f * b[col][j], b[r][j]);
                 }
             }
         }
@@ -112,42 +226,67 @@ pub fn solve<const N: usize, const C: usize>(a: &Mat<N, N>, b: &Mat<N, C>) -> Op
         for j in 0..C {
             let mut x = b[col][j];
             for k in col + 1..N {
-                x -= a[col][k] * b[k][j];
+                x = x - a[col][k] * b[k][j];
             }
             b[col][j] = x / a[col][col];
         }
     }
-    Some(b)
+    (b, solved)
+}
+
+/// `X` with `a X = b` ([`solve_in`]); `None` when `a` is singular to working precision.
+pub fn solve<const N: usize, const C: usize>(a: &Mat<N, N>, b: &Mat<N, C>) -> Option<Mat<N, C>> {
+    let (x, solved) = solve_in(a, b);
+    solved.then_some(x)
 }
 
 /// `exp(a)` by scaling and squaring of its Taylor series (to order 16 after scaling
 /// `|a|_inf` below 1/2; enough for double precision).
-pub fn expm<const N: usize>(a: &Mat<N, N>) -> Mat<N, N> {
-    let norm = a
-        .iter()
-        .map(|row| row.iter().map(|v| v.abs()).sum::<f64>())
-        .fold(0.0, f64::max);
-    let mut squarings = 0;
-    let mut scale = 1.0;
-    while norm * scale > 0.5 && squarings < 60 {
-        scale *= 0.5;
-        squarings += 1;
+#[inline(always)]
+pub fn expm<T: Real, const N: usize>(a: &MatOf<T, N, N>) -> MatOf<T, N, N> {
+    let zero = a[0][0].c(0.0);
+    let mut norm = zero;
+    for row in a {
+        let mut sum = row[0].abs();
+        for v in &row[1..] {
+            sum += v.abs();
+        }
+        norm = T::select(sum.gt(norm), sum, norm);
     }
-    let x: Mat<N, N> = core::array::from_fn(|i| core::array::from_fn(|j| a[i][j] * scale));
-    let mut term = identity::<N>();
-    let mut sum = identity::<N>();
+    let mut squarings = zero;
+    let mut scale = zero + 1.0;
+    loop {
+        let more = (norm * scale).gt(zero + 0.5) & squarings.lt(zero + 60.0);
+        if !more.any() {
+            break;
+        }
+        scale = T::select(more, scale * 0.5, scale);
+        squarings = T::select(more, squarings + 1.0, squarings);
+    }
+    let mut x = *a;
+    for row in x.iter_mut() {
+        for v in row.iter_mut() {
+            *v = *v * scale;
+        }
+    }
+    let mut term = identity::<T, N>(zero.cx());
+    let mut sum = term;
     for k in 1..=16 {
         term = mul(&term, &x);
         let inv = 1.0 / k as f64;
         for row in term.iter_mut() {
             for v in row.iter_mut() {
-                *v *= inv;
+                *v = *v * inv;
             }
         }
         sum = add(&sum, &term);
     }
-    for _ in 0..squarings {
-        sum = mul(&sum, &sum);
+    for i in 0..60 {
+        let more = squarings.gt(zero + i as f64);
+        if !more.any() {
+            break;
+        }
+        sum = select(more, &mul(&sum, &sum), &sum);
     }
     sum
 }
@@ -162,6 +301,27 @@ pub enum DareError {
     NoConvergence,
     /// A non-finite number appeared.
     NotFinite,
+}
+
+impl DareError {
+    /// The lanes' code of each outcome ([`DareIn::status`]): 0 solved, then one per error.
+    const SOLVED: f64 = 0.0;
+    const SINGULAR: f64 = 1.0;
+    const NO_CONVERGENCE: f64 = 2.0;
+    const NOT_FINITE: f64 = 3.0;
+
+    /// The outcome of a status code: `Ok` for [`Self::SOLVED`].
+    fn of(status: f64) -> Result<(), DareError> {
+        if status == Self::SOLVED {
+            Ok(())
+        } else if status == Self::SINGULAR {
+            Err(DareError::Singular)
+        } else if status == Self::NO_CONVERGENCE {
+            Err(DareError::NoConvergence)
+        } else {
+            Err(DareError::NotFinite)
+        }
+    }
 }
 
 impl core::fmt::Display for DareError {
@@ -193,6 +353,28 @@ pub struct Dare<const N: usize, const M: usize> {
     pub steps: usize,
 }
 
+/// [`dare_in`]'s solution in each lane, with its outcome.
+#[derive(Clone, Copy, Debug)]
+pub struct DareIn<T: Real, const N: usize, const M: usize> {
+    /// `P` where solved.
+    pub p: MatOf<T, N, N>,
+    /// `K` where solved.
+    pub k: MatOf<T, M, N>,
+    /// Doubling steps taken.
+    pub steps: T,
+    /// 0 where solved, else the code of its [`DareError`] (1 singular, 2 no convergence,
+    /// 3 not finite).
+    pub status: T,
+}
+
+impl<T: Real, const N: usize, const M: usize> DareIn<T, N, M> {
+    /// Where the equation was solved.
+    #[inline(always)]
+    pub fn solved(&self) -> T::Mask {
+        self.status.eq(self.status.c(DareError::SOLVED))
+    }
+}
+
 /// Solves the DARE for `(a, b, q, r)` (`q` symmetric positive semi-definite, `r` symmetric
 /// positive definite) by the doubling algorithm; converged when an update changes `H` by at
 /// most `1e-13` of its largest entry.
@@ -202,36 +384,77 @@ pub fn dare<const N: usize, const M: usize>(
     q: &Mat<N, N>,
     r: &Mat<M, M>,
 ) -> Result<Dare<N, M>, DareError> {
+    dare_in(a, b, q, r).result()
+}
+
+impl<const N: usize, const M: usize> DareIn<f64, N, M> {
+    /// The solution, or why there is none.
+    pub fn result(self) -> Result<Dare<N, M>, DareError> {
+        DareError::of(self.status)?;
+        Ok(Dare {
+            p: self.p,
+            k: self.k,
+            steps: self.steps as usize,
+        })
+    }
+}
+
+/// [`dare`] in each lane: the doubling goes on while some lane has neither converged nor
+/// failed, and each lane stops where its own `f64` doubling stops.
+#[inline(always)]
+pub fn dare_in<T: Real, const N: usize, const M: usize>(
+    a: &MatOf<T, N, N>,
+    b: &MatOf<T, N, M>,
+    q: &MatOf<T, N, N>,
+    r: &MatOf<T, M, M>,
+) -> DareIn<T, N, M> {
+    let zero = a[0][0].c(0.0);
+    let code = |c: f64| zero + c;
     let bt = transpose(b);
-    let r_inv_bt = solve(r, &bt).ok_or(DareError::Singular)?;
+    let (r_inv_bt, mut running) = solve_in(r, &bt);
+    let mut status = T::select(running, code(DareError::SOLVED), code(DareError::SINGULAR));
     let mut g = symmetrize(&mul(b, &r_inv_bt));
     let mut h = symmetrize(q);
     let mut ak = *a;
-    let eye = identity::<N>();
+    let eye = identity::<T, N>(zero.cx());
+    let mut steps = zero;
+    let mut converged = zero.lt(zero);
     for step in 1..=MAX_DOUBLINGS {
+        if !running.any() {
+            break;
+        }
         let w = add(&eye, &mul(&g, &h));
-        let w_inv_a = solve(&w, &ak).ok_or(DareError::Singular)?;
-        let w_inv_g = solve(&w, &g).ok_or(DareError::Singular)?;
+        let (w_inv_a, solved_a) = solve_in(&w, &ak);
+        let (w_inv_g, solved_g) = solve_in(&w, &g);
+        let singular = running & !(solved_a & solved_g);
+        status = T::select(singular, code(DareError::SINGULAR), status);
+        running = running & !singular;
         let akt = transpose(&ak);
         let h_next = symmetrize(&add(&h, &mul(&mul(&akt, &h), &w_inv_a)));
-        g = symmetrize(&add(&g, &mul(&mul(&ak, &w_inv_g), &akt)));
-        ak = mul(&ak, &w_inv_a);
-        let change = max_abs(&add(&h_next, &h.map(|row| row.map(|v| -v))));
+        let g_next = symmetrize(&add(&g, &mul(&mul(&ak, &w_inv_g), &akt)));
+        let ak_next = mul(&ak, &w_inv_a);
+        let change = max_abs(&add(&h_next, &neg(&h)));
         let size = max_abs(&h_next);
-        if !(change.is_finite() && size.is_finite()) {
-            return Err(DareError::NotFinite);
-        }
-        h = h_next;
-        if change <= 1e-13 * size {
-            let k = gain(a, b, r, &h)?;
-            return Ok(Dare {
-                p: h,
-                k,
-                steps: step,
-            });
-        }
+        let inf = zero + f64::INFINITY;
+        let blew_up = running & !(change.lt(inf) & size.lt(inf));
+        status = T::select(blew_up, code(DareError::NOT_FINITE), status);
+        running = running & !blew_up;
+        h = select(running, &h_next, &h);
+        g = select(running, &g_next, &g);
+        ak = select(running, &ak_next, &ak);
+        steps = T::select(running, zero + step as f64, steps);
+        let done = running & change.le(size * 1e-13);
+        converged = converged | done;
+        running = running & !done;
     }
-    Err(DareError::NoConvergence)
+    status = T::select(running, code(DareError::NO_CONVERGENCE), status);
+    let (k, gain_status) = gain_in(a, b, r, &h);
+    DareIn {
+        p: h,
+        k,
+        steps,
+        status: T::select(converged, gain_status, status),
+    }
 }
 
 /// `K = (R + B^T P B)^-1 B^T P A`.
@@ -241,14 +464,29 @@ pub fn gain<const N: usize, const M: usize>(
     r: &Mat<M, M>,
     p: &Mat<N, N>,
 ) -> Result<Mat<M, N>, DareError> {
+    let (k, status) = gain_in(a, b, r, p);
+    DareError::of(status).map(|()| k)
+}
+
+/// [`gain`] in each lane, with its status code ([`DareIn::status`]).
+#[inline(always)]
+fn gain_in<T: Real, const N: usize, const M: usize>(
+    a: &MatOf<T, N, N>,
+    b: &MatOf<T, N, M>,
+    r: &MatOf<T, M, M>,
+    p: &MatOf<T, N, N>,
+) -> (MatOf<T, M, N>, T) {
     let bt_p = mul(&transpose(b), p);
     let lhs = add(r, &mul(&bt_p, b));
-    let k = solve(&lhs, &mul(&bt_p, a)).ok_or(DareError::Singular)?;
-    if max_abs(&k).is_finite() {
-        Ok(k)
-    } else {
-        Err(DareError::NotFinite)
-    }
+    let (k, solved) = solve_in(&lhs, &mul(&bt_p, a));
+    let zero = p[0][0].c(0.0);
+    let finite = max_abs(&k).lt(zero + f64::INFINITY);
+    let status = T::select(
+        solved,
+        T::select(finite, zero + DareError::SOLVED, zero + DareError::NOT_FINITE),
+        zero + DareError::SINGULAR,
+    );
+    (k, status)
 }
 
 /// The residual of the DARE at `p`: `A^T P A - A^T P B (R + B^T P B)^-1 B^T P A + Q - P`.
