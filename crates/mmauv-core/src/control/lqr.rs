@@ -352,9 +352,10 @@ pub struct Lqr {
 ///
 /// The gain is scheduled on each run's own path: every lane keeps its own gain and redesigns
 /// it when its own path angle or speed has moved (a campaign varies the model, the weights or
-/// the path, so lanes seldom share a design, and they redesign at different samples). The
-/// design itself ([`design`], the Riccati equation) is `f64` code run for the lanes that need
-/// it, lane by lane, on each lane's values.
+/// the path, so lanes seldom share a design, though on a reference in time they redesign at
+/// the same samples). The design ([`design`]: the linear model, its discretisation and the
+/// Riccati equation) is written over [`Real`] too: at a sample where some lane needs one, all
+/// lanes design in SIMD, each on its own values, and the lanes that needed one take it.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct LqrLaw<R = f64> {
     pub(crate) model: Model<R>,
