@@ -359,8 +359,16 @@ fn check_dare<R: Real>(cx: R::Cx) {
             (Ok(g), Ok(w)) => {
                 assert_eq!(g.steps, w.steps, "lane {j}");
                 let bits = |m: &[f64]| m.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
-                assert_eq!(bits(g.p.as_flattened()), bits(w.p.as_flattened()), "P, lane {j}");
-                assert_eq!(bits(g.k.as_flattened()), bits(w.k.as_flattened()), "K, lane {j}");
+                assert_eq!(
+                    bits(g.p.as_flattened()),
+                    bits(w.p.as_flattened()),
+                    "P, lane {j}"
+                );
+                assert_eq!(
+                    bits(g.k.as_flattened()),
+                    bits(w.k.as_flattened()),
+                    "K, lane {j}"
+                );
                 steps.push(w.steps);
             }
             (Err(g), Err(w)) => {

@@ -483,7 +483,11 @@ fn gain_in<T: Real, const N: usize, const M: usize>(
     let finite = max_abs(&k).lt(zero + f64::INFINITY);
     let status = T::select(
         solved,
-        T::select(finite, zero + DareError::SOLVED, zero + DareError::NOT_FINITE),
+        T::select(
+            finite,
+            zero + DareError::SOLVED,
+            zero + DareError::NOT_FINITE,
+        ),
         zero + DareError::SINGULAR,
     );
     (k, status)
