@@ -218,19 +218,26 @@ pub fn design(
     speed: f64,
     period: f64,
 ) -> Result<LqrDesign, DareError> {
-    let Designed { a, b, q, r, sol } = design_in(model, servo, weights, chi, speed, period);
-    let sol = sol.result()?;
-    Ok(LqrDesign {
-        chi,
-        speed,
-        a,
-        b,
-        q,
-        r,
-        p: sol.p,
-        k: sol.k,
-        steps: sol.steps,
-    })
+    design_in(model, servo, weights, chi, speed, period).result(chi, speed)
+}
+
+impl Designed<f64> {
+    /// The design at `(chi, speed)`, or why the Riccati equation has no solution.
+    fn result(self, chi: f64, speed: f64) -> Result<LqrDesign, DareError> {
+        let Designed { a, b, q, r, sol } = self;
+        let sol = sol.result()?;
+        Ok(LqrDesign {
+            chi,
+            speed,
+            a,
+            b,
+            q,
+            r,
+            p: sol.p,
+            k: sol.k,
+            steps: sol.steps,
+        })
+    }
 }
 
 const SIGNALS: [Signal; 8] = [
@@ -471,14 +478,7 @@ impl Lqr {
 impl LqrLaw {
     /// The design at a path angle and speed, with this law's model, weights and period.
     pub fn design_at(&self, chi: f64, speed: f64) -> Result<LqrDesign, DareError> {
-        design(
-            &self.model,
-            &self.servo.gains,
-            &self.weights,
-            chi,
-            speed,
-            self.period,
-        )
+        self.designed(chi, speed).result(chi, speed)
     }
 }
 
@@ -494,6 +494,19 @@ fn dot<R: Real, const N: usize>(a: &[R; N], b: &[R; N]) -> R {
 }
 
 impl<R: Real> LqrLaw<R> {
+    /// The design at `(chi, speed)` with this law's model, servo, weights and period.
+    #[inline(always)]
+    fn designed(&self, chi: R, speed: R) -> Designed<R> {
+        design_in(
+            &self.model,
+            &self.servo.gains,
+            &self.weights,
+            chi,
+            speed,
+            self.period,
+        )
+    }
+
     /// Where the gain must be (re)designed for the path `pe`: before the first design, and
     /// where the path angle has moved by more than the tolerance or the speed by more than
     /// that fraction of it (at least 1e-6 m/s of it) since the last design.
@@ -518,15 +531,7 @@ impl<R: Real> LqrLaw<R> {
             chi.cx(),
             #[inline(always)]
             || {
-                let sol = design_in(
-                    &self.model,
-                    &self.servo.gains,
-                    &self.weights,
-                    chi,
-                    speed,
-                    self.period,
-                )
-                .sol;
+                let sol = self.designed(chi, speed).sol;
                 let (zero, solved) = (chi.c(0.0), sol.solved());
                 let take = at & (solved | self.in_use.eq(zero));
                 for (row, new) in self.k.iter_mut().zip(&sol.k) {
