@@ -75,8 +75,8 @@ pub use disturbance::{Disturbance, DisturbanceTerm, EnvSample, Environment};
 pub use kinds::{AnyLaw, AnyModel, AnyPath, InLanes};
 pub use params::{Model, ModelError, ModelParams, MovingMassParams, ThrusterLimits, VehicleParams};
 pub use plant::{
-    Dynamics, DynamicsIn, EndStops, PaperModel, Plant, PlantInput, RigidBody, SlotContact,
-    StepReport, rk4_in,
+    Actuators, Dynamics, DynamicsIn, EndStops, PaperModel, Plant, PlantInput, RigidBody,
+    SlotContact, StepReport, rk4_in,
 };
 pub use real::{F32, Mask, Real, Soa};
 pub use reference::{RefSample, Reference};

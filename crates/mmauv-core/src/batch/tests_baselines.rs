@@ -6,6 +6,7 @@
 //! servo laws; the LQR's schedule (lanes redesigning at different samples, a fixed gain, a
 //! design that fails) and its cost-to-go.
 
+use crate::control::riccati::Mat;
 use crate::control::{LqrSchedule, LqrWeights, PidIntegrators, PidSignals, ServoGains, ServoLaw};
 use crate::real::{Real, Soa};
 use crate::{
@@ -317,7 +318,9 @@ fn the_scalar_pid_and_lqr_are_the_f64_instances_of_their_laws() {
 /// Lane `j`'s Riccati problem: the textbook plant with its own weights and sampling, or one
 /// that fails (an unstabilisable mode, a singular `R`, an entry that overflows), so that lanes of
 /// one batch converge after different numbers of doublings or fail for different reasons.
-fn dare_problem(j: usize) -> ([[f64; 3]; 3], [[f64; 1]; 3], [[f64; 3]; 3], [[f64; 1]; 1]) {
+type Problem = (Mat<3, 3>, Mat<3, 1>, Mat<3, 3>, Mat<1, 1>);
+
+fn dare_problem(j: usize) -> Problem {
     let f = j as f64;
     let h = 0.05 + 0.02 * f;
     let mut a = [[1.0, h, 0.0], [0.0, 1.0, h], [0.0, 0.0, 0.5 + 0.05 * f]];
@@ -336,9 +339,7 @@ fn dare_problem(j: usize) -> ([[f64; 3]; 3], [[f64; 1]; 3], [[f64; 3]; 3], [[f64
 fn check_dare<R: Real>(cx: R::Cx) {
     use crate::control::riccati::{DareError, DareIn, dare, dare_in};
     let lanes = |f: &dyn Fn(usize) -> f64| R::from_fn(cx, f);
-    let of = |f: &dyn Fn(&([[f64; 3]; 3], [[f64; 1]; 3], [[f64; 3]; 3], [[f64; 1]; 1])) -> f64| {
-        lanes(&|j| f(&dare_problem(j)))
-    };
+    let of = |f: &dyn Fn(&Problem) -> f64| lanes(&|j| f(&dare_problem(j)));
     let a: [[R; 3]; 3] = core::array::from_fn(|i| core::array::from_fn(|k| of(&|p| p.0[i][k])));
     let b: [[R; 1]; 3] = core::array::from_fn(|i| [of(&|p| p.1[i][0])]);
     let q: [[R; 3]; 3] = core::array::from_fn(|i| core::array::from_fn(|k| of(&|p| p.2[i][k])));

@@ -84,7 +84,7 @@ pub fn add<T: Real, const R: usize, const C: usize>(
     let mut out = *a;
     for (row, b) in out.iter_mut().zip(b) {
         for (x, &y) in row.iter_mut().zip(b) {
-            *x = *x + y;
+            *x += y;
         }
     }
     out

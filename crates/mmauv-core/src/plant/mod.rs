@@ -208,6 +208,29 @@ pub struct StepReport {
     pub time_at_stop: f64,
 }
 
+/// A plant's actuators: what they apply for a command, for one run or in lanes.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Actuators<R = f64> {
+    /// Thrust limits.
+    pub thruster: ThrusterLimits<R>,
+    /// The largest servo command `|w1c|` the servo accepts, N (infinite for no limit).
+    pub w1_max: R,
+}
+
+crate::soa!(Actuators { thruster, w1_max });
+
+impl<R: Real> Actuators<R> {
+    /// What the actuators apply for the command `(thrust, w1c)`: the thrust within the
+    /// thruster's limits (Remark 1), the servo command within `±w1_max`.
+    #[inline(always)]
+    pub fn apply(&self, thrust: R, w1c: R) -> PlantInput<R> {
+        PlantInput {
+            thrust: crate::saturate(thrust, self.thruster.f_min, self.thruster.f_max),
+            w1c: crate::saturate(w1c, -self.w1_max, self.w1_max),
+        }
+    }
+}
+
 /// A vehicle: its dynamics `D`, its actuators and its slot.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Plant<D> {
@@ -241,9 +264,15 @@ impl<D: Dynamics> Plant<D> {
     /// limits, the servo command within `±w1_max`.
     #[inline(always)]
     pub fn apply(&self, command: &Command) -> PlantInput {
-        PlantInput {
-            thrust: self.saturate_thrust(command.thrust),
-            w1c: crate::saturate(command.w1c, -self.w1_max, self.w1_max),
+        self.actuators().apply(command.thrust, command.w1c)
+    }
+
+    /// Its actuators' limits.
+    #[inline(always)]
+    pub fn actuators(&self) -> Actuators {
+        Actuators {
+            thruster: self.thruster,
+            w1_max: self.w1_max,
         }
     }
 

@@ -1,23 +1,33 @@
 //! The divergence check after every RK4 step: bounds no real vehicle reaches.
 
-use mmauv_core::State;
+use mmauv_core::{Real, State};
 
-/// Bounds no real vehicle of this kind reaches; beyond them a run is declared diverged.
+/// Bounds no real vehicle of this kind reaches; beyond them a run is declared diverged. In
+/// `f64` (a run's), or in SIMD lanes (a batch's, each lane its run's).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Limits {
+pub struct Limits<R = f64> {
     /// Largest `|x|`, `|y|`, m.
-    pub position: f64,
+    pub position: R,
     /// Largest `|u|`, `|v|`, m/s.
-    pub speed: f64,
+    pub speed: R,
     /// Largest `|r|`, rad/s.
-    pub pitch_rate: f64,
+    pub pitch_rate: R,
     /// Largest `|s|` as a multiple of the slot length (only reachable without end stops).
-    pub slot_lengths: f64,
+    pub slot_lengths: R,
     /// Largest `|s_dot|`, m/s.
-    pub slot_speed: f64,
+    pub slot_speed: R,
     /// Largest `|w1|`, N.
-    pub force: f64,
+    pub force: R,
 }
+
+mmauv_core::soa!(Limits {
+    position,
+    speed,
+    pitch_rate,
+    slot_lengths,
+    slot_speed,
+    force
+});
 
 impl Default for Limits {
     fn default() -> Self {
@@ -32,17 +42,25 @@ impl Default for Limits {
     }
 }
 
-impl Limits {
-    /// True when `st` is a state a vehicle can be in: exactly when [`Limits::violation`] is
-    /// `None`, checked without building its message (the check after every RK4 step).
+impl<R: Real> Limits<R> {
+    /// True (in each lane) when `st` is a state a vehicle can be in: exactly when
+    /// [`Limits::violation`] is `None`, checked without building its message (the check after
+    /// every RK4 step).
     #[inline(always)]
-    pub fn admits(&self, st: &State, slot_length: f64) -> bool {
+    pub fn admits(&self, st: &State<R>, slot_length: R) -> R::Mask {
         // `a <= b` is false for a NaN, and an infinity exceeds every finite limit, so this is
         // "finite and within the limits" (the limits are finite or infinite, never NaN).
-        let within = |value: f64, limit: f64| value.abs() <= limit && value.is_finite();
+        let finite = core::convert::identity(
+            #[inline(always)]
+            |v: R| v.abs().lt(v.c(f64::INFINITY)),
+        );
+        let within = core::convert::identity(
+            #[inline(always)]
+            |v: R, limit: R| v.abs().le(limit) & finite(v),
+        );
         within(st.x, self.position)
             & within(st.y, self.position)
-            & st.theta.is_finite()
+            & finite(st.theta)
             & within(st.u, self.speed)
             & within(st.v, self.speed)
             & within(st.r, self.pitch_rate)
@@ -50,7 +68,9 @@ impl Limits {
             & within(st.s_dot, self.slot_speed)
             & within(st.w1, self.force)
     }
+}
 
+impl Limits {
     /// Why `st` is not a state a vehicle can be in, if it is not.
     pub fn violation(&self, st: &State, slot_length: f64) -> Option<String> {
         if let Some(i) = st.to_array().iter().position(|v| !v.is_finite()) {

@@ -8,8 +8,8 @@ use super::{MetricsLanes, SampleLanes};
 use mmauv_core::batch::{EnvCache, EnvLanes};
 use mmauv_core::kinds::MAX_COUNTERS;
 use mmauv_core::{
-    AnyLaw, AnyModel, AnyPath, DisturbanceTerm, Dynamics, Plant, PlantInput, Real, RefSample, SlotContact,
-    Soa, State, rk4_in, saturate,
+    Actuators, AnyLaw, AnyModel, AnyPath, DisturbanceTerm, Dynamics, Plant, PlantInput, Real,
+    RefSample, SlotContact, Soa, State, rk4_in,
 };
 
 use crate::base::{Limits, TimeStamps, step_index};
@@ -51,8 +51,10 @@ struct Vectors<S: Simd> {
     plant: AnyModel<F<S>>,
     controller: AnyLaw<F<S>>,
     env: EnvLanes<F<S>>,
-    limits: LimitLanes<S>,
-    actuators: ActuatorLanes<S>,
+    limits: Limits<F<S>>,
+    /// Each lane's slot length, for its limits.
+    slot_length: F<S>,
+    actuators: Actuators<F<S>>,
     slot: SlotLanes<S>,
     metrics: MetricsLanes<S>,
     /// The lanes' reference, when every lane's has the same closed form (else sampled lane by
@@ -95,37 +97,6 @@ fn resting_bits(slots: &[Option<Lane<'_>>; LANES]) -> [u64; 2] {
     [SlotContact::Upper, SlotContact::Lower].map(|c| slot_bits(slots, |l| l.contact == c))
 }
 
-/// [`Plant::apply`] of the lanes: each lane's thruster and servo limits.
-#[derive(Clone, Copy, Debug)]
-struct ActuatorLanes<S: Simd> {
-    f_min: F<S>,
-    f_max: F<S>,
-    w1_min: F<S>,
-    w1_max: F<S>,
-}
-
-impl<S: Simd> ActuatorLanes<S> {
-    fn new(simd: S, plants: [&Plant<AnyModel>; LANES]) -> Self {
-        let f = |g: fn(&Plant<AnyModel>) -> f64| lanes(simd, plants.map(g));
-        ActuatorLanes {
-            f_min: f(|p| p.thruster.f_min),
-            f_max: f(|p| p.thruster.f_max),
-            // As `Plant::apply` bounds `w1c`.
-            w1_min: f(|p| -p.w1_max),
-            w1_max: f(|p| p.w1_max),
-        }
-    }
-
-    /// The input every lane's actuators apply for its command: the same saturations.
-    #[inline(always)]
-    fn apply(&self, thrust: F<S>, w1c: F<S>) -> PlantInput<F<S>> {
-        PlantInput {
-            thrust: saturate(thrust, self.f_min, self.f_max),
-            w1c: saturate(w1c, self.w1_min, self.w1_max),
-        }
-    }
-}
-
 /// The ends of the lanes' slots, for the steps that meet none.
 #[derive(Clone, Copy, Debug)]
 struct SlotLanes<S: Simd> {
@@ -152,55 +123,6 @@ impl<S: Simd> SlotLanes<S> {
     fn unhindered(&self, next: &State<F<S>>, resting: M<S>) -> M<S> {
         let crossing = next.s.gt(self.upper) | next.s.lt(self.lower);
         !self.stops | !(resting | crossing)
-    }
-}
-
-/// The [`Limits`] of the lanes, each with its slot's bound on `|s|`.
-#[derive(Clone, Copy, Debug)]
-struct LimitLanes<S: Simd> {
-    position: F<S>,
-    speed: F<S>,
-    pitch_rate: F<S>,
-    slot: F<S>,
-    slot_speed: F<S>,
-    force: F<S>,
-}
-
-impl<S: Simd> LimitLanes<S> {
-    /// The limits of the lanes, each with its slot length.
-    fn new(simd: S, of: [(Limits, f64); LANES]) -> Self {
-        let f = |g: &dyn Fn(&Limits, f64) -> f64| lanes(simd, of.map(|(l, slot)| g(&l, slot)));
-        LimitLanes {
-            position: f(&|l, _| l.position),
-            speed: f(&|l, _| l.speed),
-            pitch_rate: f(&|l, _| l.pitch_rate),
-            // As `Limits::admits` computes the bound on `|s|`.
-            slot: f(&|l, slot_length| l.slot_lengths * slot_length),
-            slot_speed: f(&|l, _| l.slot_speed),
-            force: f(&|l, _| l.force),
-        }
-    }
-
-    /// [`Limits::admits`] in every lane: the same comparisons.
-    #[inline(always)]
-    fn admits(&self, st: &State<F<S>>) -> M<S> {
-        let finite = core::convert::identity(
-            #[inline(always)]
-            |v: F<S>| Real::abs(v).lt(v.c(f64::INFINITY)),
-        );
-        let within = core::convert::identity(
-            #[inline(always)]
-            |v: F<S>, limit: F<S>| Real::abs(v).le(limit) & finite(v),
-        );
-        within(st.x, self.position)
-            & within(st.y, self.position)
-            & finite(st.theta)
-            & within(st.u, self.speed)
-            & within(st.v, self.speed)
-            & within(st.r, self.pitch_rate)
-            & within(st.s, self.slot)
-            & within(st.s_dot, self.slot_speed)
-            & within(st.w1, self.force)
     }
 }
 
@@ -285,8 +207,9 @@ impl<'t, S: Simd> Batch<'t, S> {
                 plant: AnyModel::gather::<F<S>>(simd, |j| lanes[j].plant.dynamics),
                 controller: AnyLaw::gather::<F<S>>(simd, |j| laws[j]),
                 env: EnvLanes::new(simd, |j| terms[j]).expect("lanes of the same shape"),
-                limits: LimitLanes::new(simd, lanes.map(|l| (l.limits, l.slot_length))),
-                actuators: ActuatorLanes::new(simd, plants),
+                limits: Limits::gather::<F<S>>(simd, |j| lanes[j].limits),
+                slot_length: super::width::lanes(simd, lanes.map(|l| l.slot_length)),
+                actuators: Actuators::gather::<F<S>>(simd, |j| plants[j].actuators()),
                 slot: SlotLanes::new(simd, plants),
                 metrics: MetricsLanes::new(simd, lanes.map(|l| &l.recorders.0)),
                 reference: path.map(|_| {
@@ -328,6 +251,7 @@ impl<'t, S: Simd> Batch<'t, S> {
             controller,
             env,
             limits,
+            slot_length,
             actuators,
             slot,
             metrics,
@@ -396,7 +320,7 @@ impl<'t, S: Simd> Batch<'t, S> {
                 *steps * h,
                 h,
             );
-            let admitted = limits.admits(&next);
+            let admitted = limits.admits(&next, *slot_length);
             // Most steps meet no end of the slot and stay within the limits: they end at
             // `next`, in lanes. The others take the rest of `Plant::step` lane by lane.
             let ends_at_next = admitted & slot.unhindered(&next, upper | lower);
@@ -662,7 +586,7 @@ mod tests {
             ];
             std::array::from_fn(|j| four[j % 4])
         };
-        let actuators = ActuatorLanes::new(simd, plants.each_ref());
+        let actuators = Actuators::gather::<F<S>>(simd, |j| plants[j].actuators());
         let mut values = vec![f64::NAN, f64::INFINITY, f64::NEG_INFINITY, 0.0, -0.0, 1e300];
         for v in [500.0_f64, 10.0, 3.0, 5.0, 1e-3, 250.0] {
             values.extend([v, -v, v.next_up(), v.next_down(), -v.next_up(), 0.5 * v]);
@@ -819,7 +743,8 @@ mod tests {
             ];
             std::array::from_fn(|j| four[j % 4])
         };
-        let limits = LimitLanes::new(simd, of);
+        let limits = Limits::gather::<F<S>>(simd, |j| of[j].0);
+        let slot_length = lanes(simd, of.map(|(_, slot)| slot));
         let base = State {
             x: 1.0,
             y: -2.0,
@@ -847,7 +772,7 @@ mod tests {
         }
         for chunk in states.chunks(LANES) {
             let four: [State; LANES] = std::array::from_fn(|j| chunk[j % chunk.len()]);
-            let got = limits.admits(&State::gather::<F<S>>(simd, |j| four[j]));
+            let got = limits.admits(&State::gather::<F<S>>(simd, |j| four[j]), slot_length);
             for j in 0..LANES {
                 let (l, slot) = of[j];
                 assert_eq!(
