@@ -454,8 +454,9 @@ pub fn work<S: Simd>(simd: S, worker: Worker<'_>) -> Counts {
             {
                 break;
             }
-            let lane = match waiting.take() {
-                Some(lane) => lane,
+            // The run, with its scenario when it was just prepared (for the fallback below).
+            let (lane, scenario) = match waiting.take() {
+                Some(lane) => (lane, None),
                 None => {
                     if !queue_open {
                         break;
@@ -470,7 +471,7 @@ pub fn work<S: Simd>(simd: S, worker: Worker<'_>) -> Counts {
                         Err(_) => Err((values, "a scenario that does not load".into())),
                     };
                     match lane {
-                        Ok(lane) => lane,
+                        Ok(lane) => (lane, Some(scenario)),
                         Err((values, why)) => {
                             counts.fell_back(why);
                             done(scalar(i, values, scenario));
@@ -492,7 +493,7 @@ pub fn work<S: Simd>(simd: S, worker: Worker<'_>) -> Counts {
             let Some(target) = target else {
                 counts.fell_back(format!("a shape of run beside {BATCHES} others at once (plant, law and mode)"));
                 let Lane { i, values, .. } = lane;
-                done(scalar(i, values, prepare(i).1));
+                done(scalar(i, values, scenario.unwrap_or_else(|| prepare(i).1)));
                 continue;
             };
             match batches[target].insert(lane) {
