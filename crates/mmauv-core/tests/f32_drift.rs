@@ -10,7 +10,9 @@ mod drift;
 /// What `cargo run --release -p mmauv-core --example f32_drift` measured, per case (the same
 /// in the test profile: IEEE operations and `libm`, no fused multiply-add): open-loop command
 /// errors `[thrust N, s_c m, w1c N]`, closed-loop drift `[position m, pitch rad]`, and the
-/// difference of the final tracking errors `| |e(T)| f32 - |e(T)| f64 |`, m.
+/// difference of the final tracking errors `| |e(T)| f32 - |e(T)| f64 |`, m. The two LQR rows
+/// were measured again at `83d3da2`, when the design came to run in `f32` as well (3 digits, as
+/// the example prints them).
 const MEASURED: [(&str, [f64; 6]); 13] = [
     (
         "paper-nominal (analytic)",
@@ -46,7 +48,7 @@ const MEASURED: [(&str, [f64; 6]); 13] = [
     ),
     (
         "paper / lqr / dive",
-        [1.022e-5, 1.276e-6, 1.021e-6, 3.376e-7, 3.135e-7, 2.153e-7],
+        [1.02e-5, 1.28e-6, 1.03e-6, 3.37e-7, 3.13e-7, 2.151e-7],
     ),
     (
         "paper / backstepping / line",
@@ -62,7 +64,7 @@ const MEASURED: [(&str, [f64; 6]); 13] = [
     ),
     (
         "paper / lqr / line",
-        [9.698e-6, 8.523e-7, 6.818e-7, 2.924e-7, 2.038e-7, 1.785e-7],
+        [9.70e-6, 8.52e-7, 6.82e-7, 2.93e-7, 4.03e-7, 1.789e-7],
     ),
 ];
 
