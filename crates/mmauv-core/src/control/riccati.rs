@@ -45,22 +45,40 @@ pub fn mul<T: Real, const R: usize, const K: usize, const C: usize>(
         // The row summed in a local (kept in registers), `k` in order.
         let mut acc = [zero; C];
         for (&aik, b) in a.iter().zip(b) {
-            let nonzero = !aik.eq(zero);
-            // A lane's `if`, with the common case (no lane zero) taken whole: LLVM makes a
-            // select into the same place a masked store, slow on some CPUs.
-            if nonzero.all() {
-                for (x, &bkj) in acc.iter_mut().zip(b) {
-                    *x += aik * bkj;
-                }
-            } else if nonzero.any() {
-                for (x, &bkj) in acc.iter_mut().zip(b) {
-                    *x = T::select(nonzero, *x + aik * bkj, *x);
-                }
-            }
+            update_where(
+                !aik.eq(zero),
+                &mut acc,
+                b,
+                0,
+                #[inline(always)]
+                |x, bkj| x + aik * bkj,
+            );
         }
         *row = acc;
     }
     out
+}
+
+/// `dst[j] = f(dst[j], src[j])` for `j >= from`, in the lanes of `m` (a lane's `if`). The
+/// common case, `m` in every lane, is taken whole: LLVM makes a select into the same place a
+/// masked store, which is slow on some CPUs.
+#[inline(always)]
+fn update_where<T: Real, const L: usize>(
+    m: T::Mask,
+    dst: &mut [T; L],
+    src: &[T; L],
+    from: usize,
+    f: impl Fn(T, T) -> T,
+) {
+    if m.all() {
+        for (x, &y) in dst[from..].iter_mut().zip(&src[from..]) {
+            *x = f(*x, y);
+        }
+    } else if m.any() {
+        for (x, &y) in dst[from..].iter_mut().zip(&src[from..]) {
+            *x = T::select(m, f(*x, y), *x);
+        }
+    }
 }
 
 /// `a^T`.
@@ -202,24 +220,16 @@ pub fn solve_in<T: Real, const N: usize, const C: usize>(
                 }
             }
         }
+        let (pivot_a, pivot_b) = (a[col], b[col]);
         for r in col + 1..N {
-            let f = a[r][col] / a[col][col];
+            let f = a[r][col] / pivot_a[col];
             let nonzero = !f.eq(zero);
-            if nonzero.all() {
-                for j in col..N {
-                    a[r][j] = a[r][j] - f * a[col][j];
-                }
-                for j in 0..C {
-                    b[r][j] = b[r][j] - f * b[col][j];
-                }
-            } else if nonzero.any() {
-                for j in col..N {
-                    a[r][j] = T::select(nonzero, a[r][j] - f * a[col][j], a[r][j]);
-                }
-                for j in 0..C {
-                    b[r][j] = T::select(nonzero, b[r][j] - f * b[col][j], b[r][j]);
-                }
-            }
+            let minus = core::convert::identity(
+                #[inline(always)]
+                |x: T, y: T| x - f * y,
+            );
+            update_where(nonzero, &mut a[r], &pivot_a, col, minus);
+            update_where(nonzero, &mut b[r], &pivot_b, 0, minus);
         }
     }
     for col in (0..N).rev() {
